@@ -1,0 +1,12 @@
+"""Builder functions that wire drake_nav's systems into Diagrams.
+
+* :func:`MakeRobotStation` — the robot: the simulated plant, or the Husky on LCM
+  (``hardware=True``), with the same ports either way.
+* :func:`MakeNavigationDiagram` — the station plus the navigation stack of a method
+  (``pd``, ``erg``, ``veshp+pd``, ``veshp+erg``) and the loggers the referee reads.
+"""
+
+from diagrams.navigation import METHODS, MakeNavigationDiagram, parse_method
+from diagrams.station import MakeRobotStation
+
+__all__ = ["METHODS", "MakeNavigationDiagram", "MakeRobotStation", "parse_method"]

@@ -1,0 +1,86 @@
+"""The simulation diagram: station + navigation stack + loggers (SPEC §1).
+
+A method is ``[PLANNER+]CONTROLLER``: the planner is ``veshp`` or, when omitted, the
+straight line to each goal; the controller is ``pd`` (the polar stabilizer alone,
+driven to each waypoint in turn — the paper's "PD" baseline) or ``erg``.
+
+Named subsystems (``diagram.GetSubsystemByName``): ``station``, ``goal_sequencer``,
+``planner``, ``waypoint_selector``, ``stabilizer``, and the loggers ``pose_log`` (the
+station's pose), ``command_log`` (the stabilizer's unsaturated command) and
+``reference_log`` (the reference the stabilizer tracks), all sampled every
+``log_period`` s.
+"""
+
+from pydrake.systems.framework import Diagram, DiagramBuilder
+from pydrake.systems.primitives import LogVectorOutput
+
+from diagrams.station import MakeRobotStation
+from drake_nav.errors import InputError
+from drake_nav.planning import StraightLinePlanner
+from drake_nav.scenario import Scenario
+from drake_nav.systems import GoalSequencer, PlannerSystem, PolarStabilizer, WaypointSelector
+
+PLANNERS = {"direct": StraightLinePlanner}
+CONTROLLERS = ("pd",)
+METHODS = tuple(
+    c if p == "direct" else f"{p}+{c}" for p in PLANNERS for c in CONTROLLERS
+)
+CONTROL_PERIOD = 1 / 40  # s: the paper's 40 Hz governor; every discrete system runs at it
+
+
+def parse_method(method: str) -> tuple[str, str]:
+    """``"veshp+erg"`` -> (``"veshp"``, ``"erg"``); ``"pd"`` -> (``"direct"``, ``"pd"``)."""
+    if method not in METHODS:
+        raise InputError(f"unknown method {method!r} (choose from {', '.join(METHODS)})",
+                         field="--method")
+    planner, _, controller = method.rpartition("+")
+    return planner or "direct", controller
+
+
+def MakeNavigationDiagram(
+    scenario: Scenario,
+    method: str = "pd",
+    *,
+    hardware: bool = False,
+    log_period: float = 0.01,
+) -> Diagram:
+    """The closed loop of ``method`` on ``scenario``; logs at 1/``log_period`` Hz."""
+    planner_name, controller = parse_method(method)
+    builder = DiagramBuilder()
+    station = builder.AddNamedSystem("station", MakeRobotStation(scenario, hardware=hardware))
+    pose = station.GetOutputPort("pose")
+
+    # The robot is where the controller believes it is within this radius, so it
+    # advances once within half the scoring tolerance of the goal.
+    goals = builder.AddNamedSystem(
+        "goal_sequencer",
+        GoalSequencer(scenario.goals, 0.5 * scenario.goal_tolerance, CONTROL_PERIOD),
+    )
+    planner = builder.AddNamedSystem(
+        "planner", PlannerSystem(PLANNERS[planner_name](), CONTROL_PERIOD)
+    )
+    selector = builder.AddNamedSystem(
+        "waypoint_selector", WaypointSelector(scenario.goal_tolerance, CONTROL_PERIOD)
+    )
+    stabilizer = builder.AddNamedSystem("stabilizer", PolarStabilizer())
+    builder.Connect(pose, goals.GetInputPort("pose"))
+    builder.Connect(goals.GetOutputPort("goal"), planner.GetInputPort("goal"))
+    builder.Connect(pose, planner.GetInputPort("pose"))
+    builder.Connect(planner.GetOutputPort("path"), selector.GetInputPort("path"))
+    builder.Connect(pose, stabilizer.GetInputPort("pose"))
+    builder.Connect(stabilizer.GetOutputPort("command"), station.GetInputPort("command"))
+
+    # pd: the stabilizer tracks the waypoint itself, and the robot must reach it.
+    builder.Connect(pose, selector.GetInputPort("tracked_pose"))
+    reference = selector.GetOutputPort("local_goal")
+    builder.Connect(reference, stabilizer.GetInputPort("reference"))
+
+    for name, port in (
+        ("pose_log", pose),
+        ("command_log", stabilizer.GetOutputPort("command")),
+        ("reference_log", reference),
+    ):
+        LogVectorOutput(port, builder, log_period).set_name(name)
+    diagram = builder.Build()
+    diagram.set_name(f"navigation[{method}]")
+    return diagram

@@ -1,0 +1,97 @@
+"""``drake-nav``: the command line (SPEC §10).
+
+Exit codes: 0 the command ran (a simulation that collides still exits 0: its JSON
+says so; ``--require-success`` makes a failed mission exit 1), 2 bad input (a
+one-line message, no traceback), 1 anything else.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import sys
+import traceback
+from pathlib import Path
+
+from drake_nav.errors import InputError
+
+
+class _Parser(argparse.ArgumentParser):
+    """Reports a bad command line as a one-line InputError (exit 2)."""
+
+    def error(self, message):
+        raise InputError(message, source="command line")
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = _Parser(prog="drake-nav", description=__doc__.splitlines()[0])
+    commands = parser.add_subparsers(dest="command", required=True, parser_class=_Parser)
+    _add_simulate(commands)
+    try:
+        args = parser.parse_args(argv)
+        return args.run(args)
+    except InputError as error:
+        print(f"drake-nav: error: {error}".splitlines()[0], file=sys.stderr)
+        return 2
+    except KeyboardInterrupt:
+        return 1
+    except Exception as error:  # noqa: BLE001 - the CLI's last line of defence
+        if os.environ.get("DRAKE_NAV_DEBUG"):
+            traceback.print_exc()
+        message = f"drake-nav: internal error: {type(error).__name__}: {error}"
+        print(message.splitlines()[0], file=sys.stderr)
+        return 1
+
+
+def _add_simulate(commands) -> None:
+    from diagrams import METHODS
+
+    p = commands.add_parser("simulate", help="simulate a scenario and score the run")
+    p.add_argument("scenario", help="a scenario name in models/ or a path to a YAML file")
+    p.add_argument("--method", default="pd", choices=METHODS)
+    p.add_argument("--no-unmodelled", action="store_true",
+                   help="remove the unmodelled obstacles from the world")
+    p.add_argument("--time-limit", type=float, default=None,
+                   help="simulated seconds before giving up (default: the scenario's)")
+    p.add_argument("--plots", type=Path, default=None, help="write the paper's figures here")
+    p.add_argument("--json", type=Path, default=None,
+                   help="write the result here (default: print it)")
+    p.add_argument("--require-success", action="store_true",
+                   help="exit 1 unless every goal is reached with no violated constraint")
+    p.set_defaults(run=_simulate)
+
+
+def _simulate(args) -> int:
+    from drake_nav.scenario import load_scenario
+    from drake_nav.simulation import simulate
+
+    scenario = load_scenario(args.scenario)
+    if args.time_limit is not None and not args.time_limit > 0:
+        raise InputError(f"must be positive, got {args.time_limit}", field="--time-limit")
+    result = simulate(
+        scenario, args.method,
+        include_unmodelled=not args.no_unmodelled, time_limit=args.time_limit,
+    )
+    summary = result.summary
+    if args.plots is not None:
+        from drake_nav.visualization.plots import write_plots
+
+        write_plots(result, args.plots)
+    _write_json(summary, args.json)
+    success = summary["reached_goal"] and summary["constraint_violations"] == 0
+    return 1 if args.require_success and not success else 0
+
+
+def _write_json(data: dict, path: Path | None) -> None:
+    text = json.dumps(data, indent=2)
+    if path is None:
+        print(text)
+        return
+    path.parent.mkdir(parents=True, exist_ok=True)
+    path.write_text(text + "\n")
+    print(f"wrote {path}")
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,43 @@
+"""The planner interface: ``plan(start_xy, goal_xy) -> Path`` or a PlanningError."""
+
+from __future__ import annotations
+
+import dataclasses as dc
+
+import numpy as np
+
+from drake_nav.errors import InputError
+
+
+class PlanningError(InputError):
+    """A query the planner cannot answer: bad start or goal, bad map, or no path."""
+
+
+@dc.dataclass(frozen=True, eq=False)
+class Path:
+    """A polyline in the world frame: ``waypoints`` (N, 2) from start to goal (m)."""
+
+    waypoints: np.ndarray
+
+    def __post_init__(self):
+        waypoints = np.array(self.waypoints, dtype=float).reshape(-1, 2)
+        waypoints.setflags(write=False)
+        object.__setattr__(self, "waypoints", waypoints)
+
+    @property
+    def length(self) -> float:
+        """Total Euclidean length (m)."""
+        return float(np.sum(np.linalg.norm(np.diff(self.waypoints, axis=0), axis=1)))
+
+    def __eq__(self, other) -> bool:
+        return isinstance(other, Path) and np.array_equal(self.waypoints, other.waypoints)
+
+    def __hash__(self):
+        return hash(self.waypoints.tobytes())
+
+
+class StraightLinePlanner:
+    """The planner of the methods without one (``pd``, ``erg``): straight to the goal."""
+
+    def plan(self, start_xy, goal_xy) -> Path:
+        return Path(np.array([start_xy, goal_xy], dtype=float))

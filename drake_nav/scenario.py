@@ -1,0 +1,399 @@
+"""Scenario and robot-model files (SPEC §2 and §9): dataclasses loaded with
+``pydrake.common.yaml.yaml_load_typed``, then checked.
+
+All coordinates are in the world frame W, in metres and radians. A scenario names a
+robot model (``models/robots/NAME.yaml``) and may override its ``radius``, ``v_max``
+and ``omega_max``. Loading never returns a scenario that cannot be used: every
+problem is a :class:`~drake_nav.errors.ScenarioError` naming the file, the field
+(e.g. ``obstacles[2].cylinder.radius``) and the reason.
+
+Decisions where SPEC §9 is silent:
+
+* ``obstacles`` may be omitted (an empty site); ``name`` may be too (it defaults to
+  the file's stem).
+* ``goal_tolerance`` (m, default 0.1) is the radius within which a goal counts as
+  reached, and ``time_limit`` (s, default 120) ends a simulation that has not
+  finished; both are optional.
+* The start and every goal must leave room for the robot: a point inside an
+  obstacle, or one where the robot's disk would overlap an obstacle, is rejected
+  (a run could not start there without a collision, or end there without one).
+"""
+
+
+import dataclasses as dc
+import functools
+import math
+import re
+import types
+import typing
+from pathlib import Path
+
+import numpy as np
+import shapely
+import yaml
+from pydrake.common.yaml import yaml_load_typed
+
+from drake_nav import MODELS_DIR
+from drake_nav.errors import ScenarioError
+from drake_nav.geometry import ObstacleSet
+
+ROBOTS_DIR = MODELS_DIR / "robots"
+
+
+@dc.dataclass
+class RobotModel:
+    """A differential-drive robot (``models/robots/*.yaml``).
+
+    Inputs are limited symmetrically: |v| ≤ v_max (m/s), |ω| ≤ omega_max (rad/s).
+    ``radius`` is the circumscribed radius of the footprint (m), the disk used for
+    every collision check; ``footprint`` is length × width (m).
+    """
+
+    name: str = ""
+    footprint: list[float] = dc.field(default_factory=lambda: [0.0, 0.0])
+    radius: float = 0.0
+    v_max: float = 0.0
+    omega_max: float = 0.0
+    wheel_radius: float = 0.0
+    track: float = 0.0
+    command_timeout: float = 0.25
+
+    @property
+    def input_limits(self) -> np.ndarray:
+        """[v_max, omega_max], the symmetric bounds of u = [v, ω]."""
+        return np.array([self.v_max, self.omega_max])
+
+
+@dc.dataclass
+class RobotChoice:
+    """The scenario's ``robot`` entry: a model name and optional overrides."""
+
+    model: str = ""
+    radius: float | None = None
+    v_max: float | None = None
+    omega_max: float | None = None
+
+
+@dc.dataclass
+class Bounds:
+    """Axis-aligned workspace, ``min`` = [x, y], ``max`` = [x, y] (m)."""
+
+    min: list[float] = dc.field(default_factory=list)
+    max: list[float] = dc.field(default_factory=list)
+
+
+@dc.dataclass
+class Cylinder:
+    """A vertical cylinder: ``center`` [x, y] (m) and ``radius`` (m)."""
+
+    center: list[float] = dc.field(default_factory=list)
+    radius: float = 0.0
+
+
+@dc.dataclass
+class Obstacle:
+    """One obstacle: exactly one of ``polygon`` (vertices [x, y], m) or ``cylinder``.
+
+    ``modelled: false`` hides it from the planner; the governor and the referee
+    still see it.
+    """
+
+    polygon: list[list[float]] | None = None
+    cylinder: Cylinder | None = None
+    modelled: bool = True
+    name: str = ""
+
+    def shape(self) -> shapely.Geometry:
+        """The exact shape as shapely geometry (a cylinder as a fine 256-gon)."""
+        if self.polygon is not None:
+            return shapely.Polygon(self.polygon)
+        return shapely.Point(self.cylinder.center).buffer(self.cylinder.radius, 64)
+
+
+@dc.dataclass
+class SensorConfig:
+    """Pose sensor (SPEC §6): sample rate (Hz), Bernoulli arrival probability and
+    Gaussian noise standard deviations (m, rad)."""
+
+    rate_hz: float = 60.0
+    arrival_probability: float = 1.0
+    noise_xy_m: float = 0.0
+    noise_theta_rad: float = 0.0
+
+
+@dc.dataclass
+class Scenario:
+    """A site, a robot and a mission (SPEC §9)."""
+
+    name: str = ""
+    robot: RobotChoice = dc.field(default_factory=RobotChoice)
+    bounds: Bounds = dc.field(default_factory=Bounds)
+    start: list[float] = dc.field(default_factory=list)
+    goals: list[list[float]] = dc.field(default_factory=list)
+    obstacles: list[Obstacle] = dc.field(default_factory=list)
+    sensor: SensorConfig | None = None
+    goal_tolerance: float = 0.1
+    time_limit: float = 120.0
+
+    @property
+    def robot_model(self) -> RobotModel:
+        """The robot model file with the scenario's overrides applied."""
+        base = load_robot_model(self.robot.model)
+        overrides = {
+            key: value
+            for key in ("radius", "v_max", "omega_max")
+            if (value := getattr(self.robot, key)) is not None
+        }
+        return dc.replace(base, **overrides)
+
+    @property
+    def modelled_obstacles(self) -> list[Obstacle]:
+        """The obstacles the planner knows about."""
+        return [o for o in self.obstacles if o.modelled]
+
+    def without_unmodelled(self) -> "Scenario":
+        """A copy of this scenario with its unmodelled obstacles removed."""
+        return dc.replace(self, obstacles=self.modelled_obstacles)
+
+
+REQUIRED_FIELDS = {
+    Scenario: ("robot", "bounds", "start", "goals"),
+    RobotChoice: ("model",),
+    Bounds: ("min", "max"),
+    Cylinder: ("center", "radius"),
+    RobotModel: ("name", "radius", "v_max", "omega_max", "wheel_radius", "track"),
+}
+
+
+def load_scenario(name_or_path: str | Path) -> Scenario:
+    """Loads a scenario by name (``models/NAME.yaml``) or by path, and checks it."""
+    path = scenario_path(name_or_path)
+    scenario = _load_typed(path, Scenario)
+    if not scenario.name:
+        scenario.name = path.stem
+    validate_scenario(scenario, source=str(path))
+    return scenario
+
+
+def scenario_from_yaml(text: str, source: str = "<string>") -> Scenario:
+    """Loads and checks a scenario from YAML text (``source`` names it in errors)."""
+    scenario = _load_typed(None, Scenario, text=text, source=source)
+    validate_scenario(scenario, source=source)
+    return scenario
+
+
+def scenario_path(name_or_path: str | Path) -> Path:
+    """``models/NAME.yaml`` for a bare name, else the path itself."""
+    text = str(name_or_path)
+    if re.fullmatch(r"[A-Za-z0-9_\-]+", text):
+        candidate = MODELS_DIR / f"{text}.yaml"
+        if candidate.is_file() or not Path(text).exists():
+            return candidate
+    return Path(text)
+
+
+def available_scenarios() -> list[str]:
+    """Names of the scenarios shipped in ``models/``."""
+    return sorted(p.stem for p in MODELS_DIR.glob("*.yaml"))
+
+
+@functools.cache
+def load_robot_model(name: str) -> RobotModel:
+    """Loads ``models/robots/NAME.yaml``."""
+    known = sorted(p.stem for p in ROBOTS_DIR.glob("*.yaml"))
+    if name not in known:
+        raise ScenarioError(
+            f"unknown robot model {name!r} (known: {', '.join(known)})",
+            field="robot.model",
+        )
+    path = ROBOTS_DIR / f"{name}.yaml"
+    model = _load_typed(path, RobotModel)
+    for key in ("radius", "v_max", "omega_max", "wheel_radius", "track", "command_timeout"):
+        _check_positive(getattr(model, key), str(path), key)
+    _check_point(model.footprint, str(path), "footprint")
+    return model
+
+
+# ---------------------------------------------------------------------------
+# Loading: structure first (unknown keys, wrong types, NaN), then yaml_load_typed.
+
+
+def _load_typed(path: Path | None, schema, *, text: str | None = None, source: str = ""):
+    source = source or str(path)
+    if path is not None:
+        if not path.is_file():
+            raise ScenarioError("file not found", source=source)
+        try:
+            text = path.read_text()
+        except (OSError, UnicodeDecodeError) as error:
+            raise ScenarioError(f"cannot be read ({error})", source=source) from None
+    try:
+        raw = yaml.safe_load(text)
+    except yaml.YAMLError as error:
+        mark = getattr(error, "problem_mark", None)
+        where = f" at line {mark.line + 1}, column {mark.column + 1}" if mark else ""
+        problem = getattr(error, "problem", None) or "invalid syntax"
+        raise ScenarioError(f"not valid YAML{where}: {problem}", source=source) from None
+    _check_structure(raw, schema, "", source)
+    try:
+        return yaml_load_typed(schema=schema, data=text)
+    except Exception as error:  # structure was checked; this is a safety net
+        raise ScenarioError(str(error), source=source) from None
+
+
+def _check_structure(node, schema, field: str, source: str) -> None:
+    """Checks ``node`` (parsed YAML) against a dataclass schema or type, naming the field."""
+    origin, args = typing.get_origin(schema), typing.get_args(schema)
+    if origin in (typing.Union, types.UnionType):
+        if node is None and type(None) in args:
+            return
+        (schema,) = [a for a in args if a is not type(None)]
+        _check_structure(node, schema, field, source)
+        return
+    if dc.is_dataclass(schema):
+        if not isinstance(node, dict):
+            if not field and node is None:
+                raise ScenarioError("the file is empty", source=source)
+            raise ScenarioError(
+                f"expected a mapping with keys {_field_names(schema)}, got {_kind(node)}",
+                source=source, field=field or "(top level)")
+        hints = typing.get_type_hints(schema)
+        for key, value in node.items():
+            if key not in hints:
+                raise ScenarioError(
+                    f"unknown field {key!r} (expected one of {_field_names(schema)})",
+                    source=source,
+                    field=_join(field, str(key)),
+                )
+            _check_structure(value, hints[key], _join(field, key), source)
+        for key in REQUIRED_FIELDS.get(schema, ()):
+            if key not in node:
+                raise ScenarioError("required field is missing", source=source,
+                                    field=_join(field, key))
+        return
+    if origin is list:
+        if not isinstance(node, list):
+            raise ScenarioError(f"expected a list, got {_kind(node)}", source=source, field=field)
+        for i, item in enumerate(node):
+            _check_structure(item, args[0], f"{field}[{i}]", source)
+        return
+    if schema is float:
+        if isinstance(node, bool) or not isinstance(node, (int, float)):
+            raise ScenarioError(f"expected a number, got {_kind(node)}", source=source, field=field)
+        if not math.isfinite(node):
+            raise ScenarioError(f"must be finite, got {node}", source=source, field=field)
+        return
+    if schema is bool and not isinstance(node, bool):
+        raise ScenarioError(f"expected true or false, got {_kind(node)}", source=source,
+                            field=field)
+    if schema is str and not isinstance(node, str):
+        raise ScenarioError(f"expected a string, got {_kind(node)}", source=source, field=field)
+
+
+def _field_names(schema) -> str:
+    return ", ".join(f.name for f in dc.fields(schema))
+
+
+def _kind(node) -> str:
+    return "nothing" if node is None else f"{type(node).__name__} {node!r}"[:60]
+
+
+def _join(field: str, key: str) -> str:
+    return f"{field}.{key}" if field else key
+
+
+# ---------------------------------------------------------------------------
+# Semantic checks.
+
+
+def validate_scenario(scenario: Scenario, source: str = "<scenario>") -> None:
+    """Raises ScenarioError unless the scenario can be simulated as written."""
+    try:
+        robot = scenario.robot_model
+    except ScenarioError as error:
+        raise ScenarioError(error.reason, source=source, field=error.field) from None
+    for key in ("radius", "v_max", "omega_max"):
+        if getattr(scenario.robot, key) is not None:
+            _check_positive(getattr(scenario.robot, key), source, f"robot.{key}")
+    lo = _check_point(scenario.bounds.min, source, "bounds.min")
+    hi = _check_point(scenario.bounds.max, source, "bounds.max")
+    if not np.all(lo < hi):
+        raise ScenarioError(f"bounds.min {lo.tolist()} must be below bounds.max {hi.tolist()}",
+                            source=source, field="bounds")
+    _check_positive(scenario.goal_tolerance, source, "goal_tolerance")
+    _check_positive(scenario.time_limit, source, "time_limit")
+    for i, obstacle in enumerate(scenario.obstacles):
+        _check_obstacle(obstacle, source, f"obstacles[{i}]")
+    if len(scenario.start) != 3:
+        raise ScenarioError(f"expected [x, y, theta], got {len(scenario.start)} numbers",
+                            source=source, field="start")
+    _check_placement(scenario, scenario.start[:2], source, "start", robot.radius, lo, hi)
+    if not scenario.goals:
+        raise ScenarioError("at least one goal is required", source=source, field="goals")
+    for i, goal in enumerate(scenario.goals):
+        _check_point(goal, source, f"goals[{i}]")
+        _check_placement(scenario, goal, source, f"goals[{i}]", robot.radius, lo, hi)
+    if scenario.sensor is not None:
+        sensor = scenario.sensor
+        _check_positive(sensor.rate_hz, source, "sensor.rate_hz")
+        if not 0.0 < sensor.arrival_probability <= 1.0:
+            raise ScenarioError(f"must be in (0, 1], got {sensor.arrival_probability}",
+                                source=source, field="sensor.arrival_probability")
+        for key in ("noise_xy_m", "noise_theta_rad"):
+            if getattr(sensor, key) < 0:
+                raise ScenarioError(f"must not be negative, got {getattr(sensor, key)}",
+                                    source=source, field=f"sensor.{key}")
+
+
+def _check_obstacle(obstacle: Obstacle, source: str, field: str) -> None:
+    if (obstacle.polygon is None) == (obstacle.cylinder is None):
+        raise ScenarioError("needs exactly one of 'polygon' or 'cylinder'", source=source,
+                            field=field)
+    if obstacle.cylinder is not None:
+        _check_point(obstacle.cylinder.center, source, f"{field}.cylinder.center")
+        _check_positive(obstacle.cylinder.radius, source, f"{field}.cylinder.radius")
+        return
+    vertices = obstacle.polygon
+    if len(vertices) < 3:
+        raise ScenarioError(f"a polygon needs at least 3 vertices, got {len(vertices)}",
+                            source=source, field=f"{field}.polygon")
+    for j, vertex in enumerate(vertices):
+        _check_point(vertex, source, f"{field}.polygon[{j}]")
+    if shapely.MultiPoint(vertices).convex_hull.area <= 1e-12:
+        raise ScenarioError("the polygon has no area (its vertices are collinear)",
+                            source=source, field=f"{field}.polygon")
+    if not shapely.LinearRing(vertices).is_simple:
+        raise ScenarioError("the polygon intersects itself", source=source,
+                            field=f"{field}.polygon")
+
+
+def _check_placement(scenario, point, source, field, radius, lo, hi) -> None:
+    p = np.asarray(point, dtype=float)
+    if not np.all(np.isfinite(p)):
+        raise ScenarioError(f"must be finite, got {list(point)}", source=source, field=field)
+    if np.any(p < lo) or np.any(p > hi):
+        raise ScenarioError(f"{p.tolist()} is outside the bounds {lo.tolist()}..{hi.tolist()}",
+                            source=source, field=field)
+    distances = ObstacleSet(scenario.obstacles).signed_distance(p)[0]
+    for i, distance in enumerate(distances):
+        label = scenario.obstacles[i].name or f"obstacles[{i}]"
+        if distance <= 0:
+            raise ScenarioError(f"{p.tolist()} is inside obstacle {label}", source=source,
+                                field=field)
+        if distance < radius:
+            raise ScenarioError(
+                f"the robot (radius {radius} m) at {p.tolist()} overlaps obstacle {label} "
+                f"by {radius - distance:.3f} m", source=source, field=field)
+
+
+def _check_point(value, source: str, field: str) -> np.ndarray:
+    if len(value) != 2:
+        raise ScenarioError(f"expected [x, y], got {len(value)} numbers", source=source,
+                            field=field)
+    return np.asarray(value, dtype=float)
+
+
+def _check_positive(value, source: str, field: str) -> None:
+    if not (isinstance(value, (int, float)) and math.isfinite(value) and value > 0):
+        raise ScenarioError(f"must be a positive number, got {value}", source=source,
+                            field=field)

@@ -1,0 +1,68 @@
+"""Feeds a path to the local controller one waypoint at a time (SPEC §7)."""
+
+import math
+
+import numpy as np
+from pydrake.common.value import AbstractValue
+from pydrake.systems.framework import EventStatus, LeafSystem
+
+from drake_nav.planning import Path
+
+
+class WaypointSelector(LeafSystem):
+    """Passes one waypoint of the current path at a time as the local goal r.
+
+    Inputs ``path`` (abstract :class:`~drake_nav.planning.Path`) and ``tracked_pose``
+    [x, y, θ]: the applied reference q_v for a governed robot, the robot itself for an
+    ungoverned one. Every ``period`` s it advances to the next waypoint when the
+    tracked position is within ``tolerance`` (m) of the current one; the last waypoint
+    is the goal and is held. A new path resets it to the path's first waypoint after
+    the start.
+
+    Output ``local_goal`` [x, y, θ]: the waypoint, and the heading θ of the path
+    segment that arrives at it (rad, world frame; the tracked heading if the path has
+    no segment of non-zero length).
+    """
+
+    def __init__(self, tolerance: float, period: float = 1 / 40):
+        super().__init__()
+        self.tolerance = float(tolerance)
+        self._path_port = self.DeclareAbstractInputPort(
+            "path", AbstractValue.Make(Path(np.zeros((1, 2))))
+        )
+        self.DeclareVectorInputPort("tracked_pose", 3)
+        # State: (path, index of the current waypoint).
+        self._state = self.DeclareAbstractState(AbstractValue.Make((Path(np.zeros((1, 2))), 0)))
+        self.DeclareInitializationUnrestrictedUpdateEvent(self._update)
+        self.DeclarePeriodicUnrestrictedUpdateEvent(period, 0.0, self._update)
+        self.DeclareVectorOutputPort("local_goal", 3, self._calc_local_goal)
+
+    def current(self, context) -> tuple[Path, int]:
+        """(path, index of the current waypoint)."""
+        return context.get_abstract_state(self._state).get_value()
+
+    def _update(self, context, state):
+        path, index = self.current(context)
+        new_path = self._path_port.Eval(context)
+        if new_path != path:
+            path, index = new_path, min(1, len(new_path.waypoints) - 1)
+        elif index < len(path.waypoints) - 1:
+            tracked = self.get_input_port(1).Eval(context)[:2]
+            if np.linalg.norm(tracked - path.waypoints[index]) > self.tolerance:
+                return EventStatus.DidNothing()
+            index += 1
+        else:
+            return EventStatus.DidNothing()
+        state.get_mutable_abstract_state(self._state).set_value((path, index))
+        return EventStatus.Succeeded()
+
+    def _calc_local_goal(self, context, output):
+        path, index = self.current(context)
+        waypoints = path.waypoints
+        heading = self.get_input_port(1).Eval(context)[2]  # no segment: keep heading
+        for k in range(index, 0, -1):  # the last segment of non-zero length up to here
+            dx, dy = waypoints[k] - waypoints[k - 1]
+            if dx or dy:
+                heading = math.atan2(dy, dx)
+                break
+        output.SetFromVector([*waypoints[index], heading])

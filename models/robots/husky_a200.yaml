@@ -1,0 +1,9 @@
+# Clearpath Husky A200, the paper's robot (SPEC §2, paper §5).
+name: husky_a200
+footprint: [0.99, 0.67]    # length x width (m)
+radius: 0.60               # circumscribed radius of the footprint (m): the collision disk
+v_max: 1.0                 # |v| <= v_max (m/s)
+omega_max: 2.0             # |omega| <= omega_max (rad/s)
+wheel_radius: 0.1651       # (m)
+track: 0.555               # effective wheel separation (m)
+command_timeout: 0.25      # the Husky driver drops commands older than this (s)

@@ -1,0 +1,65 @@
+"""ObstacleSet's exact signed distances against shapely."""
+
+import numpy as np
+import pytest
+import shapely
+
+from drake_nav.geometry import ObstacleSet
+from drake_nav.scenario import Cylinder, Obstacle
+
+
+def _random_obstacles(rng, count=12):
+    obstacles = []
+    for _ in range(count):
+        center = rng.uniform(-8, 8, 2)
+        if rng.random() < 0.3:
+            obstacles.append(Obstacle(cylinder=Cylinder(center.tolist(), rng.uniform(0.1, 1.0))))
+            continue
+        # Star-shaped, generally non-convex polygons.
+        angles = np.sort(rng.uniform(0, 2 * np.pi, rng.integers(3, 9)))
+        radii = rng.uniform(0.3, 1.5, angles.size)
+        vertices = center + np.c_[radii * np.cos(angles), radii * np.sin(angles)]
+        if shapely.Polygon(vertices).is_valid and shapely.Polygon(vertices).area > 1e-3:
+            obstacles.append(Obstacle(polygon=vertices.tolist()))
+    return obstacles
+
+
+def test_signed_distance_and_closest_points_match_shapely():
+    rng = np.random.default_rng(3)
+    obstacles = _random_obstacles(rng)
+    points = rng.uniform(-10, 10, (400, 2))
+    distance, closest = ObstacleSet(obstacles).signed_distance_and_closest(points)
+    for j, obstacle in enumerate(obstacles):
+        if obstacle.cylinder is not None:
+            c, r = np.array(obstacle.cylinder.center), obstacle.cylinder.radius
+            expected = np.linalg.norm(points - c, axis=1) - r
+        else:
+            polygon = obstacle.shape()
+            boundary = polygon.exterior
+            expected = shapely.distance(boundary, shapely.points(points))
+            expected = np.where(shapely.contains(polygon, shapely.points(points)), -expected,
+                                expected)
+        np.testing.assert_allclose(distance[:, j], expected, atol=1e-9)
+        # The closest point is on the boundary, at |distance| from the point.
+        np.testing.assert_allclose(np.linalg.norm(closest[:, j] - points, axis=1),
+                                   np.abs(expected), atol=1e-9)
+
+
+def test_clearance_of_a_disk():
+    cube = Obstacle(polygon=[[-1, -1], [1, -1], [1, 1], [-1, 1]])
+    pillar = Obstacle(cylinder=Cylinder([5.0, 0.0], 0.5))
+    obstacles = ObstacleSet([cube, pillar])
+    clearance = obstacles.clearance([[3.0, 0.0], [1.6, 0.0], [0.0, 0.0]], radius=0.6)
+    # nearest: the pillar (1.5 m) for the first point, the cube for the others.
+    np.testing.assert_allclose(clearance, [0.9, 0.0, -1.6], atol=1e-12)
+
+
+def test_no_obstacles_means_infinite_clearance():
+    assert ObstacleSet([]).clearance([[0.0, 0.0]], 0.5)[0] == np.inf
+
+
+@pytest.mark.parametrize("point, expected", [([0.0, 0.0], -1.0), ([1.0, 0.5], 0.0),
+                                             ([3.0, 0.0], 2.0)])
+def test_polygon_sign(point, expected):
+    square = ObstacleSet([Obstacle(polygon=[[-1, -1], [1, -1], [1, 1], [-1, 1]])])
+    assert square.signed_distance([point])[0, 0] == pytest.approx(expected)
