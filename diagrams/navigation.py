@@ -20,12 +20,25 @@ from drake_nav.planning import StraightLinePlanner
 from drake_nav.scenario import Scenario
 from drake_nav.systems import GoalSequencer, PlannerSystem, PolarStabilizer, WaypointSelector
 
-PLANNERS = {"direct": StraightLinePlanner}
-CONTROLLERS = ("pd",)
+#: Planner factories: scenario -> object with ``plan(start_xy, goal_xy) -> Path``.
+PLANNERS = {"direct": lambda scenario: StraightLinePlanner()}
+CONTROL_PERIOD = 1 / 40  # s: the paper's 40 Hz governor; every discrete system runs at it
+
+
+def _wire_pd(builder, scenario, pose, selector):
+    """pd: the stabilizer tracks the waypoint itself, and the robot must reach it.
+    Returns the port of the reference the stabilizer tracks."""
+    builder.Connect(pose, selector.GetInputPort("tracked_pose"))
+    return selector.GetOutputPort("local_goal")
+
+
+#: Controller wiring: (builder, scenario, pose port, waypoint selector) -> the port of
+#: the reference q_v the stabilizer tracks. Each also connects the selector's
+#: ``tracked_pose``.
+CONTROLLERS = {"pd": _wire_pd}
 METHODS = tuple(
     c if p == "direct" else f"{p}+{c}" for p in PLANNERS for c in CONTROLLERS
 )
-CONTROL_PERIOD = 1 / 40  # s: the paper's 40 Hz governor; every discrete system runs at it
 
 
 def parse_method(method: str) -> tuple[str, str]:
@@ -57,7 +70,7 @@ def MakeNavigationDiagram(
         GoalSequencer(scenario.goals, 0.5 * scenario.goal_tolerance, CONTROL_PERIOD),
     )
     planner = builder.AddNamedSystem(
-        "planner", PlannerSystem(PLANNERS[planner_name](), CONTROL_PERIOD)
+        "planner", PlannerSystem(PLANNERS[planner_name](scenario), CONTROL_PERIOD)
     )
     selector = builder.AddNamedSystem(
         "waypoint_selector", WaypointSelector(scenario.goal_tolerance, CONTROL_PERIOD)
@@ -70,9 +83,7 @@ def MakeNavigationDiagram(
     builder.Connect(pose, stabilizer.GetInputPort("pose"))
     builder.Connect(stabilizer.GetOutputPort("command"), station.GetInputPort("command"))
 
-    # pd: the stabilizer tracks the waypoint itself, and the robot must reach it.
-    builder.Connect(pose, selector.GetInputPort("tracked_pose"))
-    reference = selector.GetOutputPort("local_goal")
+    reference = CONTROLLERS[controller](builder, scenario, pose, selector)
     builder.Connect(reference, stabilizer.GetInputPort("reference"))
 
     for name, port in (

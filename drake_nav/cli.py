@@ -28,6 +28,7 @@ def main(argv: list[str] | None = None) -> int:
     parser = _Parser(prog="drake-nav", description=__doc__.splitlines()[0])
     commands = parser.add_subparsers(dest="command", required=True, parser_class=_Parser)
     _add_simulate(commands)
+    _add_bench(commands)
     try:
         args = parser.parse_args(argv)
         return args.run(args)
@@ -81,6 +82,21 @@ def _simulate(args) -> int:
     _write_json(summary, args.json)
     success = summary["reached_goal"] and summary["constraint_violations"] == 0
     return 1 if args.require_success and not success else 0
+
+
+def _add_bench(commands) -> None:
+    from drake_nav import bench
+
+    if not bench.SUBJECTS:
+        return
+    p = commands.add_parser("bench", help="run a benchmark and report it")
+    subjects = p.add_subparsers(dest="subject", required=True, parser_class=_Parser)
+    for name in bench.SUBJECTS:
+        sub = subjects.add_parser(name, help=bench.load(name).__doc__.splitlines()[0])
+        bench.load(name).add_arguments(sub)
+        sub.add_argument("--json", type=Path, default=None, help="write the result here")
+        sub.set_defaults(run=lambda args: _write_json(bench.load(args.subject).run(args),
+                                                     args.json) or 0)
 
 
 def _write_json(data: dict, path: Path | None) -> None:

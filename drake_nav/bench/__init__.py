@@ -1,0 +1,17 @@
+"""Benchmarks: ``drake-nav bench SUBJECT [--json FILE]`` (SPEC §10-11).
+
+Each subject is a module of this package with ``add_arguments(parser)`` and
+``run(args) -> dict`` (the JSON written by ``--json``); :data:`SUBJECTS` maps the
+subject's name to its module. Benchmarks compare peers side by side in one run and
+report ratios as well as times, since the machine may be shared.
+"""
+
+import importlib
+
+#: subject name -> module name in this package.
+SUBJECTS: dict[str, str] = {}
+
+
+def load(subject: str):
+    """The module of a benchmark subject."""
+    return importlib.import_module(f"drake_nav.bench.{SUBJECTS[subject]}")
