@@ -1,0 +1,128 @@
+"""The BARN benchmark worlds (Perille et al. 2020) as scenarios (SPEC §11).
+
+The file (``shared/benchmarks/barn/barn_dev.json``) lists, per world, the cylinders
+(r = 0.075 m, the walls included), the challenge's start pose and goal, and the length
+of the reference path. Each world becomes a :class:`~drake_nav.scenario.Scenario` with
+the Jackal, every cylinder modelled (the planner gets polygonal outer approximations of
+them, the governor the exact cylinders), the success radius as the goal tolerance and
+the timeout as the time limit.
+
+The workspace bounds: the worlds are a 4.5 × 10 m field walled on three sides,
+x ∈ [−4.5, 0], open towards the goal at y = 13 m. The bounds leave 1.5 m around the
+field's walls and the goal, so they never bind before a wall does.
+"""
+
+import dataclasses as dc
+import json
+import math
+from pathlib import Path
+
+import numpy as np
+
+from drake_nav.errors import InputError
+from drake_nav.scenario import Bounds, Cylinder, Obstacle, RobotChoice, Scenario, validate_scenario
+
+BOUNDS = Bounds(min=[-6.0, -1.5], max=[1.5, 14.5])
+V_REFERENCE = 2.0  # m/s: t_opt = reference_path_length / V_REFERENCE (SPEC §11)
+
+
+@dc.dataclass
+class BarnWorld:
+    """One world: its index in BARN, its scenario and its reference path length (m)."""
+
+    index: int
+    scenario: Scenario
+    reference_path_length: float
+
+
+@dc.dataclass
+class BarnRules:
+    """The challenge's rules: success radius (m) and timeout (s)."""
+
+    success_radius: float
+    timeout: float
+
+
+def load_barn_worlds(path) -> tuple[BarnRules, list[BarnWorld]]:
+    """Reads a BARN worlds file; every problem is an InputError naming the field."""
+    path = Path(path)
+    source = str(path)
+    try:
+        data = json.loads(path.read_text())
+    except FileNotFoundError:
+        raise InputError("file not found", source=source) from None
+    except (OSError, UnicodeDecodeError, json.JSONDecodeError) as error:
+        raise InputError(f"not a JSON file ({error})", source=source) from None
+    if not isinstance(data, dict) or not isinstance(data.get("worlds"), list):
+        raise InputError("expected an object with a 'worlds' list", source=source)
+    rules = BarnRules(
+        success_radius=_positive(data, "success_radius_m", source, ""),
+        timeout=_positive(data, "timeout_s", source, ""),
+    )
+    worlds = [_world(entry, rules, source, f"worlds[{i}]")
+              for i, entry in enumerate(data["worlds"])]
+    return rules, worlds
+
+
+def barn_metric(success: bool, time_s: float, reference_path_length: float) -> float:
+    """success · t_opt / clip(t, 2 t_opt, 8 t_opt) with t_opt = L / 2 m/s (at most 0.5)."""
+    if not success:
+        return 0.0
+    t_opt = reference_path_length / V_REFERENCE
+    return t_opt / float(np.clip(time_s, 2 * t_opt, 8 * t_opt))
+
+
+def _world(entry, rules: BarnRules, source: str, field: str) -> BarnWorld:
+    if not isinstance(entry, dict):
+        raise InputError("expected an object", source=source, field=field)
+    radius = _positive(entry, "cylinder_radius", source, field)
+    centers = _points(entry, "cylinders", source, field)
+    start = _numbers(entry, "start", 3, source, field)
+    goal = _numbers(entry, "goal", 2, source, field)
+    index = entry.get("index")
+    if not isinstance(index, int):
+        raise InputError("expected an integer", source=source, field=f"{field}.index")
+    scenario = Scenario(
+        name=f"barn_{index}",
+        robot=RobotChoice(model="jackal"),
+        bounds=dc.replace(BOUNDS),
+        start=start,
+        goals=[goal],
+        obstacles=[Obstacle(cylinder=Cylinder(list(c), radius)) for c in centers],
+        goal_tolerance=rules.success_radius,
+        time_limit=rules.timeout,
+    )
+    validate_scenario(scenario, source=f"{source}: {field}")
+    return BarnWorld(index, scenario, _positive(entry, "reference_path_length", source, field))
+
+
+def _positive(entry: dict, key: str, source: str, field: str) -> float:
+    value = entry.get(key)
+    if isinstance(value, bool) or not isinstance(value, (int, float)) or not (
+            math.isfinite(value) and value > 0):
+        raise InputError(f"must be a positive number, got {value!r}", source=source,
+                         field=f"{field}.{key}" if field else key)
+    return float(value)
+
+
+def _numbers(entry: dict, key: str, size: int, source: str, field: str) -> list[float]:
+    value = entry.get(key)
+    ok = isinstance(value, list) and len(value) == size and all(
+        isinstance(v, (int, float)) and not isinstance(v, bool) and math.isfinite(v)
+        for v in value)
+    if not ok:
+        raise InputError(f"expected {size} finite numbers, got {value!r}"[:120], source=source,
+                         field=f"{field}.{key}")
+    return [float(v) for v in value]
+
+
+def _points(entry: dict, key: str, source: str, field: str) -> np.ndarray:
+    value = entry.get(key)
+    try:
+        points = np.array(value, dtype=float)
+    except (TypeError, ValueError):
+        points = np.empty(0)
+    if points.ndim != 2 or points.shape[1] != 2 or not np.isfinite(points).all():
+        raise InputError("expected a list of finite [x, y] pairs", source=source,
+                         field=f"{field}.{key}")
+    return points
