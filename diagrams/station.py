@@ -12,16 +12,23 @@ Ports, identical for the simulated and the hardware station:
 from pydrake.systems.framework import Diagram, DiagramBuilder
 
 from drake_nav.scenario import Scenario
-from drake_nav.systems import UnicyclePlant
+from drake_nav.systems import LaggedUnicyclePlant, UnicyclePlant
+
+#: Simulated plants: ``kinematic`` is eq. (7) with saturation (the governor's own model);
+#: ``realistic`` adds the base's velocity lag and acceleration limits.
+PLANTS = {"kinematic": UnicyclePlant, "realistic": LaggedUnicyclePlant}
 
 
-def MakeRobotStation(scenario: Scenario, *, hardware: bool = False) -> Diagram:
-    """The simulated robot (``hardware=False``) or the robot over LCM (``hardware=True``)."""
+def MakeRobotStation(
+    scenario: Scenario, *, hardware: bool = False, plant: str = "kinematic"
+) -> Diagram:
+    """The simulated robot (``hardware=False``, with the ``plant`` model of PLANTS) or
+    the robot over LCM (``hardware=True``)."""
     if hardware:
         raise NotImplementedError("the hardware station (Husky LCM bridge) is not built yet")
     builder = DiagramBuilder()
     plant = builder.AddNamedSystem(
-        "plant", UnicyclePlant(scenario.robot_model, initial_pose=scenario.start)
+        "plant", PLANTS[plant](scenario.robot_model, initial_pose=scenario.start)
     )
     builder.ExportInput(plant.get_input_port(), "command")
     for name in ("pose", "velocity", "wheel_speeds"):

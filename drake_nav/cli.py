@@ -53,6 +53,9 @@ def _add_simulate(commands) -> None:
     p.add_argument("--method", default="pd", choices=METHODS)
     p.add_argument("--no-unmodelled", action="store_true",
                    help="remove the unmodelled obstacles from the world")
+    p.add_argument("--plant", default="kinematic", choices=("kinematic", "realistic"),
+                   help="the simulated base: eq. (7), or with velocity lag and "
+                        "acceleration limits")
     p.add_argument("--time-limit", type=float, default=None,
                    help="simulated seconds before giving up (default: the scenario's)")
     p.add_argument("--plots", type=Path, default=None, help="write the paper's figures here")
@@ -73,6 +76,7 @@ def _simulate(args) -> int:
     result = simulate(
         scenario, args.method,
         include_unmodelled=not args.no_unmodelled, time_limit=args.time_limit,
+        plant=args.plant,
     )
     summary = result.summary
     if args.plots is not None:

@@ -46,7 +46,10 @@ class RobotModel:
 
     Inputs are limited symmetrically: |v| ≤ v_max (m/s), |ω| ≤ omega_max (rad/s).
     ``radius`` is the circumscribed radius of the footprint (m), the disk used for
-    every collision check; ``footprint`` is length × width (m).
+    every collision check; ``footprint`` is length × width (m). The realistic plant
+    (:class:`~drake_nav.systems.LaggedUnicyclePlant`) also uses the acceleration limits
+    ``accel_max`` (m/s²), ``alpha_max`` (rad/s²) and the time constant ``velocity_lag``
+    (s) of the base's first-order velocity response.
     """
 
     name: str = ""
@@ -57,6 +60,9 @@ class RobotModel:
     wheel_radius: float = 0.0
     track: float = 0.0
     command_timeout: float = 0.25
+    accel_max: float = 3.0
+    alpha_max: float = 6.0
+    velocity_lag: float = 0.1
 
     @property
     def input_limits(self) -> np.ndarray:
@@ -208,7 +214,8 @@ def load_robot_model(name: str) -> RobotModel:
         )
     path = ROBOTS_DIR / f"{name}.yaml"
     model = _load_typed(path, RobotModel)
-    for key in ("radius", "v_max", "omega_max", "wheel_radius", "track", "command_timeout"):
+    for key in ("radius", "v_max", "omega_max", "wheel_radius", "track", "command_timeout",
+                "accel_max", "alpha_max", "velocity_lag"):
         _check_positive(getattr(model, key), str(path), key)
     _check_point(model.footprint, str(path), "footprint")
     return model

@@ -39,14 +39,16 @@ def simulate(
     *,
     include_unmodelled: bool = True,
     time_limit: float | None = None,
+    plant: str = "kinematic",
 ) -> SimulationResult:
     """Simulates ``method`` on ``scenario`` until every goal is reached (as the robot
     believes) or ``time_limit`` (default: the scenario's) passes, and scores the run
     from the true state. ``include_unmodelled=False`` removes the unmodelled obstacles
-    from the world (the paper's Table 1 without "*")."""
+    from the world (the paper's Table 1 without "*"); ``plant`` is ``kinematic`` (eq. 7)
+    or ``realistic`` (velocity lag and acceleration limits)."""
     if not include_unmodelled:
         scenario = scenario.without_unmodelled()
-    diagram = MakeNavigationDiagram(scenario, method)
+    diagram = MakeNavigationDiagram(scenario, method, plant=plant)
     simulator = Simulator(diagram)
     context = simulator.get_mutable_context()
     goals = diagram.GetSubsystemByName("goal_sequencer")

@@ -10,6 +10,12 @@ def _clip(value, limit):
     return min(max(value, -limit), limit)
 
 
+def wheel_speeds(robot, v, omega):
+    """[φ̇_r, φ̇_l] (rad/s) of the base moving at (v, ω)."""
+    half_track = 0.5 * robot.track
+    return np.array([v + omega * half_track, v - omega * half_track]) / robot.wheel_radius
+
+
 @TemplateSystem.define("UnicyclePlant_", T_list=[float, AutoDiffXd])
 def UnicyclePlant_(T):
     class Impl(LeafSystem_[T]):
@@ -53,12 +59,7 @@ def UnicyclePlant_(T):
             output.SetFromVector(self.applied_velocity(context))
 
         def _calc_wheel_speeds(self, context, output):
-            v, omega = self.applied_velocity(context)
-            half_track = 0.5 * self.robot.track
-            output.SetFromVector(
-                np.array([v + omega * half_track, v - omega * half_track])
-                / self.robot.wheel_radius
-            )
+            output.SetFromVector(wheel_speeds(self.robot, *self.applied_velocity(context)))
 
     return Impl
 

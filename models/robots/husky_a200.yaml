@@ -7,3 +7,6 @@ omega_max: 2.0             # |omega| <= omega_max (rad/s)
 wheel_radius: 0.1651       # (m)
 track: 0.555               # effective wheel separation (m)
 command_timeout: 0.25      # the Husky driver drops commands older than this (s)
+accel_max: 3.0             # (m/s^2), the realistic plant only
+alpha_max: 6.0             # (rad/s^2), the realistic plant only
+velocity_lag: 0.1          # time constant of the base's velocity response (s), assumed

@@ -10,3 +10,6 @@ omega_max: 2.0             # (rad/s), see above
 wheel_radius: 0.098        # (m)
 track: 0.37                # (m)
 command_timeout: 0.25      # (s)
+accel_max: 4.0             # (m/s^2), assumed; the realistic plant only
+alpha_max: 8.0             # (rad/s^2), assumed; the realistic plant only
+velocity_lag: 0.1          # (s), assumed
