@@ -4,16 +4,21 @@ A method is ``[PLANNER+]CONTROLLER``: the planner is ``veshp`` or, when omitted,
 straight line to each goal; the controller is ``pd`` (the polar stabilizer alone,
 driven to each waypoint in turn — the paper's "PD" baseline) or ``erg``.
 
-Named subsystems (``diagram.GetSubsystemByName``): ``station``, ``goal_sequencer``,
-``planner``, ``waypoint_selector``, ``stabilizer``, and the loggers ``pose_log`` (the
-station's pose), ``command_log`` (the stabilizer's unsaturated command) and
-``reference_log`` (the reference the stabilizer tracks), all sampled every
-``log_period`` s.
+Named subsystems (``diagram.GetSubsystemByName``): ``station``, ``ekf``,
+``goal_sequencer``, ``planner``, ``waypoint_selector``, ``stabilizer``, and the loggers
+``pose_log`` (the station's pose), ``estimate_log`` (the ekf's q̂), ``command_log`` (the
+stabilizer's unsaturated command) and ``reference_log`` (the reference the stabilizer
+tracks), all sampled every ``log_period`` s.
+
+The loop is closed on the estimate (paper Fig. 2): the goal sequencer, planner,
+waypoint selector, controller and stabilizer read the ekf's ``estimated_pose``, never
+the station's ``pose``, which only the loggers (the referee) read.
 """
 
 from pydrake.systems.framework import Diagram, DiagramBuilder
 from pydrake.systems.primitives import LogVectorOutput
 
+from diagrams.estimation import AddPoseEstimator
 from diagrams.station import MakeRobotStation
 from drake_nav.errors import InputError
 from drake_nav.planning import StraightLinePlanner
@@ -56,12 +61,17 @@ def MakeNavigationDiagram(
     *,
     hardware: bool = False,
     log_period: float = 0.01,
+    seed: int = 0,
 ) -> Diagram:
-    """The closed loop of ``method`` on ``scenario``; logs at 1/``log_period`` Hz."""
+    """The closed loop of ``method`` on ``scenario``; logs at 1/``log_period`` Hz;
+    ``seed`` seeds the simulated pose sensor."""
     planner_name, controller = parse_method(method)
     builder = DiagramBuilder()
-    station = builder.AddNamedSystem("station", MakeRobotStation(scenario, hardware=hardware))
-    pose = station.GetOutputPort("pose")
+    station = builder.AddNamedSystem(
+        "station", MakeRobotStation(scenario, hardware=hardware, seed=seed))
+    true_pose = station.GetOutputPort("pose")  # for the loggers only
+    ekf = AddPoseEstimator(builder, scenario, station, CONTROL_PERIOD)
+    pose = ekf.GetOutputPort("estimated_pose")  # what the stack reads
 
     # The robot is where the controller believes it is within this radius, so it
     # advances once within half the scoring tolerance of the goal.
@@ -87,7 +97,8 @@ def MakeNavigationDiagram(
     builder.Connect(reference, stabilizer.GetInputPort("reference"))
 
     for name, port in (
-        ("pose_log", pose),
+        ("pose_log", true_pose),
+        ("estimate_log", pose),
         ("command_log", stabilizer.GetOutputPort("command")),
         ("reference_log", reference),
     ):

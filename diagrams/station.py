@@ -6,16 +6,23 @@ Ports, identical for the simulated and the hardware station:
 * output ``pose``: the robot's pose [x, y, θ] in the world frame (m, rad); in
   simulation this is the true state, used for scoring and logging;
 * output ``velocity``: the applied, saturated [v, ω];
-* output ``wheel_speeds``: [φ̇_r, φ̇_l] (rad/s).
+* output ``wheel_speeds``: [φ̇_r, φ̇_l] (rad/s);
+* output ``pose_measurement``: [x, y, θ, t_measured, valid], the last pose sample
+  (world frame, m, rad), the time it was taken (s, the diagram's clock) and valid = 1
+  if it can be used; a sample that does not arrive leaves it unchanged. In simulation
+  a :class:`~drake_nav.estimation.PoseSensor` (the scenario's ``sensor``, seeded by
+  ``seed``) makes it from the true pose;
+* output ``pose_measurement_covariance``: its covariance R (3×3, row-major).
 """
 
 from pydrake.systems.framework import Diagram, DiagramBuilder
 
+from drake_nav.estimation import PoseSensor, scenario_sensor
 from drake_nav.scenario import Scenario
 from drake_nav.systems import UnicyclePlant
 
 
-def MakeRobotStation(scenario: Scenario, *, hardware: bool = False) -> Diagram:
+def MakeRobotStation(scenario: Scenario, *, hardware: bool = False, seed: int = 0) -> Diagram:
     """The simulated robot (``hardware=False``) or the robot over LCM (``hardware=True``)."""
     if hardware:
         raise NotImplementedError("the hardware station (Husky LCM bridge) is not built yet")
@@ -26,6 +33,10 @@ def MakeRobotStation(scenario: Scenario, *, hardware: bool = False) -> Diagram:
     builder.ExportInput(plant.get_input_port(), "command")
     for name in ("pose", "velocity", "wheel_speeds"):
         builder.ExportOutput(plant.GetOutputPort(name), name)
+    sensor = builder.AddNamedSystem("pose_sensor", PoseSensor(scenario_sensor(scenario), seed))
+    builder.Connect(plant.GetOutputPort("pose"), sensor.get_input_port())
+    for name in ("pose_measurement", "pose_measurement_covariance"):
+        builder.ExportOutput(sensor.GetOutputPort(name), name)
     station = builder.Build()
     station.set_name("station")
     return station

@@ -53,6 +53,8 @@ def _add_simulate(commands) -> None:
     p.add_argument("--method", default="pd", choices=METHODS)
     p.add_argument("--no-unmodelled", action="store_true",
                    help="remove the unmodelled obstacles from the world")
+    p.add_argument("--seed", type=int, default=0,
+                   help="seed of the simulated pose sensor's noise and drops (default 0)")
     p.add_argument("--time-limit", type=float, default=None,
                    help="simulated seconds before giving up (default: the scenario's)")
     p.add_argument("--plots", type=Path, default=None, help="write the paper's figures here")
@@ -70,9 +72,12 @@ def _simulate(args) -> int:
     scenario = load_scenario(args.scenario)
     if args.time_limit is not None and not args.time_limit > 0:
         raise InputError(f"must be positive, got {args.time_limit}", field="--time-limit")
+    if args.seed < 0:
+        raise InputError(f"must not be negative, got {args.seed}", field="--seed")
     result = simulate(
         scenario, args.method,
         include_unmodelled=not args.no_unmodelled, time_limit=args.time_limit,
+        seed=args.seed,
     )
     summary = result.summary
     if args.plots is not None:

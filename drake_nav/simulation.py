@@ -21,7 +21,8 @@ class SimulationResult:
 
     ``times`` (T,) s; ``poses`` (T, 3) true pose; ``commands`` (T, 2) the stabilizer's
     unsaturated [v, ω]; ``references`` (T, 3) the reference it tracked; ``paths`` the
-    planned paths, in order.
+    planned paths, in order; ``estimates`` (T, 3) the ekf's q̂ (θ wrapped);
+    ``measurement_counts`` the ekf's {"accepted", "gated", "invalid"} at the end.
     """
 
     scenario: Scenario
@@ -31,6 +32,8 @@ class SimulationResult:
     commands: np.ndarray
     references: np.ndarray
     paths: list[Path]
+    estimates: np.ndarray | None = None
+    measurement_counts: dict | None = None
 
 
 def simulate(
@@ -39,14 +42,16 @@ def simulate(
     *,
     include_unmodelled: bool = True,
     time_limit: float | None = None,
+    seed: int = 0,
 ) -> SimulationResult:
     """Simulates ``method`` on ``scenario`` until every goal is reached (as the robot
     believes) or ``time_limit`` (default: the scenario's) passes, and scores the run
     from the true state. ``include_unmodelled=False`` removes the unmodelled obstacles
-    from the world (the paper's Table 1 without "*")."""
+    from the world (the paper's Table 1 without "*"). ``seed`` seeds the pose sensor's
+    noise and drops: the same seed gives the same run."""
     if not include_unmodelled:
         scenario = scenario.without_unmodelled()
-    diagram = MakeNavigationDiagram(scenario, method)
+    diagram = MakeNavigationDiagram(scenario, method, seed=seed)
     simulator = Simulator(diagram)
     context = simulator.get_mutable_context()
     goals = diagram.GetSubsystemByName("goal_sequencer")
@@ -68,14 +73,19 @@ def simulate(
         return diagram.GetSubsystemByName(name).FindLog(context)
 
     times = log("pose_log").sample_times()
-    poses, commands, references = (
-        log(name).data().T for name in ("pose_log", "command_log", "reference_log")
+    poses, commands, references, estimates = (
+        log(name).data().T
+        for name in ("pose_log", "command_log", "reference_log", "estimate_log")
     )
     planner = diagram.GetSubsystemByName("planner")
     paths = list(planner.planned_paths(planner.GetMyContextFromRoot(context)))
     summary = score_run(
         scenario, method, times, poses, commands,
-        planned_lengths=[p.length for p in paths], wall_time_s=wall_time,
+        planned_lengths=[p.length for p in paths], estimates=estimates,
+        wall_time_s=wall_time,
     )
     summary["time_s"] = float(context.get_time())
-    return SimulationResult(scenario, summary, times, poses, commands, references, paths)
+    ekf = diagram.GetSubsystemByName("ekf")
+    counts = ekf.measurement_counts(ekf.GetMyContextFromRoot(context))
+    return SimulationResult(scenario, summary, times, poses, commands, references, paths,
+                            estimates, counts)

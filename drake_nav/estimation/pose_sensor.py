@@ -1,0 +1,80 @@
+"""The simulated pose sensor: a camera reading AprilTags at 60 Hz, losing frames."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from pydrake.systems.framework import BasicVector, EventStatus, LeafSystem
+
+from drake_nav.errors import InputError
+from drake_nav.scenario import SensorConfig
+from drake_nav.systems.polar_stabilizer import wrap_angle
+
+#: The sensor's output before its first delivered sample: no pose, never taken, invalid.
+NO_MEASUREMENT = (0.0, 0.0, 0.0, -math.inf, 0.0)
+
+
+def scenario_sensor(scenario) -> SensorConfig:
+    """The scenario's ``sensor``; without one, a perfect sensor (:class:`SensorConfig`'s
+    defaults: 60 Hz, every sample delivered, no noise), so that the shipped scenarios,
+    which describe the paper's lab runs, behave as if the pose were known. The filter
+    still runs (with its variance floor on R and its process noise) and the loop is
+    still closed on its estimate."""
+    return scenario.sensor if scenario.sensor is not None else SensorConfig()
+
+
+def measurement_covariance(config: SensorConfig) -> np.ndarray:
+    """R = diag(σ_xy², σ_xy², σ_θ²) (m², m², rad²) of a sensor, 3×3."""
+    return np.diag([config.noise_xy_m**2, config.noise_xy_m**2, config.noise_theta_rad**2])
+
+
+class PoseSensor(LeafSystem):
+    """Samples the true pose every 1/``config.rate_hz`` s (from t = 0), adds Gaussian
+    noise (σ = ``noise_xy_m`` on x and y, ``noise_theta_rad`` on θ, independent) and
+    delivers the sample with probability ``arrival_probability``.
+
+    Input ``pose``: the true pose [x, y, θ] (world frame, m, rad).
+    Output ``pose_measurement`` [x, y, θ, t_measured, valid]: the last delivered sample
+    (θ wrapped to (−π, π], as a camera reports it), the time it was taken (s) and
+    valid = 1; a lost sample leaves it unchanged. Before the first delivery it is
+    :data:`NO_MEASUREMENT` (t_measured = −inf, valid = 0).
+    Output ``pose_measurement_covariance``: R row-major (9), constant.
+
+    Randomness is counter-based: sample k draws from ``numpy.random.default_rng((seed,
+    k))``, so a run is reproducible from ``seed`` alone, whatever else the diagram does
+    and however its context is copied.
+    """
+
+    def __init__(self, config: SensorConfig = SensorConfig(), seed: int = 0):
+        super().__init__()
+        if not (isinstance(seed, (int, np.integer)) and seed >= 0):
+            raise InputError(f"must be a non-negative integer, got {seed!r}", field="seed")
+        self.config = config
+        self.seed = int(seed)
+        self.period = 1.0 / config.rate_hz
+        self._std = np.array([config.noise_xy_m, config.noise_xy_m, config.noise_theta_rad])
+        self._covariance = measurement_covariance(config).ravel()
+        self.DeclareVectorInputPort("pose", 3)
+        self._measurement = self.DeclareDiscreteState(BasicVector(np.array(NO_MEASUREMENT)))
+        self._count = self.DeclareDiscreteState(1)  # samples taken so far
+        self.DeclarePeriodicDiscreteUpdateEvent(self.period, 0.0, self._sample)
+        self.DeclareStateOutputPort("pose_measurement", self._measurement)
+        self.DeclareVectorOutputPort(
+            "pose_measurement_covariance", 9,
+            lambda context, output: output.SetFromVector(self._covariance),
+            prerequisites_of_calc={self.nothing_ticket()},
+        )
+
+    def _sample(self, context, discrete_state):
+        k = int(context.get_discrete_state(self._count).GetAtIndex(0))
+        discrete_state.get_mutable_vector(self._count).SetAtIndex(0, k + 1)
+        rng = np.random.default_rng((self.seed, k))
+        noise = rng.standard_normal(3) * self._std
+        if rng.random() >= self.config.arrival_probability:
+            return EventStatus.Succeeded()  # lost: the last sample stays
+        z = self.get_input_port(0).Eval(context) + noise
+        z[2] = wrap_angle(z[2])
+        discrete_state.get_mutable_vector(self._measurement).SetFromVector(
+            [*z, context.get_time(), 1.0])
+        return EventStatus.Succeeded()
