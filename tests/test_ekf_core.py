@@ -38,7 +38,8 @@ def _monte_carlo(filter_noise, truth_noise, runs=100, steps=360, arrival=0.3, se
         P = P0.copy()
         phase = rng.uniform(0, 2 * math.pi)
         for k in range(steps):
-            u = np.array([0.8 + 0.2 * math.sin(0.5 * k * DT + phase), 1.5 * math.cos(k * DT + phase)])
+            s = k * DT + phase
+            u = np.array([0.8 + 0.2 * math.sin(0.5 * s), 1.5 * math.cos(s)])
             u_true = u + rng.standard_normal(2) * density / math.sqrt(DT)
             q_true, _ = unicycle_step(q_true, u_true, DT)
             q_true[:2] += rng.standard_normal(2) * truth_noise.position * math.sqrt(DT)
@@ -158,7 +159,8 @@ def test_unicycle_step_is_the_exact_arc_and_its_jacobian():
     q0, u, dt = np.array([0.3, -0.2, 0.4]), (0.9, 1.7), 0.2
     q_fine = q0.copy()
     for _ in range(20000):  # fine Euler integration of paper eq. (7)
-        q_fine += dt / 20000 * np.array([u[0] * math.cos(q_fine[2]), u[0] * math.sin(q_fine[2]), u[1]])
+        theta = q_fine[2]
+        q_fine += dt / 20000 * np.array([u[0] * math.cos(theta), u[0] * math.sin(theta), u[1]])
     q1, F = unicycle_step(q0, u, dt)
     np.testing.assert_allclose(q1, q_fine, atol=1e-5)
     np.testing.assert_allclose(unicycle_step(q0, (0.9, 0.0), dt)[0],

@@ -16,10 +16,11 @@ Process noise (:class:`ProcessNoise`): the robot's true velocities differ from t
 ones by white noise of spectral density diag(σ_v², σ_ω²), plus an isotropic position
 random walk σ_p (lateral slip of a skid-steer base), so that
 
-    Q = (B(θ) diag(σ_v², σ_ω²) B(θ)ᵀ + diag(σ_p², σ_p², 0)) dt,   B(θ) = [[cos θ, 0], [sin θ, 0], [0, 1]].
+    Q = (B(θ) diag(σ_v², σ_ω²) B(θ)ᵀ + diag(σ_p², σ_p², 0)) dt,
+    B(θ) = [[cos θ, 0], [sin θ, 0], [0, 1]].
 
 Defaults σ_v = 0.05 m/s/√Hz, σ_ω = 0.05 rad/s/√Hz, σ_p = 0.01 m/√s: without a
-measurement for 1 s at 1 m/s the position standard deviation grows by about 6 cm and the
+measurement for 1 s at 1 m/s the position standard deviation grows by about 5 cm and the
 heading's by 0.05 rad, the dead-reckoning drift of a Husky's wheel odometry on a flat
 site (a few per cent of the distance), so that sparse measurements widen the governor's
 margin at a realistic pace. The simulated plant follows its commands exactly, so in

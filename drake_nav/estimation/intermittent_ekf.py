@@ -44,7 +44,9 @@ class IntermittentEkf(LeafSystem):
     ``measurement_counts`` [accepted, gated, invalid].
 
     Without measurements P grows with the process noise, so ``position_std`` tells the
-    governor how far to widen its obstacle margin.
+    governor how far to widen its obstacle margin. The filter never re-initialises
+    itself: an estimate that has diverged beyond the gate shows as a growing ``gated``
+    count (the gate reopens only as P grows).
     """
 
     def __init__(
@@ -102,7 +104,8 @@ class IntermittentEkf(LeafSystem):
     def _update(self, context, discrete_state):
         t = context.get_time()
         q, P = self._get(context, self._q), self._get(context, self._P).reshape(3, 3)
-        (t_filter, t_seen), counts = self._get(context, self._clock), self._get(context, self._counts)
+        t_filter, t_seen = self._get(context, self._clock)
+        counts = self._get(context, self._counts)
         u = self._velocity_port.Eval(context)
         if not np.all(np.isfinite(u)):
             u = self._get(context, self._u)

@@ -38,6 +38,9 @@ def plot_trajectory(result, path: Path) -> None:
     fig, ax = plt.subplots(figsize=(7, 7))
     draw_scene(ax, result.scenario, result.paths)
     ax.plot(*result.poses[:, :2].T, color="tab:red", lw=1.5, label="robot trajectory")
+    if getattr(result, "estimates", None) is not None:
+        ax.plot(*result.estimates[:, :2].T, ":", color="tab:purple", lw=1,
+                label="estimated trajectory")
     radius = result.scenario.robot_model.radius
     for pose in (result.poses[0], result.poses[-1]):
         ax.add_patch(plt.Circle(pose[:2], radius, fill=False, color="tab:red", ls="--"))
