@@ -55,12 +55,15 @@ def MakeNavigationDiagram(
     method: str = "pd",
     *,
     hardware: bool = False,
+    lcm=None,
     log_period: float = 0.01,
 ) -> Diagram:
-    """The closed loop of ``method`` on ``scenario``; logs at 1/``log_period`` Hz."""
+    """The closed loop of ``method`` on ``scenario``; logs at 1/``log_period`` Hz.
+    ``hardware=True``: the station is the robot over ``lcm`` (see MakeRobotStation)."""
     planner_name, controller = parse_method(method)
     builder = DiagramBuilder()
-    station = builder.AddNamedSystem("station", MakeRobotStation(scenario, hardware=hardware))
+    station = builder.AddNamedSystem(
+        "station", MakeRobotStation(scenario, hardware=hardware, lcm=lcm))
     pose = station.GetOutputPort("pose")
 
     # The robot is where the controller believes it is within this radius, so it

@@ -16,6 +16,9 @@ from pathlib import Path
 
 from drake_nav.errors import InputError
 
+#: The URL schemes LCM understands (a bad one only prints an error inside LCM).
+LCM_PROVIDERS = ("udpm", "mpudpm", "memq", "tcpq", "file")
+
 
 class _Parser(argparse.ArgumentParser):
     """Reports a bad command line as a one-line InputError (exit 2)."""
@@ -28,6 +31,7 @@ def main(argv: list[str] | None = None) -> int:
     parser = _Parser(prog="drake-nav", description=__doc__.splitlines()[0])
     commands = parser.add_subparsers(dest="command", required=True, parser_class=_Parser)
     _add_simulate(commands)
+    _add_hardware(commands)
     _add_bench(commands)
     try:
         args = parser.parse_args(argv)
@@ -55,6 +59,8 @@ def _add_simulate(commands) -> None:
                    help="remove the unmodelled obstacles from the world")
     p.add_argument("--time-limit", type=float, default=None,
                    help="simulated seconds before giving up (default: the scenario's)")
+    p.add_argument("--via-lcm", action="store_true",
+                   help="run the hardware diagram against the fake Husky over LCM memq://")
     p.add_argument("--plots", type=Path, default=None, help="write the paper's figures here")
     p.add_argument("--json", type=Path, default=None,
                    help="write the result here (default: print it)")
@@ -68,11 +74,11 @@ def _simulate(args) -> int:
     from drake_nav.simulation import simulate
 
     scenario = load_scenario(args.scenario)
-    if args.time_limit is not None and not args.time_limit > 0:
-        raise InputError(f"must be positive, got {args.time_limit}", field="--time-limit")
+    _check_positive(args.time_limit, "--time-limit")
     result = simulate(
         scenario, args.method,
         include_unmodelled=not args.no_unmodelled, time_limit=args.time_limit,
+        via_lcm=args.via_lcm,
     )
     summary = result.summary
     if args.plots is not None:
@@ -82,6 +88,52 @@ def _simulate(args) -> int:
     _write_json(summary, args.json)
     success = summary["reached_goal"] and summary["constraint_violations"] == 0
     return 1 if args.require_success and not success else 0
+
+
+def _check_positive(value: float | None, option: str) -> None:
+    if value is not None and not value > 0:
+        raise InputError(f"must be positive, got {value}", field=option)
+
+
+def _add_hardware(commands) -> None:
+    from diagrams import METHODS
+
+    p = commands.add_parser("hardware", help="run a mission on the robot over LCM, in real time")
+    p.add_argument("scenario", help="a scenario name in models/ or a path to a YAML file")
+    p.add_argument("--method", default="pd", choices=METHODS)
+    p.add_argument("--lcm-url", default="",
+                   help="LCM URL shared with the robot (default: LCM's default URL, or "
+                        "$LCM_DEFAULT_URL)")
+    p.add_argument("--time-limit", type=float, default=None,
+                   help="seconds before stopping (default: the scenario's)")
+    p.add_argument("--first-pose-timeout", type=float, default=10.0,
+                   help="seconds to wait for the robot's first pose")
+    p.add_argument("--fake-husky", action="store_true",
+                   help="drive the fake Husky in this process instead of a robot (a dry run)")
+    p.add_argument("--json", type=Path, default=None,
+                   help="write the summary here (default: print it)")
+    p.set_defaults(run=_hardware)
+
+
+def _hardware(args) -> int:
+    from pydrake.lcm import DrakeLcm
+
+    from drake_nav.hardware.runner import run_hardware
+    from drake_nav.scenario import load_scenario
+
+    scenario = load_scenario(args.scenario)
+    _check_positive(args.time_limit, "--time-limit")
+    _check_positive(args.first_pose_timeout, "--first-pose-timeout")
+    provider = args.lcm_url.partition("://")[0]
+    if args.lcm_url and provider not in LCM_PROVIDERS:
+        raise InputError(f"unknown LCM provider {provider!r} in {args.lcm_url!r} (expected "
+                         f"{', '.join(p + '://...' for p in LCM_PROVIDERS)})", field="--lcm-url")
+    summary = run_hardware(
+        scenario, args.method, lcm=DrakeLcm(args.lcm_url), fake_husky=args.fake_husky,
+        time_limit=args.time_limit, first_pose_timeout=args.first_pose_timeout,
+    )
+    _write_json(summary, args.json)
+    return 1 if summary["stopped"] == "interrupted" else 0
 
 
 def _add_bench(commands) -> None:

@@ -9,7 +9,7 @@ import numpy as np
 from pydrake.systems.analysis import Simulator
 from pydrake.systems.framework import EventStatus
 
-from diagrams import MakeNavigationDiagram
+from diagrams import MakeLcmLoopbackDiagram, MakeNavigationDiagram
 from drake_nav.metrics import score_run
 from drake_nav.planning import Path
 from drake_nav.scenario import Scenario
@@ -39,17 +39,26 @@ def simulate(
     *,
     include_unmodelled: bool = True,
     time_limit: float | None = None,
+    via_lcm: bool = False,
+    seed: int = 0,
 ) -> SimulationResult:
     """Simulates ``method`` on ``scenario`` until every goal is reached (as the robot
     believes) or ``time_limit`` (default: the scenario's) passes, and scores the run
     from the true state. ``include_unmodelled=False`` removes the unmodelled obstacles
-    from the world (the paper's Table 1 without "*")."""
+    from the world (the paper's Table 1 without "*"). ``via_lcm=True`` runs the
+    hardware diagram against the fake Husky over LCM ``memq://`` (its pose sensor
+    seeded with ``seed``) and scores the fake Husky's true pose; the pose the
+    navigation stack used is then the estimate of ``max_estimation_error_m``."""
     if not include_unmodelled:
         scenario = scenario.without_unmodelled()
-    diagram = MakeNavigationDiagram(scenario, method)
+    if via_lcm:
+        diagram = MakeLcmLoopbackDiagram(scenario, method, seed=seed)
+        navigation = diagram.GetSubsystemByName("navigation")
+    else:
+        diagram = navigation = MakeNavigationDiagram(scenario, method)
     simulator = Simulator(diagram)
     context = simulator.get_mutable_context()
-    goals = diagram.GetSubsystemByName("goal_sequencer")
+    goals = navigation.GetSubsystemByName("goal_sequencer")
     goals_context = goals.GetMyContextFromRoot(context)
 
     def monitor(root_context):
@@ -64,18 +73,22 @@ def simulate(
     simulator.AdvanceTo(scenario.time_limit if time_limit is None else time_limit)
     wall_time = time.perf_counter() - started
 
-    def log(name):
-        return diagram.GetSubsystemByName(name).FindLog(context)
+    def log(name, owner=navigation):
+        return owner.GetSubsystemByName(name).FindLog(context)
 
     times = log("pose_log").sample_times()
     poses, commands, references = (
         log(name).data().T for name in ("pose_log", "command_log", "reference_log")
     )
-    planner = diagram.GetSubsystemByName("planner")
+    estimates = None
+    if via_lcm:
+        estimates, poses = poses, log("true_pose_log", diagram).data().T
+    planner = navigation.GetSubsystemByName("planner")
     paths = list(planner.planned_paths(planner.GetMyContextFromRoot(context)))
     summary = score_run(
         scenario, method, times, poses, commands,
-        planned_lengths=[p.length for p in paths], wall_time_s=wall_time,
+        planned_lengths=[p.length for p in paths], estimates=estimates,
+        wall_time_s=wall_time,
     )
     summary["time_s"] = float(context.get_time())
     return SimulationResult(scenario, summary, times, poses, commands, references, paths)

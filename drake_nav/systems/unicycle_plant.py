@@ -10,6 +10,17 @@ def _clip(value, limit):
     return min(max(value, -limit), limit)
 
 
+def saturate(robot, v, omega) -> np.ndarray:
+    """[v, ω] clipped at the robot's limits ±v_max, ±omega_max, as its base does."""
+    return np.array([_clip(v, float(robot.v_max)), _clip(omega, float(robot.omega_max))])
+
+
+def wheel_speeds(robot, v, omega) -> np.ndarray:
+    """[φ̇_r, φ̇_l] (rad/s) = (v ± ω·track/2) / wheel_radius for an applied [v, ω]."""
+    half_track = 0.5 * robot.track
+    return np.array([v + omega * half_track, v - omega * half_track]) / robot.wheel_radius
+
+
 @TemplateSystem.define("UnicyclePlant_", T_list=[float, AutoDiffXd])
 def UnicyclePlant_(T):
     class Impl(LeafSystem_[T]):
@@ -26,7 +37,6 @@ def UnicyclePlant_(T):
         def _construct(self, robot, initial_pose=(0.0, 0.0, 0.0), converter=None):
             LeafSystem_[T].__init__(self, converter)
             self.robot = robot
-            self._limits = (float(robot.v_max), float(robot.omega_max))
             self.DeclareVectorInputPort("command", 2)
             state = self.DeclareContinuousState(BasicVector_[T](np.asarray(initial_pose, float)))
             self.DeclareStateOutputPort("pose", state)
@@ -39,8 +49,7 @@ def UnicyclePlant_(T):
 
         def applied_velocity(self, context):
             """[v, ω] after saturation, for the command on the input port."""
-            v, omega = self.get_input_port(0).Eval(context)
-            return np.array([_clip(v, self._limits[0]), _clip(omega, self._limits[1])])
+            return saturate(self.robot, *self.get_input_port(0).Eval(context))
 
         def DoCalcTimeDerivatives(self, context, derivatives):
             theta = context.get_continuous_state_vector().GetAtIndex(2)
@@ -53,12 +62,7 @@ def UnicyclePlant_(T):
             output.SetFromVector(self.applied_velocity(context))
 
         def _calc_wheel_speeds(self, context, output):
-            v, omega = self.applied_velocity(context)
-            half_track = 0.5 * self.robot.track
-            output.SetFromVector(
-                np.array([v + omega * half_track, v - omega * half_track])
-                / self.robot.wheel_radius
-            )
+            output.SetFromVector(wheel_speeds(self.robot, *self.applied_velocity(context)))
 
     return Impl
 

@@ -1,0 +1,142 @@
+"""Runs a mission on the robot in real time (``drake-nav hardware``)."""
+
+from __future__ import annotations
+
+import dataclasses as dc
+import math
+import time
+
+from pydrake.systems.analysis import Simulator
+from pydrake.systems.framework import EventStatus
+
+from diagrams import MakeLcmLoopbackDiagram, MakeNavigationDiagram
+from drake_nav.errors import InputError
+from drake_nav.hardware.bridge import COMMAND_CHANNEL, POSE_CHANNEL
+from drake_nav.hardware.lcmtypes import husky_command_t, husky_pose_t
+from drake_nav.scenario import Scenario, validate_scenario
+
+#: How long to wait for the robot's first pose before giving up (s).
+FIRST_POSE_TIMEOUT = 10.0
+
+
+def wait_for_first_pose(lcm, timeout: float = FIRST_POSE_TIMEOUT,
+                        channel: str = POSE_CHANNEL) -> husky_pose_t:
+    """The first valid, finite pose message on ``channel`` within ``timeout`` s of wall
+    time; an :class:`~drake_nav.errors.InputError` naming the channel if none comes."""
+    received = []
+
+    def handle(data: bytes) -> None:  # called from C: must not raise
+        try:
+            message = husky_pose_t.decode(data)
+        except ValueError:
+            return
+        fields = (message.x, message.y, message.theta, *message.covariance)
+        if message.valid and all(math.isfinite(f) for f in fields):
+            received[:] = [message]
+
+    lcm.Subscribe(channel, handle)
+    deadline = time.monotonic() + timeout
+    while not received and (remaining := deadline - time.monotonic()) > 0:
+        lcm.HandleSubscriptions(max(1, int(min(remaining, 0.1) * 1000)))
+    if not received:
+        raise InputError(f"no valid pose within {timeout:g} s (is the robot's relay running, "
+                         f"on the same LCM URL, {lcm.get_lcm_url()}?)",
+                         source=f"LCM channel {channel}")
+    return received[0]
+
+
+def check_clock(message: husky_pose_t, now: float, tolerance: float,
+                channel: str = POSE_CHANNEL) -> None:
+    """Raises an InputError if the robot's clock (the message's utime) and this
+    computer's (``now``, Unix time) differ by more than ``tolerance`` s: the bridge
+    would drop every pose as stale or from the future."""
+    skew = message.utime * 1e-6 - now
+    if abs(skew) > tolerance:
+        raise InputError(
+            f"the robot's clock is {abs(skew):.3f} s {'ahead of' if skew > 0 else 'behind'} "
+            f"this computer's (more than {tolerance:g} s): synchronise them (e.g. chrony)",
+            source=f"LCM channel {channel}", field="utime")
+
+
+def start_from_robot(scenario: Scenario, message: husky_pose_t) -> Scenario:
+    """The scenario with its start replaced by the robot's pose, checked (the robot
+    must be inside the bounds and clear of every obstacle)."""
+    started = dc.replace(scenario, start=[message.x, message.y, message.theta])
+    validate_scenario(started, source=f"LCM channel {POSE_CHANNEL} (the robot's pose)")
+    return started
+
+
+def publish_stop(lcm, utime: int, channel: str = COMMAND_CHANNEL) -> None:
+    """Publishes a zero velocity command stamped ``utime`` (µs)."""
+    message = husky_command_t()
+    message.utime = int(utime)
+    lcm.Publish(channel, message.encode())
+
+
+def run_hardware(
+    scenario: Scenario,
+    method: str = "pd",
+    *,
+    lcm,
+    fake_husky: bool = False,
+    time_limit: float | None = None,
+    first_pose_timeout: float = FIRST_POSE_TIMEOUT,
+) -> dict:
+    """Runs ``method`` on the robot over ``lcm`` in real time, until every goal is
+    reached (as the robot believes), ``time_limit`` (default: the scenario's) passes,
+    or Ctrl-C; then publishes a zero command.
+
+    On the robot, the mission starts from the robot's first valid pose (the
+    scenario's start is replaced by it), and the bridge's clock offset is the Unix
+    time at which the diagram's clock reads 0: the robot must stamp its poses with
+    Unix time, synchronised with this computer's (checked on the first pose).
+    ``fake_husky=True`` runs the fake Husky in this process instead (a dry run of
+    the real-time loop, e.g. to watch the channels with ``lcm-spy``); its clock is
+    the diagram's.
+
+    Returns a summary: ``scenario``, ``method``, ``stopped`` ("mission complete",
+    "time limit" or "interrupted"), ``goals_reached``, ``time_s``, ``wall_time_s``,
+    ``final_pose`` (the station's) and ``pose_messages`` (the bridge's
+    :class:`~drake_nav.hardware.MessageCounts`).
+    """
+    if fake_husky:
+        diagram = MakeLcmLoopbackDiagram(scenario, method, lcm=lcm)
+        navigation = diagram.GetSubsystemByName("navigation")
+    else:
+        first = wait_for_first_pose(lcm, first_pose_timeout)
+        robot = scenario.robot_model
+        check_clock(first, time.time(), robot.command_timeout)
+        scenario = start_from_robot(scenario, first)
+        diagram = navigation = MakeNavigationDiagram(scenario, method, hardware=True, lcm=lcm)
+    bridge = navigation.GetSubsystemByName("station")
+    goals = navigation.GetSubsystemByName("goal_sequencer")
+    simulator = Simulator(diagram)
+    simulator.set_target_realtime_rate(1.0)
+    context = simulator.get_mutable_context()
+    goals_context = goals.GetMyContextFromRoot(context)
+    simulator.set_monitor(lambda root: EventStatus.ReachedTermination(goals, "mission complete")
+                          if goals.mission_complete(goals_context) else EventStatus.DidNothing())
+    clock_offset = 0.0 if fake_husky else time.time() - context.get_time()
+    bridge.set_clock_offset(context, clock_offset)
+    started = time.perf_counter()
+    stopped = "time limit"
+    try:
+        simulator.Initialize()
+        simulator.AdvanceTo(scenario.time_limit if time_limit is None else time_limit)
+        if goals.mission_complete(goals_context):
+            stopped = "mission complete"
+    except KeyboardInterrupt:
+        stopped = "interrupted"
+    finally:
+        publish_stop(lcm, round((context.get_time() + clock_offset) * 1e6))
+    station_context = bridge.GetMyContextFromRoot(context)
+    return {
+        "scenario": scenario.name,
+        "method": method,
+        "stopped": stopped,
+        "goals_reached": goals.goals_reached(goals_context),
+        "time_s": float(context.get_time()),
+        "wall_time_s": time.perf_counter() - started,
+        "final_pose": bridge.GetOutputPort("pose").Eval(station_context).tolist(),
+        "pose_messages": dc.asdict(bridge.message_counts(context)),
+    }
