@@ -1,0 +1,126 @@
+"""``drake-nav hardware``: the real-time loop on memq://, against a relay thread or the
+fake Husky; the checks made before the robot moves."""
+
+import json
+import threading
+import time
+
+import pytest
+from pydrake.lcm import DrakeLcm
+from pydrake.systems.analysis import Simulator
+
+from drake_nav.cli import main
+from drake_nav.errors import InputError
+from drake_nav.hardware import COMMAND_CHANNEL, POSE_CHANNEL
+from drake_nav.hardware import runner
+from drake_nav.hardware.lcmtypes import husky_command_t, husky_pose_t
+from drake_nav.scenario import load_scenario
+
+
+def _pose(x, y, theta, utime):
+    message = husky_pose_t()
+    message.utime, message.x, message.y, message.theta = utime, x, y, theta
+    message.covariance, message.valid = [0.0] * 9, True
+    return message
+
+
+class Relay:
+    """Stands in for the robot's relay: publishes a still robot's pose at 60 Hz, stamped
+    with Unix time, from a thread; records the commands that reach it."""
+
+    def __init__(self, lcm, pose=(0.5, 0.2, 3.0)):
+        self.lcm, self.pose, self.commands = lcm, pose, []
+        lcm.Subscribe(COMMAND_CHANNEL, lambda data: self.commands.append(
+            husky_command_t.decode(data)))
+        self._stop = threading.Event()
+        self._thread = threading.Thread(target=self._run, daemon=True)
+
+    def _run(self):
+        while not self._stop.is_set():
+            message = _pose(*self.pose, round(time.time() * 1e6))
+            self.lcm.Publish(POSE_CHANNEL, message.encode())
+            time.sleep(1 / 60)
+
+    def __enter__(self):
+        self._thread.start()
+        return self
+
+    def __exit__(self, *exc):
+        self._stop.set()
+        self._thread.join()
+
+
+def test_hardware_run_against_a_relay():
+    lcm = DrakeLcm("memq://")
+    with Relay(lcm) as relay:
+        summary = runner.run_hardware(load_scenario("lab_single_cube"), "pd", lcm=lcm,
+                                      time_limit=0.6)
+        lcm.HandleSubscriptions(0)  # the stop command
+    assert summary["stopped"] == "time limit" and summary["time_s"] == 0.6
+    assert summary["wall_time_s"] >= 0.55  # real time
+    assert summary["final_pose"] == [0.5, 0.2, 3.0]  # started from the robot's pose
+    counts = summary["pose_messages"]
+    assert counts["accepted"] >= 25 and counts["accepted"] == counts["received"]
+    assert relay.commands[0].v == 0.0  # no pose through the bridge yet: held
+    assert max(c.v for c in relay.commands) == 1.0  # driving, saturated
+    # Stamped with Unix time, and a zero command last.
+    assert abs(relay.commands[-2].utime * 1e-6 - time.time()) < 1.0
+    assert (relay.commands[-1].v, relay.commands[-1].omega) == (0.0, 0.0)
+
+
+def test_cli_hardware_with_the_fake_husky(tmp_path):
+    out = tmp_path / "hw.json"
+    assert main(["hardware", "lab_single_cube", "--lcm-url", "memq://", "--fake-husky",
+                 "--time-limit", "0.5", "--json", str(out)]) == 0
+    summary = json.loads(out.read_text())
+    assert summary["stopped"] == "time limit" and summary["goals_reached"] == 0
+    assert summary["pose_messages"]["accepted"] > 15
+    assert summary["final_pose"][0] < -0.2  # it drove towards the first goal (-4, 0)
+
+
+def test_ctrl_c_stops_the_robot(monkeypatch):
+    class Interrupted(Simulator):
+        def AdvanceTo(self, t):
+            super().AdvanceTo(0.3)
+            raise KeyboardInterrupt
+
+    monkeypatch.setattr(runner, "Simulator", Interrupted)
+    lcm = DrakeLcm("memq://")
+    commands = []
+    lcm.Subscribe(COMMAND_CHANNEL, lambda data: commands.append(husky_command_t.decode(data)))
+    summary = runner.run_hardware(load_scenario("lab_single_cube"), lcm=lcm, fake_husky=True)
+    lcm.HandleSubscriptions(0)
+    assert summary["stopped"] == "interrupted"
+    assert any(c.v != 0.0 for c in commands[:-1])
+    assert (commands[-1].v, commands[-1].omega) == (0.0, 0.0)
+    assert commands[-1].utime == 300_000
+
+
+def test_no_pose_exits_2_with_one_line(capsys):
+    assert main(["hardware", "lab_single_cube", "--lcm-url", "memq://",
+                 "--first-pose-timeout", "0.2"]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and "HUSKY_POSE: no valid pose within 0.2 s" in err
+
+
+@pytest.mark.parametrize("argv, message", [
+    (["--lcm-url", "udp://1.2.3.4"], "unknown LCM provider 'udp'"),
+    (["--time-limit", "0"], "--time-limit: must be positive"),
+])
+def test_bad_options_exit_2(argv, message, capsys):
+    assert main(["hardware", "lab_single_cube", *argv]) == 2
+    assert message in capsys.readouterr().err
+
+
+def test_clock_skew_is_refused():
+    runner.check_clock(_pose(0, 0, 0, utime=100_100_000), now=100.0, tolerance=0.25)
+    with pytest.raises(InputError, match="1.500 s ahead of this computer's"):
+        runner.check_clock(_pose(0, 0, 0, utime=101_500_000), now=100.0, tolerance=0.25)
+
+
+def test_start_from_the_robot_pose():
+    scenario = load_scenario("lab_single_cube")
+    started = runner.start_from_robot(scenario, _pose(1.0, -2.0, 0.5, 0))
+    assert started.start == [1.0, -2.0, 0.5] and started.goals == scenario.goals
+    with pytest.raises(InputError, match="HUSKY_POSE.*start.*inside obstacle cube"):
+        runner.start_from_robot(scenario, _pose(-2.0, 0.0, 0.0, 0))
