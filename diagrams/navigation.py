@@ -61,16 +61,18 @@ def MakeNavigationDiagram(
     *,
     hardware: bool = False,
     plant: str = "kinematic",
+    lcm=None,
     log_period: float = 0.01,
     seed: int = 0,
 ) -> Diagram:
     """The closed loop of ``method`` on ``scenario`` with the station's ``plant`` model
     (``kinematic`` or ``realistic``); logs at 1/``log_period`` Hz; ``seed`` seeds the
-    simulated pose sensor."""
+    simulated pose sensor. ``hardware=True``: the station is the robot over ``lcm``
+    (see MakeRobotStation)."""
     planner_name, controller = parse_method(method)
     builder = DiagramBuilder()
-    station = builder.AddNamedSystem(
-        "station", MakeRobotStation(scenario, hardware=hardware, plant=plant, seed=seed))
+    station = builder.AddNamedSystem("station", MakeRobotStation(
+        scenario, hardware=hardware, plant=plant, seed=seed, lcm=lcm))
     true_pose = station.GetOutputPort("pose")  # for the loggers only
     ekf = AddPoseEstimator(builder, scenario, station, CONTROL_PERIOD)
     pose = ekf.GetOutputPort("estimated_pose")  # what the stack reads

@@ -13,11 +13,17 @@ Ports, identical for the simulated and the hardware station:
   a :class:`~drake_nav.estimation.PoseSensor` (the scenario's ``sensor``, seeded by
   ``seed``) makes it from the true pose;
 * output ``pose_measurement_covariance``: its covariance R (3×3, row-major).
+
+On hardware (:class:`~drake_nav.hardware.HuskyLcmBridge`) ``pose`` is the latest
+valid pose received, ``velocity`` the command published (re-saturated, zero while the
+watchdog holds), and the pose measurements are the messages received.
 """
 
+from pydrake.lcm import DrakeLcm
 from pydrake.systems.framework import Diagram, DiagramBuilder
 
 from drake_nav.estimation import PoseSensor, scenario_sensor
+from drake_nav.hardware import HuskyLcmBridge
 from drake_nav.scenario import Scenario
 from drake_nav.systems import LaggedUnicyclePlant, UnicyclePlant
 
@@ -27,12 +33,19 @@ PLANTS = {"kinematic": UnicyclePlant, "realistic": LaggedUnicyclePlant}
 
 
 def MakeRobotStation(
-    scenario: Scenario, *, hardware: bool = False, plant: str = "kinematic", seed: int = 0
+    scenario: Scenario,
+    *,
+    hardware: bool = False,
+    plant: str = "kinematic",
+    seed: int = 0,
+    lcm=None,
 ) -> Diagram:
     """The simulated robot (``hardware=False``, with the ``plant`` model of PLANTS and a
-    pose sensor seeded by ``seed``) or the robot over LCM (``hardware=True``)."""
+    pose sensor seeded by ``seed``) or the robot over LCM (``hardware=True``, on
+    ``lcm``, a ``DrakeLcmInterface``; default: a ``DrakeLcm`` on LCM's default URL)."""
     if hardware:
-        raise NotImplementedError("the hardware station (Husky LCM bridge) is not built yet")
+        return HuskyLcmBridge(scenario.robot_model, lcm if lcm is not None else DrakeLcm(),
+                              initial_pose=scenario.start)
     builder = DiagramBuilder()
     plant = builder.AddNamedSystem(
         "plant", PLANTS[plant](scenario.robot_model, initial_pose=scenario.start)

@@ -9,7 +9,7 @@ import numpy as np
 from pydrake.systems.analysis import Simulator
 from pydrake.systems.framework import EventStatus
 
-from diagrams import MakeNavigationDiagram
+from diagrams import MakeLcmLoopbackDiagram, MakeNavigationDiagram
 from drake_nav.metrics import score_run
 from drake_nav.planning import Path
 from drake_nav.scenario import Scenario
@@ -43,6 +43,7 @@ def simulate(
     include_unmodelled: bool = True,
     time_limit: float | None = None,
     plant: str = "kinematic",
+    via_lcm: bool = False,
     seed: int = 0,
 ) -> SimulationResult:
     """Simulates ``method`` on ``scenario`` until every goal is reached (as the robot
@@ -50,13 +51,19 @@ def simulate(
     from the true state. ``include_unmodelled=False`` removes the unmodelled obstacles
     from the world (the paper's Table 1 without "*"); ``plant`` is ``kinematic`` (eq. 7)
     or ``realistic`` (velocity lag and acceleration limits). ``seed`` seeds the pose
-    sensor's noise and drops: the same seed gives the same run."""
+    sensor's noise and drops: the same seed gives the same run. ``via_lcm=True`` runs
+    the hardware diagram against the fake Husky over LCM ``memq://`` (its pose sensor
+    seeded with ``seed``) and scores the fake Husky's true pose."""
     if not include_unmodelled:
         scenario = scenario.without_unmodelled()
-    diagram = MakeNavigationDiagram(scenario, method, plant=plant, seed=seed)
+    if via_lcm:
+        diagram = MakeLcmLoopbackDiagram(scenario, method, seed=seed)
+        navigation = diagram.GetSubsystemByName("navigation")
+    else:
+        diagram = navigation = MakeNavigationDiagram(scenario, method, plant=plant, seed=seed)
     simulator = Simulator(diagram)
     context = simulator.get_mutable_context()
-    goals = diagram.GetSubsystemByName("goal_sequencer")
+    goals = navigation.GetSubsystemByName("goal_sequencer")
     goals_context = goals.GetMyContextFromRoot(context)
 
     def monitor(root_context):
@@ -71,15 +78,17 @@ def simulate(
     simulator.AdvanceTo(scenario.time_limit if time_limit is None else time_limit)
     wall_time = time.perf_counter() - started
 
-    def log(name):
-        return diagram.GetSubsystemByName(name).FindLog(context)
+    def log(name, owner=navigation):
+        return owner.GetSubsystemByName(name).FindLog(context)
 
     times = log("pose_log").sample_times()
     poses, commands, references, estimates = (
         log(name).data().T
         for name in ("pose_log", "command_log", "reference_log", "estimate_log")
     )
-    planner = diagram.GetSubsystemByName("planner")
+    if via_lcm:  # the station's pose is the robot's report: score the fake's truth
+        poses = log("true_pose_log", diagram).data().T
+    planner = navigation.GetSubsystemByName("planner")
     paths = list(planner.planned_paths(planner.GetMyContextFromRoot(context)))
     summary = score_run(
         scenario, method, times, poses, commands,
@@ -87,7 +96,7 @@ def simulate(
         wall_time_s=wall_time,
     )
     summary["time_s"] = float(context.get_time())
-    ekf = diagram.GetSubsystemByName("ekf")
+    ekf = navigation.GetSubsystemByName("ekf")
     counts = ekf.measurement_counts(ekf.GetMyContextFromRoot(context))
     return SimulationResult(scenario, summary, times, poses, commands, references, paths,
                             estimates, counts)
