@@ -19,6 +19,7 @@ from drake_nav.errors import InputError
 from drake_nav.planning import StraightLinePlanner
 from drake_nav.scenario import Scenario
 from drake_nav.systems import GoalSequencer, PlannerSystem, PolarStabilizer, WaypointSelector
+from drake_nav.visualization.meshcat_drawer import MeshcatNavigationDrawer
 
 #: Planner factories: scenario -> object with ``plan(start_xy, goal_xy) -> Path``.
 PLANNERS = {"direct": lambda scenario: StraightLinePlanner()}
@@ -56,8 +57,12 @@ def MakeNavigationDiagram(
     *,
     hardware: bool = False,
     log_period: float = 0.01,
+    meshcat=None,
 ) -> Diagram:
-    """The closed loop of ``method`` on ``scenario``; logs at 1/``log_period`` Hz."""
+    """The closed loop of ``method`` on ``scenario``; logs at 1/``log_period`` Hz.
+    With a ``meshcat`` (pydrake.geometry.Meshcat), a ``meshcat_drawer``
+    (:class:`~drake_nav.visualization.meshcat_drawer.MeshcatNavigationDrawer`) shows
+    the run."""
     planner_name, controller = parse_method(method)
     builder = DiagramBuilder()
     station = builder.AddNamedSystem("station", MakeRobotStation(scenario, hardware=hardware))
@@ -92,6 +97,13 @@ def MakeNavigationDiagram(
         ("reference_log", reference),
     ):
         LogVectorOutput(port, builder, log_period).set_name(name)
+    if meshcat is not None:
+        drawer = builder.AddNamedSystem("meshcat_drawer",
+                                        MeshcatNavigationDrawer(meshcat, scenario))
+        for name, port in (("pose", pose), ("path", planner.GetOutputPort("path")),
+                           ("reference", reference),
+                           ("local_goal", selector.GetOutputPort("local_goal"))):
+            builder.Connect(port, drawer.GetInputPort(name))
     diagram = builder.Build()
     diagram.set_name(f"navigation[{method}]")
     return diagram

@@ -13,6 +13,7 @@ from diagrams import MakeNavigationDiagram
 from drake_nav.metrics import score_run
 from drake_nav.planning import Path
 from drake_nav.scenario import Scenario
+from drake_nav.visualization.meshcat_drawer import recording
 
 
 @dc.dataclass
@@ -39,14 +40,20 @@ def simulate(
     *,
     include_unmodelled: bool = True,
     time_limit: float | None = None,
+    meshcat=None,
+    realtime_rate: float = 0.0,
 ) -> SimulationResult:
     """Simulates ``method`` on ``scenario`` until every goal is reached (as the robot
     believes) or ``time_limit`` (default: the scenario's) passes, and scores the run
     from the true state. ``include_unmodelled=False`` removes the unmodelled obstacles
-    from the world (the paper's Table 1 without "*")."""
+    from the world (the paper's Table 1 without "*").
+
+    With a ``meshcat`` (pydrake.geometry.Meshcat) the run is drawn there and recorded:
+    afterwards the browser can replay it and ``meshcat.StaticHtml()`` saves the replay.
+    ``realtime_rate`` 1 runs in real time (0: as fast as possible)."""
     if not include_unmodelled:
         scenario = scenario.without_unmodelled()
-    diagram = MakeNavigationDiagram(scenario, method)
+    diagram = MakeNavigationDiagram(scenario, method, meshcat=meshcat)
     simulator = Simulator(diagram)
     context = simulator.get_mutable_context()
     goals = diagram.GetSubsystemByName("goal_sequencer")
@@ -59,10 +66,12 @@ def simulate(
 
     simulator.set_monitor(monitor)
     simulator.get_mutable_integrator().set_maximum_step_size(0.01)
-    started = time.perf_counter()
-    simulator.Initialize()
-    simulator.AdvanceTo(scenario.time_limit if time_limit is None else time_limit)
-    wall_time = time.perf_counter() - started
+    simulator.set_target_realtime_rate(realtime_rate)
+    with recording(meshcat, diagram, context):
+        started = time.perf_counter()
+        simulator.Initialize()
+        simulator.AdvanceTo(scenario.time_limit if time_limit is None else time_limit)
+        wall_time = time.perf_counter() - started
 
     def log(name):
         return diagram.GetSubsystemByName(name).FindLog(context)
