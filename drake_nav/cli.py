@@ -55,6 +55,10 @@ def _add_simulate(commands) -> None:
                    help="remove the unmodelled obstacles from the world")
     p.add_argument("--time-limit", type=float, default=None,
                    help="simulated seconds before giving up (default: the scenario's)")
+    p.add_argument("--meshcat", action="store_true",
+                   help="show the run live in Meshcat, in real time (prints the URL)")
+    p.add_argument("--html", type=Path, default=None,
+                   help="write a replay of the run here (one HTML file, no server needed)")
     p.add_argument("--plots", type=Path, default=None, help="write the paper's figures here")
     p.add_argument("--json", type=Path, default=None,
                    help="write the result here (default: print it)")
@@ -66,20 +70,29 @@ def _add_simulate(commands) -> None:
 def _simulate(args) -> int:
     from drake_nav.scenario import load_scenario
     from drake_nav.simulation import simulate
+    from drake_nav.visualization import meshcat_view
 
     scenario = load_scenario(args.scenario)
     if args.time_limit is not None and not args.time_limit > 0:
         raise InputError(f"must be positive, got {args.time_limit}", field="--time-limit")
+    meshcat = None
+    if args.meshcat or args.html is not None:
+        meshcat = meshcat_view.open_view(interactive=args.meshcat)
     result = simulate(
         scenario, args.method,
         include_unmodelled=not args.no_unmodelled, time_limit=args.time_limit,
+        meshcat=meshcat, realtime_rate=1.0 if args.meshcat else 0.0,
     )
     summary = result.summary
+    if args.html is not None:
+        meshcat_view.write_replay(meshcat, args.html)
     if args.plots is not None:
         from drake_nav.visualization.plots import write_plots
 
         write_plots(result, args.plots)
     _write_json(summary, args.json)
+    if args.meshcat:
+        meshcat_view.close_view(meshcat)
     success = summary["reached_goal"] and summary["constraint_violations"] == 0
     return 1 if args.require_success and not success else 0
 

@@ -13,7 +13,7 @@ from diagrams import MakeNavigationDiagram
 from drake_nav.metrics import score_run
 from drake_nav.planning import Path
 from drake_nav.scenario import Scenario
-from drake_nav.visualization.meshcat_drawer import recording
+from drake_nav.visualization.meshcat_view import recording
 
 
 @dc.dataclass

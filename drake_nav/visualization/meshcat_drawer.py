@@ -1,18 +1,17 @@
 """A navigation run in Drake's Meshcat, seen from above (paper Fig. 9).
 
 Use it in a diagram through ``MakeNavigationDiagram(..., meshcat=meshcat)`` or add it
-yourself; :func:`recording` turns a simulation into a replay that
-``meshcat.StaticHtml()`` saves as one HTML file that any browser opens without a server.
+yourself; :mod:`drake_nav.visualization.meshcat_view` starts Meshcat, records a run
+and saves its replay.
 """
 
 from __future__ import annotations
 
-import contextlib
 import math
 
 import numpy as np
 from pydrake.common.value import AbstractValue
-from pydrake.geometry import Box, Cylinder, Meshcat, MeshcatParams, Rgba, Sphere
+from pydrake.geometry import Box, Cylinder, Meshcat, Rgba, Sphere
 from pydrake.math import RigidTransform, RotationMatrix
 from pydrake.systems.framework import EventStatus, LeafSystem
 
@@ -34,12 +33,6 @@ TRAIL_WIDTH = 0.06  # m
 TRAIL_CHUNK = 8  # trail points per mesh (see MeshcatNavigationDrawer)
 TRAIL_STEP = 0.005  # m: the robot must move this far to extend its trail
 VIEW_MARGIN = 1.5  # m of site around the obstacles, start and goals in the 2D view
-
-
-def start_meshcat() -> Meshcat:
-    """A Meshcat server bound to this machine only (``localhost``); its URL is
-    ``meshcat.web_url()``."""
-    return Meshcat(MeshcatParams(host="localhost"))
 
 
 def _rgba(rgb, alpha: float = 1.0) -> Rgba:
@@ -278,23 +271,3 @@ class MeshcatNavigationDrawer(LeafSystem):
             self._meshcat.SetTriangleMesh(
                 path, *ribbon_mesh(np.array(self._trail), TRAIL_WIDTH, Z_TRAIL),
                 _rgba(style.TRAJECTORY))
-
-
-@contextlib.contextmanager
-def recording(meshcat: Meshcat | None, diagram, context):
-    """Records what the diagram's ``meshcat_drawer`` shows while the block runs, then
-    draws the final state and publishes the recording, so that ``meshcat`` replays the
-    run (its Animation controls) and ``meshcat.StaticHtml()`` contains it. Does nothing
-    when ``meshcat`` is None."""
-    if meshcat is None:
-        yield
-        return
-    meshcat.DeleteRecording()
-    meshcat.StartRecording()
-    try:
-        yield
-    finally:
-        drawer = diagram.GetSubsystemByName("meshcat_drawer")
-        drawer.ForcedPublish(drawer.GetMyContextFromRoot(context))
-        meshcat.StopRecording()
-        meshcat.PublishRecording()
