@@ -49,7 +49,8 @@ def write_replay(meshcat: Meshcat, path: Path) -> None:
         path.parent.mkdir(parents=True, exist_ok=True)
         path.write_text(meshcat.StaticHtml())
     except OSError as error:
-        raise InputError(f"cannot write {path}: {error.strerror or error}",
+        where = f": {error.filename}" if error.filename else ""
+        raise InputError(f"cannot write {path} ({error.strerror or error}{where})",
                          field="--html") from None
     print(f"wrote replay {path}", file=sys.stderr)
 
