@@ -91,3 +91,13 @@ def test_write_plots_writes_the_figures_the_run_has(result, governed, tmp_path):
     for path in written:
         pixels = matplotlib.image.imread(path)
         assert pixels.shape[0] > 300 and pixels.std() > 0.05  # a picture, not a blank page
+
+
+def test_trajectory_shows_the_estimate_when_the_result_has_one(result):
+    assert "estimated trajectory (q̂)" not in legend_labels(trajectory_figure(result).axes[0])
+    with_estimate = dc.replace(result)
+    with_estimate.estimates = result.poses + [0.05, 0.0, 0.0]
+    (ax,) = trajectory_figure(with_estimate).axes
+    assert "estimated trajectory (q̂)" in legend_labels(ax)
+    dark = [line for line in ax.get_lines() if line.get_color() == style.ESTIMATE]
+    assert np.array_equal(dark[0].get_xydata(), with_estimate.estimates[:, :2])

@@ -75,7 +75,8 @@ def _title(result) -> str:
 
 
 def trajectory_figure(result) -> Figure:
-    """The robot's trajectory in the plane over the site (paper Figs. 3, 6, 9)."""
+    """The robot's trajectory in the plane over the site (paper Figs. 3, 6, 9), with the
+    reference it tracked and, when the result has them, the estimates it drove on."""
     scenario, robot = result.scenario, result.scenario.robot_model
     fig = Figure(figsize=(7, 7), layout="constrained")
     ax = fig.add_subplot()
@@ -88,6 +89,11 @@ def trajectory_figure(result) -> Figure:
         Line2D([], [], color=style.TRAJECTORY, lw=1.8, label="robot trajectory"),
         Line2D([], [], ls=":", color=style.REFERENCE, label="reference tracked (q_v)"),
     ]
+    estimates = getattr(result, "estimates", None)
+    if estimates is not None:
+        ax.plot(*estimates[:, :2].T, "--", color=style.ESTIMATE, lw=0.8)
+        handles.append(Line2D([], [], ls="--", color=style.ESTIMATE, lw=0.8,
+                              label="estimated trajectory (q̂)"))
     ax.legend(handles=handles, loc="best", fontsize="small", framealpha=0.9)
     shapes = [o.shape().bounds for o in scenario.obstacles]
     xy = np.concatenate([result.poses[:, :2], np.asarray(scenario.goals),
