@@ -66,10 +66,12 @@ class MeshcatNavigationDrawer(LeafSystem):
     With ``view_2d`` the camera is orthographic, looking down −z at the site, and the
     scene is lit by ambient light only (flat colours; this changes Meshcat's lights).
 
-    Publishes every ``publish_period`` s and on ``ForcedPublish``: three transforms and
-    at most one small mesh, so simulations stay fast. Every transform and visibility
-    change carries the simulation time, so a run between ``meshcat.StartRecording()``
-    and ``PublishRecording()`` (see :func:`recording`) replays as an animation. In a
+    Publishes every ``publish_period`` s (20 Hz: smooth to watch, the cheapest rate in
+    20-30 Hz) and on ``ForcedPublish``: at most three transforms (a marker that stays
+    put sends nothing) and one small mesh, so simulations stay fast. Every transform and
+    visibility change carries the simulation time, so a run between
+    ``meshcat.StartRecording()`` and ``PublishRecording()``
+    (:func:`~drake_nav.visualization.meshcat_view.recording`) replays as an animation. In a
     replay, each trail piece of ``TRAIL_CHUNK`` points appears whole when it starts
     (it leads the robot by at most 7 publish periods).
 

@@ -35,9 +35,9 @@ def recording(meshcat: Meshcat | None, diagram, context):
     meshcat.StartRecording()
     try:
         yield
-    finally:
         drawer = diagram.GetSubsystemByName("meshcat_drawer")
         drawer.ForcedPublish(drawer.GetMyContextFromRoot(context))
+    finally:
         meshcat.StopRecording()
         meshcat.PublishRecording()
 
