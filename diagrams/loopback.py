@@ -24,14 +24,16 @@ def MakeLcmLoopbackDiagram(
     lcm=None,
     seed: int = 0,
     log_period: float = 0.01,
+    meshcat=None,
 ) -> Diagram:
     """``method`` on ``scenario`` over ``lcm`` (default: a new ``DrakeLcm("memq://")``,
     which never leaves the process). The fake Husky's pose sensor is the scenario's
-    (``sensor``), or :data:`~drake_nav.hardware.DEFAULT_SENSOR`; ``seed`` seeds it."""
+    (``sensor``), or :data:`~drake_nav.hardware.DEFAULT_SENSOR`; ``seed`` seeds it.
+    ``meshcat``: see :func:`~diagrams.navigation.MakeNavigationDiagram`."""
     lcm = DrakeLcm("memq://") if lcm is None else lcm
     builder = DiagramBuilder()
     builder.AddNamedSystem("navigation", MakeNavigationDiagram(
-        scenario, method, hardware=True, lcm=lcm, log_period=log_period))
+        scenario, method, hardware=True, lcm=lcm, log_period=log_period, meshcat=meshcat))
     robot = builder.AddNamedSystem("fake_husky", FakeHusky(
         scenario.robot_model, lcm, initial_pose=scenario.start, sensor=scenario.sensor,
         seed=seed))

@@ -13,6 +13,7 @@ from diagrams import MakeLcmLoopbackDiagram, MakeNavigationDiagram
 from drake_nav.metrics import score_run
 from drake_nav.planning import Path
 from drake_nav.scenario import Scenario
+from drake_nav.visualization.meshcat_view import recording
 
 
 @dc.dataclass
@@ -45,6 +46,8 @@ def simulate(
     plant: str = "kinematic",
     via_lcm: bool = False,
     seed: int = 0,
+    meshcat=None,
+    realtime_rate: float = 0.0,
 ) -> SimulationResult:
     """Simulates ``method`` on ``scenario`` until every goal is reached (as the robot
     believes) or ``time_limit`` (default: the scenario's) passes, and scores the run
@@ -53,14 +56,19 @@ def simulate(
     or ``realistic`` (velocity lag and acceleration limits). ``seed`` seeds the pose
     sensor's noise and drops: the same seed gives the same run. ``via_lcm=True`` runs
     the hardware diagram against the fake Husky over LCM ``memq://`` (its pose sensor
-    seeded with ``seed``) and scores the fake Husky's true pose."""
+    seeded with ``seed``) and scores the fake Husky's true pose.
+
+    With a ``meshcat`` (pydrake.geometry.Meshcat) the run is drawn there and recorded:
+    afterwards the browser can replay it and ``meshcat.StaticHtml()`` saves the replay.
+    ``realtime_rate`` 1 runs in real time (0: as fast as possible)."""
     if not include_unmodelled:
         scenario = scenario.without_unmodelled()
     if via_lcm:
-        diagram = MakeLcmLoopbackDiagram(scenario, method, seed=seed)
+        diagram = MakeLcmLoopbackDiagram(scenario, method, seed=seed, meshcat=meshcat)
         navigation = diagram.GetSubsystemByName("navigation")
     else:
-        diagram = navigation = MakeNavigationDiagram(scenario, method, plant=plant, seed=seed)
+        diagram = navigation = MakeNavigationDiagram(
+            scenario, method, plant=plant, seed=seed, meshcat=meshcat)
     simulator = Simulator(diagram)
     context = simulator.get_mutable_context()
     goals = navigation.GetSubsystemByName("goal_sequencer")
@@ -73,10 +81,12 @@ def simulate(
 
     simulator.set_monitor(monitor)
     simulator.get_mutable_integrator().set_maximum_step_size(0.01)
-    started = time.perf_counter()
-    simulator.Initialize()
-    simulator.AdvanceTo(scenario.time_limit if time_limit is None else time_limit)
-    wall_time = time.perf_counter() - started
+    simulator.set_target_realtime_rate(realtime_rate)
+    with recording(meshcat, navigation, context):
+        started = time.perf_counter()
+        simulator.Initialize()
+        simulator.AdvanceTo(scenario.time_limit if time_limit is None else time_limit)
+        wall_time = time.perf_counter() - started
 
     def log(name, owner=navigation):
         return owner.GetSubsystemByName(name).FindLog(context)
