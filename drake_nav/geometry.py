@@ -12,6 +12,7 @@ boundary), zero on the boundary.
 
 from __future__ import annotations
 
+import math
 from collections.abc import Sequence
 
 import numpy as np
@@ -45,9 +46,56 @@ class ObstacleSet:
             self._a[k, n:], self._b[k, n:] = v[0], v[1]
         self._ab = self._b - self._a
         self._ab2 = np.maximum(np.einsum("kmi,kmi->km", self._ab, self._ab), 1e-300)
+        # Axis-aligned boxes [x_min, y_min, x_max, y_max] (N, 4), in obstacle order,
+        # to discard obstacles that cannot matter before any exact distance.
+        cyl_boxes = np.c_[self.centers - self.radii[:, None], self.centers + self.radii[:, None]]
+        padded = np.where(self._valid[..., None], self._a, np.nan)
+        poly_boxes = np.c_[np.nanmin(padded, axis=1), np.nanmax(padded, axis=1)].reshape(-1, 4)
+        self.boxes = np.concatenate([cyl_boxes.reshape(-1, 4), poly_boxes])[self._order]
+        self._is_cylinder = np.array([o.cylinder is not None for o in self.obstacles], bool)
+        # Position of each obstacle in the cylinder or in the polygon arrays.
+        self._rank = np.where(self._is_cylinder, np.cumsum(self._is_cylinder),
+                              np.cumsum(~self._is_cylinder)) - 1
+        self._split_components()
+        self._scalar = None  # per-obstacle Python tuples, built on first use
+
+    def _split_components(self) -> None:
+        """x and y components of the polygon edges, for the fast distance."""
+        self._ax, self._ay = self._a[..., 0], self._a[..., 1]
+        self._abx, self._aby = self._ab[..., 0], self._ab[..., 1]
+        self._inv_ab2 = 1.0 / self._ab2
 
     def __len__(self) -> int:
         return len(self.obstacles)
+
+    def near(self, box_min, box_max, margin: float = 0.0) -> np.ndarray:
+        """Indices of the obstacles whose box comes within ``margin`` (m) of the box
+        [box_min, box_max]: every obstacle closer than ``margin`` to a point of the box
+        is among them (a conservative prefilter, no exact distance)."""
+        lo = np.asarray(box_min, float) - margin
+        hi = np.asarray(box_max, float) + margin
+        b = self.boxes
+        inside = (b[:, 0] <= hi[0]) & (b[:, 2] >= lo[0]) & (b[:, 1] <= hi[1]) & (b[:, 3] >= lo[1])
+        return np.flatnonzero(inside)
+
+    def subset(self, indices) -> "ObstacleSet":
+        """The obstacles ``indices`` (into this set, in that order) as a new set, made
+        by slicing the arrays (no per-obstacle Python work)."""
+        indices = np.asarray(indices, int).reshape(-1)
+        sub = object.__new__(ObstacleSet)
+        sub.obstacles = [self.obstacles[i] for i in indices]
+        is_cyl = self._is_cylinder[indices]
+        cyl, poly = self._rank[indices[is_cyl]], self._rank[indices[~is_cyl]]
+        sub._order = np.argsort(np.r_[np.flatnonzero(is_cyl), np.flatnonzero(~is_cyl)],
+                                kind="stable")
+        sub.centers, sub.radii = self.centers[cyl], self.radii[cyl]
+        for name in ("_a", "_b", "_valid", "_ab", "_ab2"):
+            setattr(sub, name, getattr(self, name)[poly])
+        sub.boxes, sub._is_cylinder = self.boxes[indices], is_cyl
+        sub._scalar = None
+        sub._rank = np.where(is_cyl, np.cumsum(is_cyl), np.cumsum(~is_cyl)) - 1
+        sub._split_components()
+        return sub
 
     def signed_distance(self, points) -> np.ndarray:
         """(P, N) signed distances from points (P, 2) to each obstacle (m)."""
@@ -84,6 +132,123 @@ class ObstacleSet:
         distance = np.concatenate([d_cyl, d_poly], axis=1)[:, self._order]
         closest = np.concatenate([c_cyl, c_poly], axis=1)[:, self._order]
         return distance, closest
+
+    def min_boundary_distance(self, points, indices=None) -> np.ndarray:
+        """(P,) unsigned distance from each point (P, 2) to the nearest boundary among
+        the obstacles ``indices`` (default: all), +inf if there are none (m).
+
+        The signed distance's magnitude, without the inside test or closest points:
+        the governor's prediction needs only this (see
+        :mod:`drake_nav.governor.safety_margin`), on few points and obstacles, so it
+        works on x and y arrays separately. Padded polygon edges repeat the first
+        edge, so they do not change the minimum."""
+        p = np.asarray(points, float).reshape(-1, 2)
+        if indices is None:
+            cyl, poly = slice(None), slice(None)
+        else:
+            indices = np.asarray(indices, int)
+            kind = self._is_cylinder[indices]
+            cyl, poly = self._rank[indices[kind]], self._rank[indices[~kind]]
+        best = np.full(len(p), np.inf)
+        cx, cy, cr = self.centers[cyl, 0], self.centers[cyl, 1], self.radii[cyl]
+        if cx.size:
+            d = np.abs(np.hypot(p[:, :1] - cx, p[:, 1:] - cy) - cr)
+            best = np.minimum(best, d.min(axis=1))
+        ax, ay = self._ax[poly], self._ay[poly]
+        if ax.size:
+            abx, aby, inv = self._abx[poly], self._aby[poly], self._inv_ab2[poly]
+            dx = p[:, 0, None, None] - ax
+            dy = p[:, 1, None, None] - ay
+            t = np.clip((dx * abx + dy * aby) * inv, 0.0, 1.0)
+            dx -= t * abx
+            dy -= t * aby
+            gap2 = dx * dx + dy * dy
+            best = np.minimum(best, np.sqrt(gap2.reshape(len(p), -1).min(axis=1)))
+        return best
+
+    def distance_and_normal(self, point, indices) -> tuple[np.ndarray, np.ndarray]:
+        """Signed distance (K,) from one ``point`` [x, y] to the obstacles ``indices``
+        (K,), and the outward unit normals (K, 2): the direction from the closest
+        boundary point to the point (towards the point when outside; an exact
+        gradient of the distance). Fast for one point and few obstacles."""
+        indices = np.asarray(indices, int)
+        x, y = float(point[0]), float(point[1])
+        kind = self._is_cylinder[indices]
+        distance = np.empty(len(indices))
+        normal = np.empty((len(indices), 2))
+        cyl = self._rank[indices[kind]]
+        if cyl.size:
+            dx, dy = x - self.centers[cyl, 0], y - self.centers[cyl, 1]
+            norm = np.maximum(np.hypot(dx, dy), 1e-300)
+            distance[kind] = norm - self.radii[cyl]
+            normal[kind] = np.c_[dx / norm, dy / norm]
+        poly = self._rank[indices[~kind]]
+        if poly.size:
+            ax, ay = self._ax[poly], self._ay[poly]
+            abx, aby = self._abx[poly], self._aby[poly]
+            dx, dy = x - ax, y - ay
+            t = np.clip((dx * abx + dy * aby) * self._inv_ab2[poly], 0.0, 1.0)
+            dx -= t * abx
+            dy -= t * aby
+            gap2 = dx * dx + dy * dy
+            best = np.argmin(gap2, axis=1)[:, None]
+            ex = np.take_along_axis(dx, best, 1)[:, 0]
+            ey = np.take_along_axis(dy, best, 1)[:, 0]
+            gap = np.maximum(np.hypot(ex, ey), 1e-300)
+            by = ay + aby
+            straddle = (ay > y) != (by > y)
+            x_cross = ax + (y - ay) * abx / np.where(straddle, aby, 1.0)
+            inside = np.sum(straddle & (x < x_cross) & self._valid[poly], axis=1) % 2 == 1
+            sign = np.where(inside, -1.0, 1.0)
+            distance[~kind] = sign * gap
+            normal[~kind] = np.c_[sign * ex / gap, sign * ey / gap]
+        return distance, normal
+
+    def distance_and_normal_at(self, x: float, y: float, index: int):
+        """(signed distance, n_x, n_y) of the point (x, y) to obstacle ``index``, the
+        normal as in :meth:`distance_and_normal`. Plain ``math`` on one obstacle: for
+        the navigation field, which looks at the few obstacles near one point."""
+        if self._scalar is None:
+            self._scalar = [self._scalar_shape(i) for i in range(len(self.obstacles))]
+        shape = self._scalar[index]
+        if isinstance(shape, tuple):  # a cylinder
+            cx, cy, r = shape
+            dx, dy = x - cx, y - cy
+            norm = math.hypot(dx, dy)
+            if norm == 0.0:
+                return -r, 1.0, 0.0
+            return norm - r, dx / norm, dy / norm
+        best, ex, ey, crossings = math.inf, 0.0, 0.0, 0
+        for ax, ay, abx, aby, inv in shape:
+            dx, dy = x - ax, y - ay
+            t = (dx * abx + dy * aby) * inv
+            t = 0.0 if t < 0.0 else (1.0 if t > 1.0 else t)
+            fx, fy = dx - t * abx, dy - t * aby
+            gap2 = fx * fx + fy * fy
+            if gap2 < best:
+                best, ex, ey = gap2, fx, fy
+            if (ay > y) != (ay + aby > y) and x < ax + (y - ay) * abx / aby:
+                crossings += 1
+        gap = math.sqrt(best)
+        sign = -1.0 if crossings % 2 else 1.0
+        if gap == 0.0:
+            return 0.0, 1.0, 0.0
+        return sign * gap, sign * ex / gap, sign * ey / gap
+
+    def _scalar_shape(self, index: int):
+        k = int(self._rank[index])
+        if self._is_cylinder[index]:
+            return (float(self.centers[k, 0]), float(self.centers[k, 1]), float(self.radii[k]))
+        valid = self._valid[k]
+        return [tuple(map(float, edge)) for edge in zip(
+            self._ax[k][valid], self._ay[k][valid], self._abx[k][valid], self._aby[k][valid],
+            self._inv_ab2[k][valid])]
+
+    def containing_boxes(self, point) -> np.ndarray:
+        """Indices of the obstacles whose bounding box contains ``point`` [x, y]."""
+        x, y = float(point[0]), float(point[1])
+        b = self.boxes
+        return np.flatnonzero((b[:, 0] <= x) & (x <= b[:, 2]) & (b[:, 1] <= y) & (y <= b[:, 3]))
 
     def clearance(self, points, radius: float = 0.0) -> np.ndarray:
         """(P,) distance from a disk of ``radius`` at each point to the nearest obstacle

@@ -1,0 +1,243 @@
+"""The navigation field ρ_NF(p_v, r) of the governor (paper §4.2.1, SPEC §4).
+
+The field gives the direction in which the applied reference's position p_v may
+move towards the local goal r; the dynamic safety margin Δ_T gives the speed
+(``drake_nav.governor.reference_governor``). It is computed from the exact
+obstacles (closest point and outward normal n of each cylinder or polygon, from
+:class:`~drake_nav.geometry.ObstacleSet`) and the workspace walls (the position bounds,
+tightened as in the safety margin). Distances are clearances d: the signed
+distance from the robot's disk at p_v to the obstacle, less ``std_factor`` standard
+deviations of the estimate; for a wall, the distance to the tightened bound.
+
+    F = a + Σ_i b_i n_i + Σ_obstacles s_i β_i max(0, −a·n_i) t_i,   ρ_NF = F / max(1, ‖F‖)
+
+* attraction (17): a = (r − p_v) / max(‖r − p_v‖, η);
+* radial repulsion (19–20): b_i = clip((ε − d_i) / (ε − δ_m,i), 0, 1), from 0 at the
+  influence clearance ε to 1 at the cancellation clearance δ_m,i;
+* rotational field (21–22): t_i = n_i turned by +90° (counter-clockwise round the
+  obstacle), s_i = ±1 the latched direction, β_i = clip((ε* − d_i)/(ε* − δ_m,i), 0, 1)
+  from 0 at the vortex clearance ε* to 1 at δ_m,i, and it acts only as far as the
+  attraction points into the obstacle (max(0, −a·n_i)): it turns the blocked part of
+  the attraction round the obstacle. Walls repel but have no vortex (a straight
+  wall cannot be gone round).
+
+How the five defects of the printed field (SPEC §4) are avoided:
+
+1. ε = 0.9 m (influence) and ε* = 0.7 m (vortex zone), the paper's numbers with the
+   names swapped so that ε* ∈ (0, ε); δ_m = 0.15 m, δ (``obstacle_margin``, the
+   safety margin of the prediction, the paper's δ_wall) = 0.05 m, and the robot's
+   radius is its circumscribed radius (0.6 m for the Husky), all in
+   :class:`~drake_nav.governor.parameters.GovernorParameters`, which rejects any
+   order other than δ < δ_m < ε* < ε. δ_m is small enough for the reference to pass a
+   gap of 2(r + δ_m) = 1.5 m.
+2. No cancellation at the vortex boundary: b(ε*) = (ε − ε*)/(ε − δ_m) = 0.27 < 1, so
+   attraction and repulsion cannot cancel outside δ_m; at δ_m, where they can, the
+   rotational field has full strength. With the goal straight behind an obstacle,
+   F = (b − 1) n + s β t is never zero there: ‖F‖ ≥ ... > 0 on the whole approach.
+3. No chattering: the direction s_i is chosen once, when p_v enters the vortex zone
+   with the attraction pointing into the obstacle, and kept (latched) until p_v
+   leaves the influence zone or the goal changes. It is chosen *globally*: the
+   field itself is rolled out from p_v for both directions (``lookahead_length``
+   metres, plain scalar steps, other obstacles choosing by the local rule below) and
+   the direction whose roll-out reaches the goal, or ends nearer to it, wins; a roll-
+   out that stalls (the field vanishes or p_v circles) loses. Two roll-outs within
+   ``tie_tolerance`` of each other (a symmetric scene) are a tie, broken by the local
+   rule: the side the attraction leans to, then the side θ_v faces, then
+   counter-clockwise — deterministic even at exact symmetry (goal straight behind
+   the cube).
+4. No deadlock: the radial magnitude reaches 1 at δ_m,i, so at that clearance
+   F·n_i = a·n_i + 1 ≥ 0 (plus the other terms): the field has no inward component
+   there and p_v never goes closer than δ_m,i > δ. A reference at rest therefore
+   always has a positive obstacle margin (at least δ_m − δ minus the terminal
+   radius), so whenever Δ_T falls to 0 during a transient, the robot settles
+   towards the held reference, the prediction becomes its rest and Δ_T becomes
+   positive again. A goal whose own clearance is below δ_m would be unreachable
+   with this rule, so for each obstacle δ_m,i = min(δ_m, (d_i(r) + δ)/2): halfway
+   between the goal's clearance and the safety margin.
+5. θ_v is designed in ``reference_governor`` (it turns continuously towards the
+   direction of this field, at a rate governed by Δ_T, and settles at the goal).
+
+The field is a function of p_v and of the latched directions only, so a roll-out of
+it is exactly the path the governor's p_v follows (at a speed that Δ_T sets).
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from drake_nav.geometry import ObstacleSet
+from drake_nav.governor.parameters import GovernorParameters
+
+#: |a·t| below which the attraction does not tell a side (local rule, defect 3).
+SIDE_THRESHOLD = 0.05
+#: Roll-outs whose costs differ by less than this (m) are a tie.
+TIE_TOLERANCE = 0.3
+
+
+class NavigationField:
+    """The field for a robot of ``radius`` (m) in the tightened workspace
+    [``lower``, ``upper``] (m).
+
+    :meth:`evaluate` returns the field at p_v and the updated latches: a dict
+    {obstacle index: +1 (counter-clockwise) or −1}, which the caller keeps.
+    """
+
+    def __init__(self, radius: float, lower, upper,
+                 params: GovernorParameters = GovernorParameters()):
+        self.radius = float(radius)
+        self.lower = (float(lower[0]), float(lower[1]))
+        self.upper = (float(upper[0]), float(upper[1]))
+        self.params = params
+        self._goal_key = None
+        self._goal_clearance = None  # per obstacle: signed distance − radius at r
+        self._goal_walls = None
+
+    # -- per goal ---------------------------------------------------------------
+
+    def _prepare_goal(self, goal, obstacles: ObstacleSet) -> None:
+        key = (float(goal[0]), float(goal[1]), id(obstacles), len(obstacles))
+        if key == self._goal_key:
+            return
+        self._goal_key = key
+        gx, gy = key[0], key[1]
+        self._goal_clearance = [
+            obstacles.distance_and_normal_at(gx, gy, i)[0] - self.radius
+            for i in range(len(obstacles))]
+        self._goal_walls = self._walls(gx, gy)
+
+    def _walls(self, x, y):
+        """(clearance, n_x, n_y) of the four tightened bounds."""
+        (lx, ly), (ux, uy) = self.lower, self.upper
+        return ((x - lx, 1.0, 0.0), (ux - x, -1.0, 0.0), (y - ly, 0.0, 1.0), (uy - y, 0.0, -1.0))
+
+    def cancellation(self, goal_clearance: float, margin: float) -> float:
+        """δ_m,i for an obstacle (or wall, ``margin`` 0) at ``goal_clearance`` from r."""
+        return max(0.0, min(self.params.cancellation, 0.5 * (goal_clearance + margin)))
+
+    # -- the field ----------------------------------------------------------------
+
+    def evaluate(self, p_v, goal, obstacles: ObstacleSet, latches: dict, *,
+                 heading: float = 0.0, extra: float = 0.0, lookahead: bool = True):
+        """(F_x, F_y) at ``p_v`` (‖F‖ ≤ 1) and the updated latches. ``heading``: θ_v,
+        for the tie-break; ``extra``: the uncertainty margin (m) taken off every
+        clearance; ``lookahead``: choose new directions by roll-outs (else by the
+        local rule)."""
+        self._prepare_goal(goal, obstacles)
+        x, y = float(p_v[0]), float(p_v[1])
+        reach = self.radius + extra + self.params.influence
+        candidates = obstacles.near((x, y), (x, y), reach) if len(obstacles) else ()
+        latches = dict(latches)
+        decide = self._decide_by_lookahead if lookahead else None
+        context = (float(goal[0]), float(goal[1]), obstacles, extra, candidates)
+        field = self._field(x, y, context, latches, math.cos(heading), math.sin(heading), decide)
+        return field, latches
+
+    def _field(self, x, y, context, latches, hx, hy, decide):
+        """The field at (x, y); updates ``latches`` in place. ``decide(i, x, y,
+        latches, hx, hy, context, sides)`` chooses a new direction (None: the local
+        rule)."""
+        gx, gy, obstacles, extra, candidates = context
+        p = self.params
+        eps, eps_v = p.influence, p.vortex
+        ax, ay = gx - x, gy - y
+        scale = 1.0 / max(math.hypot(ax, ay), p.eta)
+        ax, ay = ax * scale, ay * scale
+        fx, fy = ax, ay
+        for (d, nx, ny), (d_goal, _, _) in zip(self._walls(x, y), self._goal_walls):
+            d -= extra
+            if d < eps:
+                b = _profile(d, eps, self.cancellation(d_goal - extra, 0.0))
+                fx, fy = fx + b * nx, fy + b * ny
+        seen = set()
+        boxes = obstacles.boxes if len(obstacles) else None
+        reach = self.radius + extra + eps
+        for i in candidates:
+            box = boxes[i]
+            if x < box[0] - reach or x > box[2] + reach or y < box[1] - reach or y > box[3] + reach:
+                continue
+            sd, nx, ny = obstacles.distance_and_normal_at(x, y, i)
+            d = sd - self.radius - extra
+            if d >= eps:
+                continue
+            seen.add(i)
+            dm = self.cancellation(self._goal_clearance[i] - extra, p.obstacle_margin)
+            b = _profile(d, eps, dm)
+            fx, fy = fx + b * nx, fy + b * ny
+            inward = -(ax * nx + ay * ny)
+            if d < eps_v and inward > 0.0:
+                tx, ty = -ny, nx
+                side = latches.get(i)
+                if side is None:
+                    sides = (ax * tx + ay * ty, hx * tx + hy * ty)
+                    side = (self._local_rule(*sides) if decide is None
+                            else decide(i, x, y, latches, hx, hy, context, sides))
+                    latches[i] = side
+                beta = _profile(d, eps_v, dm) * inward * side
+                fx, fy = fx + beta * tx, fy + beta * ty
+        for i in [i for i in latches if i not in seen]:
+            del latches[i]  # left the influence zone: released
+        norm = math.hypot(fx, fy)
+        if norm > 1.0:
+            fx, fy = fx / norm, fy / norm
+        return fx, fy
+
+    @staticmethod
+    def _local_rule(attraction_side: float, heading_side: float) -> int:
+        """+1 (counter-clockwise) or −1: the side the attraction leans to, else the
+        side the heading faces, else counter-clockwise."""
+        if abs(attraction_side) > SIDE_THRESHOLD:
+            return 1 if attraction_side > 0 else -1
+        if abs(heading_side) > 1e-9:
+            return 1 if heading_side > 0 else -1
+        return 1
+
+    # -- choosing a direction by roll-outs (defect 3) ------------------------------
+
+    def _decide_by_lookahead(self, index, x, y, latches, hx, hy, context, sides) -> int:
+        costs = {side: self.rollout_cost(context, x, y, {**latches, index: side}, hx, hy)
+                 for side in (1, -1)}
+        if abs(costs[1] - costs[-1]) > TIE_TOLERANCE:
+            return 1 if costs[1] < costs[-1] else -1
+        return self._local_rule(*sides)
+
+    def rollout_cost(self, context, x, y, latches, hx, hy) -> float:
+        """Cost of following the field from (x, y) with ``latches``: the length
+        travelled if it reaches the goal within ``lookahead_length``; else that
+        length plus the remaining distance to the goal, plus the length again if it
+        stalls."""
+        gx, gy, obstacles, extra, _ = context
+        p = self.params
+        h, steps = p.lookahead_step, max(1, round(p.lookahead_length / p.lookahead_step))
+        reach = p.lookahead_length + self.radius + extra + p.influence
+        candidates = obstacles.near((x, y), (x, y), reach) if len(obstacles) else ()
+        context = (gx, gy, obstacles, extra, candidates)
+        latches = dict(latches)
+        window = max(2, round(1.0 / h))  # stall test over the last metre
+        trail = [(x, y)]
+        for k in range(steps):
+            remaining = math.hypot(gx - x, gy - y)
+            if remaining <= h:
+                return k * h + remaining
+            fx, fy = self._field(x, y, context, latches, hx, hy, None)
+            norm = math.hypot(fx, fy)
+            if norm < 1e-3:
+                return 2 * p.lookahead_length + remaining  # stalled
+            hx, hy = fx / norm, fy / norm
+            x, y = x + h * hx, y + h * hy
+            trail.append((x, y))
+            if k >= window and math.dist(trail[-1], trail[-1 - window]) < 0.3 * window * h:
+                return 2 * p.lookahead_length + math.hypot(gx - x, gy - y)  # circling
+        return p.lookahead_length + math.hypot(gx - x, gy - y)
+
+
+def _profile(d: float, outer: float, inner: float) -> float:
+    """0 at clearance ``outer``, 1 at ``inner`` and below: 1 − s², s = (d − inner) /
+    (outer − inner), so the field is felt early and flattens out at ``inner``."""
+    if d >= outer:
+        return 0.0
+    if d <= inner:
+        return 1.0
+    s = (d - inner) / (outer - inner)
+    return 1.0 - s * s

@@ -1,0 +1,94 @@
+"""Parameters of the Explicit Reference Governor (paper §4.2, §5; SPEC §4).
+
+Every length is in metres, every angle in radians. Distances to obstacles are
+*clearances*: the signed distance from the robot's disk (its circumscribed radius)
+to the exact obstacle, so the same numbers hold for any robot size.
+"""
+
+from __future__ import annotations
+
+import dataclasses as dc
+import math
+
+from drake_nav.errors import InputError
+
+
+@dc.dataclass(frozen=True)
+class GovernorParameters:
+    """The governor's parameters; the defaults are the paper's where it gives them.
+
+    Navigation field (:mod:`drake_nav.governor.navigation_field`):
+
+    * ``eta`` η: smoothing radius of the attraction (17).
+    * ``influence`` ε: clearance below which an obstacle repels (radial field).
+    * ``vortex`` ε*: clearance below which the rotational field acts, ε* < ε (the
+      paper prints ε = 0.7, ε* = 0.9 against its own ε* ∈ (0, ε): the names are read
+      as swapped, SPEC §4 defect 1).
+    * ``cancellation`` δ_m: clearance at which the radial magnitude reaches 1 and the
+      rotational field is at full strength; the applied reference never goes closer.
+      It must exceed ``obstacle_margin``: at rest, the reference then always has a
+      positive obstacle margin, so the governor cannot freeze (defect 4).
+    * ``heading_gain`` k_θ (rad/m of DSM) and ``max_heading_rate`` (rad/m): how fast
+      θ_v turns to the field's direction, per unit of Δ_T; ``alignment_cone``: the
+      position part of q_v only moves when θ_v is within this angle of the field's
+      direction (fully when aligned); ``heading_settle_radius``: within it of the goal
+      θ_v stops turning and settles (defect 5).
+    * ``lookahead_length``, ``lookahead_step``: length and step of the field roll-outs
+      that choose the side of an obstacle to go round (defect 3).
+
+    Dynamic safety margin (:mod:`drake_nav.governor.safety_margin`):
+
+    * ``horizon`` T and ``step`` Δt of the forward prediction (s).
+    * ``delta_p`` δ_p, ``delta_u`` δ_u: position and input bounds are tightened by
+      this fraction of half their range.
+    * ``obstacle_margin`` δ: clearance kept from every obstacle by the prediction.
+    * ``kappa_p``, ``kappa_u``, ``kappa_o``: scaling of the margins in Δ_T (33).
+    * ``std_factor``: the obstacle and position margins grow by this many standard
+      deviations of the estimate's position.
+    * ``margin_cap``: margins above it are reported as the cap (they cannot set
+      Δ_T, which κ_u Δu ≤ κ_u (1 − δ_u) v_max bounds anyway).
+
+    Status: ``stuck_time``: the governor reports ``stuck`` when q_v has moved less
+    than ``stuck_distance`` (and turned less than 0.2 rad) for this long (s) away from
+    the goal.
+    """
+
+    eta: float = 0.005
+    influence: float = 0.9
+    vortex: float = 0.7
+    cancellation: float = 0.15
+    heading_gain: float = 3.0
+    max_heading_rate: float = 2.0
+    alignment_cone: float = 0.4
+    heading_settle_radius: float = 0.25
+    lookahead_length: float = 12.0
+    lookahead_step: float = 0.1
+    horizon: float = 4.0
+    step: float = 0.05
+    delta_p: float = 0.1
+    delta_u: float = 0.1
+    obstacle_margin: float = 0.05
+    kappa_p: float = 1.5
+    kappa_u: float = 1.0
+    kappa_o: float = 1.0
+    std_factor: float = 3.0
+    margin_cap: float = 2.0
+    stuck_time: float = 5.0
+    stuck_distance: float = 0.1
+
+    def __post_init__(self):
+        for field in dc.fields(self):
+            value = getattr(self, field.name)
+            if not (math.isfinite(value) and value > 0):
+                raise InputError(f"must be a positive number, got {value}", field=field.name)
+        if not self.obstacle_margin < self.cancellation < self.vortex < self.influence:
+            raise InputError(
+                "need obstacle_margin < cancellation < vortex < influence (δ < δ_m < ε* < ε), "
+                f"got {self.obstacle_margin}, {self.cancellation}, {self.vortex}, "
+                f"{self.influence}", field="influence")
+        if not (self.delta_p < 1 and self.delta_u < 1):
+            raise InputError("delta_p and delta_u must be below 1", field="delta_p")
+        if not self.alignment_cone < math.pi:
+            raise InputError("must be below π", field="alignment_cone")
+        if self.step > self.horizon:
+            raise InputError("the prediction step exceeds the horizon", field="step")

@@ -1,0 +1,184 @@
+"""The Explicit Reference Governor's update (paper eq. 15, SPEC §4), without Drake.
+
+Every ``period`` (1/40 s) the applied reference q_v = [x_v, y_v, θ_v] moves by
+
+    q_v⁺ = q_v + period · Δ_T · ρ(q_v, r)
+
+where ρ's position part is the navigation field (``navigation_field``) and Δ_T the
+dynamic safety margin of q_v (``safety_margin``). The update is then *checked*: the
+closed loop is predicted from the current estimate with the candidate q_v⁺ held,
+and q_v⁺ is applied only if its Δ_T is positive. Otherwise q_v is held (its own
+prediction is the tail of the one accepted a period ago, safe), and the next step is
+halved; a step whose translation is refused is retried as the turn alone. The Δ_T that scales a step is the one measured for the applied reference
+at the previous update, so one prediction per update suffices (two when a step is
+refused). If the held reference is predicted to break a constraint itself — the
+untightened bounds and limits or zero clearance, not just a margin: only a model
+mismatch, an estimate jump or a newly seen obstacle can cause it — q_v jumps to the
+estimate, where the robot stops at once (v = ω = 0). So q_v never moves to where the
+prediction is unsafe, and with an admissible start and static obstacles no
+constraint is ever violated (``tests/test_erg_invariance.py``).
+
+θ_v (SPEC §4 defect 5). The orientation of the reference is part of the governed
+state: it turns towards the direction φ of the navigation field,
+
+    θ̇_v = Δ_T · w_g · clip(k_θ · wrap(φ − θ_v), ±max_heading_rate),
+
+so it changes continuously, never faster than Δ_T allows, and the stabilizer sees
+the robot behind a reference that faces its own direction of travel (β ≈ 0). The
+position part moves by Δ_T · c(e) · F, where c(e) goes from 1 (θ_v aligned with
+the field) to 0 at ``alignment_cone`` from it: the reference turns first and then
+goes, as a differential-drive robot must (a set-point to the side of the robot
+commands more turn rate than the input margin allows, and the step would be
+refused). w_g = min(1, ‖r − p_v‖ / ``heading_settle_radius``) fades the turning
+out near the goal, where φ is ill-defined (it would flip by π as the steps shrink);
+there the position may also move regardless of c(e). θ_v thus settles at the
+goal at the direction of arrival.
+
+Terminal behaviour. The last step lands exactly on r (no overshoot of the
+discrete update, whatever η), q_v then stays put, and the stabilizer's own
+terminal turn-in-place (ρ < ρ_stop) settles the robot's heading; the prediction
+includes it, so its ω is within the limits too. Whenever the robot turns in place
+within ρ_stop of a p_v that is not (or no longer) the goal, p_v moves to the
+robot's position: the command does not change (it does not depend on p_v there),
+but the robot then leaves along its heading instead of from a point up to ρ_stop
+beside it, which the polar law could only reach with a sharp turn.
+
+Stuck (a goal unreachable without a planner). If q_v has moved less than
+``stuck_distance`` and turned less than 0.2 rad for ``stuck_time`` while away from
+the goal, the governor reports ``stuck``: a local minimum of the field (a U-shaped
+trap), a goal inside an obstacle or outside the tightened bounds. It keeps the
+robot where it is, safe.
+"""
+
+from __future__ import annotations
+
+import dataclasses as dc
+import math
+
+import numpy as np
+
+from drake_nav.geometry import ObstacleSet
+from drake_nav.governor.navigation_field import NavigationField
+from drake_nav.governor.parameters import GovernorParameters
+from drake_nav.governor.safety_margin import Margins, SafetyMargin
+from drake_nav.systems.polar_stabilizer import StabilizerGains, wrap_angle
+
+#: Turning of θ_v (rad) that counts as movement for the stuck test.
+STUCK_TURN = 0.2
+#: The smallest fraction of a step tried after refusals.
+MIN_STEP_SCALE = 1.0 / 16.0
+
+
+@dc.dataclass(frozen=True)
+class GovernorState:
+    """What the governor remembers between updates.
+
+    ``q_v`` the applied reference; ``margins`` and ``dsm`` Δ_T of it, measured from
+    the estimate at the last update; ``latches`` the field's chosen directions
+    ((obstacle index, ±1) pairs); ``goal`` the local goal they belong to; ``anchor``
+    (x, y, θ, t) where and when q_v last moved, for the stuck test; ``step_scale``
+    the fraction of the step tried; ``braked`` whether the last update had to stop
+    the robot."""
+
+    q_v: tuple
+    margins: Margins
+    dsm: float
+    latches: tuple = ()
+    goal: tuple | None = None
+    anchor: tuple = (0.0, 0.0, 0.0, 0.0)
+    stuck: bool = False
+    step_scale: float = 1.0
+    braked: bool = False
+
+
+class ReferenceGovernor:
+    """The governor of a robot (:class:`~drake_nav.scenario.RobotModel`) in the
+    workspace [``bounds_min``, ``bounds_max``], updated every ``period`` s."""
+
+    def __init__(self, robot, bounds_min, bounds_max, *, period: float = 1 / 40,
+                 params: GovernorParameters = GovernorParameters(),
+                 gains: StabilizerGains = StabilizerGains()):
+        self.params, self.gains, self.period = params, gains, float(period)
+        self.safety = SafetyMargin(robot, bounds_min, bounds_max, params, gains)
+        self.field = NavigationField(robot.radius, self.safety.lower, self.safety.upper, params)
+
+    def initial_state(self, pose, obstacles: ObstacleSet, position_std: float = 0.0,
+                      time: float = 0.0) -> GovernorState:
+        """q_v at the robot's pose, with its margins."""
+        q_v = tuple(float(c) for c in pose)
+        margins = self.safety.margins(pose, q_v, obstacles, position_std)
+        return GovernorState(q_v, margins, margins.dsm(self.params),
+                             anchor=(*q_v, float(time)))
+
+    def update(self, state: GovernorState, pose, goal, obstacles: ObstacleSet,
+               position_std: float = 0.0, time: float = 0.0) -> GovernorState:
+        """One period: ``pose`` the estimate [x, y, θ], ``goal`` the local goal
+        [x, y], ``position_std`` the estimate's position standard deviation (m)."""
+        p = self.params
+        goal = (float(goal[0]), float(goal[1]))
+        if goal != state.goal:  # a new goal: forget the directions and the stuck test
+            state = dc.replace(state, latches=(), goal=goal, stuck=False,
+                               anchor=(*state.q_v, float(time)))
+        x_v, y_v, theta_v = state.q_v
+        if (x_v, y_v) != goal and math.hypot(pose[0] - x_v, pose[1] - y_v) < self.gains.rho_stop:
+            # The robot turns in place, whatever p_v within ρ_stop: leave from where
+            # it is, not from a point beside it.
+            state = dc.replace(state, q_v=(float(pose[0]), float(pose[1]), theta_v))
+        candidate, latches = self._candidate(state, goal, obstacles, position_std)
+        step_scale, braked = state.step_scale, False
+        # The full step, else the turn alone (the robot may not yet face the way
+        # to go), else hold.
+        turn_only = (*state.q_v[:2], candidate[2])
+        for trial in dict.fromkeys((candidate, turn_only)):
+            if trial == state.q_v:
+                continue
+            margins = self.safety.margins(pose, trial, obstacles, position_std)
+            if margins.dsm(p) > 0.0:
+                q_v = trial
+                if trial == candidate:
+                    step_scale = min(1.0, 2.0 * step_scale)
+                break
+        else:
+            step_scale = max(MIN_STEP_SCALE, 0.5 * step_scale)
+            q_v = state.q_v
+            prediction = self.safety.predict(pose, q_v, obstacles, position_std)
+            margins = prediction.margins
+            if prediction.violates_hard_limits:
+                # The held reference would break a constraint itself (not only its
+                # margin): stop the robot where it is.
+                q_v, braked = tuple(float(c) for c in pose), True
+                margins = self.safety.margins(pose, q_v, obstacles, position_std)
+        anchor, stuck = self._stuck_test(state, q_v, goal, time)
+        return GovernorState(q_v, margins, margins.dsm(p), tuple(sorted(latches.items())),
+                             goal, anchor, stuck, step_scale, braked)
+
+    def _candidate(self, state, goal, obstacles, position_std):
+        """The stepped reference and the field's latches."""
+        p = self.params
+        x, y, theta = state.q_v
+        (fx, fy), latches = self.field.evaluate(
+            (x, y), goal, obstacles, dict(state.latches), heading=theta,
+            extra=p.std_factor * position_std)
+        to_goal = math.hypot(goal[0] - x, goal[1] - y)
+        settle = min(1.0, to_goal / p.heading_settle_radius)
+        norm = math.hypot(fx, fy)
+        error = wrap_angle(math.atan2(fy, fx) - theta) if norm > 1e-9 else 0.0
+        cos_cone = math.cos(p.alignment_cone)
+        align = min(1.0, max(0.0, (math.cos(error) - cos_cone) / (1.0 - cos_cone)))
+        align = 1.0 - settle * (1.0 - align)
+        turn = settle * min(p.max_heading_rate, max(-p.max_heading_rate, p.heading_gain * error))
+        ds = self.period * state.dsm * state.step_scale
+        dx, dy = ds * align * fx, ds * align * fy
+        if math.hypot(dx, dy) >= to_goal:
+            x, y = goal
+        else:
+            x, y = x + dx, y + dy
+        return (x, y, theta + ds * turn), latches
+
+    def _stuck_test(self, state, q_v, goal, time):
+        ax, ay, atheta, atime = state.anchor
+        moved = math.hypot(q_v[0] - ax, q_v[1] - ay) > self.params.stuck_distance
+        if moved or abs(q_v[2] - atheta) > STUCK_TURN:
+            return (*q_v, float(time)), False
+        away = math.hypot(goal[0] - q_v[0], goal[1] - q_v[1]) > 1e-6
+        return state.anchor, away and time - atime >= self.params.stuck_time

@@ -1,0 +1,220 @@
+"""The trajectory-based dynamic safety margin (paper eqs. 24–33, SPEC §4).
+
+From the current state estimate q, the pre-stabilized closed loop — the unicycle
+(7) driven by the polar stabilizer (:func:`~drake_nav.systems.polar_stabilizer.polar_control`,
+its terminal turn-in-place included) towards a *held* reference q_v — is predicted over
+the horizon T at step Δt. Each constraint gives a margin, the smallest distance of
+the prediction to its boundary:
+
+* position Δp (m): the bounds tightened towards the interior by δ_p × half their
+  range (the paper's (1 ± δ)·bound loosens a negative lower bound);
+* input Δu: |v| ≤ (1 − δ_u) v_max (m/s) and |ω| ≤ (1 − δ_u) ω_max (rad/s), the
+  same rule; the margin is the smaller of the two, each in its own unit;
+* obstacles Δo (m): the signed distance from the robot's disk (circumscribed
+  radius) to the exact obstacle — cylinder or polygon alike — minus the safety
+  margin δ.
+
+The position and obstacle margins shrink by ``std_factor`` standard deviations of
+the estimate's position, so a poor estimate makes the robot slower, not unsafe.
+Δ_T = max(0, min(κ_p Δp, κ_u Δu, κ_o Δo)). Margins above ``margin_cap`` are
+reported as the cap; obstacles whose bounding box is farther than that from the
+prediction are not looked at.
+
+Why "Δ_T > 0" means safe for all future time (the terminal check). Without input
+saturation, V = ½(ρ² + α² + k3 β²) never increases along the closed loop (SPEC §3),
+and the prediction keeps the inputs inside the tightened limits, below the plant's.
+So after the horizon, ρ(t) ≤ R_T = √(2 V(T)): the robot stays in the disk of radius
+R_T around p_v, |v| ≤ k1 R_T and |ω| ≤ c_ω R_T with
+c_ω = √((k1 + k2)² + k1² k3) (Cauchy–Schwarz on |ω| ≤ (k1 + k2)|α| + k1 k3 |β|;
+the terminal turn-in-place, ω = k2 (θ_v − θ), obeys a smaller bound). The margins
+include that disk and those inputs, so every margin positive over [0, T] *and* at
+the terminal set means every constraint holds for all t ≥ 0 while q_v is held. If
+the prediction reaches the turn-in-place zone, the position no longer changes and
+|ω| only decreases: the prediction stops there. T = 4 s is 3.2 time constants of ρ
+(k1 = 0.8 /s) and 10 of the heading (k2 = 2.5 /s): from the largest lag the input
+margin allows (k1 ρ ≤ 0.9 m/s, ρ ≤ 1.1 m) R_T is a few centimetres, so the terminal
+check costs little. Δt = 0.05 s keeps the fastest closed-loop mode
+(k2 + k1(1 + k3) ≈ 5.7 /s) well resolved; the heading used for each step's
+translation is the step's mid-point heading (exact for a constant-curvature
+step), which keeps the prediction within millimetres of the continuous plant
+(``tests/test_safety_margin.py``), far inside δ.
+
+Obstacle distances are unsigned distances to boundaries, which equal the signed
+ones wherever the margin is positive: consecutive predicted points are at most
+v_max Δt apart, far less than the robot's radius, so a prediction cannot enter an
+obstacle without passing a point whose clearance is negative.
+"""
+
+from __future__ import annotations
+
+import dataclasses as dc
+import math
+
+import numpy as np
+
+from drake_nav.geometry import ObstacleSet
+from drake_nav.governor.parameters import GovernorParameters
+from drake_nav.systems.polar_stabilizer import StabilizerGains
+
+TAU = 2.0 * math.pi
+
+
+@dc.dataclass(frozen=True)
+class Margins:
+    """Raw component margins: position (m), input (m/s or rad/s), obstacle (m)."""
+
+    position: float
+    input: float
+    obstacle: float
+
+    def dsm(self, params: GovernorParameters) -> float:
+        """Δ_T = max(0, min(κ_p Δp, κ_u Δu, κ_o Δo))."""
+        return max(0.0, min(params.kappa_p * self.position, params.kappa_u * self.input,
+                            params.kappa_o * self.obstacle))
+
+    def as_array(self) -> np.ndarray:
+        return np.array([self.position, self.input, self.obstacle])
+
+
+@dc.dataclass(frozen=True)
+class Prediction:
+    """A predicted closed-loop motion with q_v held: ``positions`` (K, 2) at
+    t = 0, Δt, ..., the largest |v| and |ω| commanded, the terminal radius R_T (m),
+    the margins, and whether it breaks the constraints themselves (the untightened
+    bounds and limits, zero clearance) rather than only the margins."""
+
+    positions: np.ndarray
+    max_abs_v: float
+    max_abs_omega: float
+    terminal_radius: float
+    margins: Margins
+    violates_hard_limits: bool
+
+
+class SafetyMargin:
+    """Predicts the pre-stabilized loop and measures its margins.
+
+    ``robot`` (:class:`~drake_nav.scenario.RobotModel`) gives the radius and input
+    limits; ``bounds_min``, ``bounds_max`` the workspace [x, y] (m).
+    """
+
+    def __init__(self, robot, bounds_min, bounds_max,
+                 params: GovernorParameters = GovernorParameters(),
+                 gains: StabilizerGains = StabilizerGains()):
+        self.params, self.gains = params, gains
+        self.radius = float(robot.radius)
+        self.v_limit = (1.0 - params.delta_u) * float(robot.v_max)
+        self.omega_limit = (1.0 - params.delta_u) * float(robot.omega_max)
+        lo, hi = np.asarray(bounds_min, float), np.asarray(bounds_max, float)
+        half = 0.5 * (hi - lo)
+        self.lower = lo + params.delta_p * half  # the tightened bounds
+        self.upper = hi - params.delta_p * half
+        self.tightening = float(np.min(params.delta_p * half))
+        self.steps = max(1, round(params.horizon / params.step))
+        self.omega_bound = math.hypot(gains.k1 + gains.k2, gains.k1 * math.sqrt(gains.k3))
+
+    def predict(self, q, q_v, obstacles: ObstacleSet, position_std: float = 0.0) -> Prediction:
+        """The prediction from the pose estimate ``q`` with ``q_v`` held (both
+        [x, y, θ], world frame)."""
+        xs, ys, max_v, max_w, radius = self._simulate(q, q_v)
+        margins = self._margins(xs, ys, max_v, max_w, radius, q_v, obstacles, position_std)
+        p = self.params
+        hard = (max(max_v, self.gains.k1 * radius) > self.v_limit / (1 - p.delta_u)
+                or max(max_w, self.omega_bound * radius) > self.omega_limit / (1 - p.delta_u)
+                or margins.position + self.tightening <= 0.0
+                or margins.obstacle + p.obstacle_margin <= 0.0)
+        return Prediction(np.c_[xs, ys], max_v, max_w, radius, margins, hard)
+
+    def margins(self, q, q_v, obstacles: ObstacleSet, position_std: float = 0.0) -> Margins:
+        return self.predict(q, q_v, obstacles, position_std).margins
+
+    def _simulate(self, q, q_v):
+        """Explicit steps of the closed loop in scalar ``math`` (numpy is slow on
+        scalars); the law is :func:`polar_control`, inlined."""
+        k1, k2, k3, rho_stop = self.gains.k1, self.gains.k2, self.gains.k3, self.gains.rho_stop
+        dt = self.params.step
+        x, y, th = float(q[0]), float(q[1]), float(q[2])
+        xv, yv, tv = float(q_v[0]), float(q_v[1]), float(q_v[2])
+        xs, ys = [x], [y]
+        max_v = max_w = 0.0
+        turning = False
+        for _ in range(self.steps):
+            dx, dy = xv - x, yv - y
+            rho = math.hypot(dx, dy)
+            if rho < rho_stop:
+                turning = True
+                e = math.remainder(tv - th, TAU)
+                if e == -math.pi:
+                    e = math.pi
+                if abs(e) < 1e-6:
+                    break  # at rest for good
+                v, w = 0.0, k2 * e
+            else:
+                psi = math.atan2(dy, dx)
+                a = math.remainder(psi - th, TAU)
+                if a == -math.pi:
+                    a = math.pi
+                b = math.remainder(psi - tv, TAU)
+                if b == -math.pi:
+                    b = math.pi
+                ca = math.cos(a)
+                sinc = math.sin(a) / a if abs(a) > 1e-8 else 1.0 - a * a / 6.0
+                v = k1 * rho * ca
+                w = k2 * a + k1 * sinc * ca * (a + k3 * b)
+            if abs(v) > max_v:
+                max_v = abs(v)
+            if abs(w) > max_w:
+                max_w = abs(w)
+            if turning:
+                th += w * dt  # no translation: nothing to record
+                continue
+            heading = th + 0.5 * w * dt
+            x += v * dt * math.cos(heading)
+            y += v * dt * math.sin(heading)
+            th += w * dt
+            xs.append(x)
+            ys.append(y)
+        else:
+            if not turning and math.hypot(xv - x, yv - y) >= rho_stop:
+                _, a, b = _polar(x, y, th, xv, yv, tv)
+                return xs, ys, max_v, max_w, math.sqrt(
+                    math.hypot(xv - x, yv - y) ** 2 + a * a + k3 * b * b)
+        return xs, ys, max_v, max_w, 0.0
+
+    def _margins(self, xs, ys, max_v, max_w, radius, q_v, obstacles, std) -> Margins:
+        p = self.params
+        extra = p.std_factor * std
+        cap = p.margin_cap
+        xv, yv = float(q_v[0]), float(q_v[1])
+        # Inputs, along the prediction and after it.
+        input_margin = min(self.v_limit - max_v, self.omega_limit - max_w,
+                           self.v_limit - self.gains.k1 * radius,
+                           self.omega_limit - self.omega_bound * radius)
+        # Position: the prediction's extremes and the terminal disk.
+        x_lo, x_hi = min(min(xs), xv - radius), max(max(xs), xv + radius)
+        y_lo, y_hi = min(min(ys), yv - radius), max(max(ys), yv + radius)
+        position_margin = min(x_lo - self.lower[0], self.upper[0] - x_hi,
+                              y_lo - self.lower[1], self.upper[1] - y_hi) - extra
+        # Obstacles: every predicted point, and the terminal disk around p_v.
+        reach = self.radius + p.obstacle_margin + extra
+        near = obstacles.near([x_lo, y_lo], [x_hi, y_hi], reach + cap) if len(obstacles) else []
+        obstacle_margin = cap
+        if len(near):
+            points = np.empty((len(xs) + 1, 2))
+            points[:-1, 0], points[:-1, 1], points[-1] = xs, ys, (xv, yv)
+            distance = obstacles.min_boundary_distance(points, near)
+            distance[-1] -= radius
+            obstacle_margin = min(cap, float(distance.min()) - reach)
+            # The current position is checked with the sign: a robot (estimate)
+            # inside an obstacle has no positive margin.
+            inside = obstacles.containing_boxes(points[0])
+            if len(inside):
+                own = obstacles.subset(inside).signed_distance(points[:1]).min()
+                obstacle_margin = min(obstacle_margin, float(own) - reach)
+        return Margins(min(cap, position_margin), min(cap, input_margin), obstacle_margin)
+
+
+def _polar(x, y, th, xv, yv, tv):
+    dx, dy = xv - x, yv - y
+    psi = math.atan2(dy, dx)
+    return (math.hypot(dx, dy), math.remainder(psi - th, TAU), math.remainder(psi - tv, TAU))
