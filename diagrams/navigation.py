@@ -8,17 +8,26 @@ Named subsystems (``diagram.GetSubsystemByName``): ``station``, ``goal_sequencer
 ``planner``, ``waypoint_selector``, ``stabilizer``, and the loggers ``pose_log`` (the
 station's pose), ``command_log`` (the stabilizer's unsaturated command) and
 ``reference_log`` (the reference the stabilizer tracks), all sampled every
-``log_period`` s.
+``log_period`` s; with ``erg`` also ``governor``, ``obstacles`` and the governor's
+``margins_log``, ``dsm_log``, ``stuck_log`` (sampled at ``CONTROL_PERIOD``).
 """
 
+from pydrake.common.value import AbstractValue
 from pydrake.systems.framework import Diagram, DiagramBuilder
-from pydrake.systems.primitives import LogVectorOutput
+from pydrake.systems.primitives import ConstantValueSource, LogVectorOutput
 
 from diagrams.station import MakeRobotStation
 from drake_nav.errors import InputError
+from drake_nav.geometry import ObstacleSet
 from drake_nav.planning import StraightLinePlanner
 from drake_nav.scenario import Scenario
-from drake_nav.systems import GoalSequencer, PlannerSystem, PolarStabilizer, WaypointSelector
+from drake_nav.systems import (
+    ExplicitReferenceGovernor,
+    GoalSequencer,
+    PlannerSystem,
+    PolarStabilizer,
+    WaypointSelector,
+)
 
 #: Planner factories: scenario -> object with ``plan(start_xy, goal_xy) -> Path``.
 PLANNERS = {"direct": lambda scenario: StraightLinePlanner()}
@@ -32,10 +41,32 @@ def _wire_pd(builder, scenario, pose, selector):
     return selector.GetOutputPort("local_goal")
 
 
+def _wire_erg(builder, scenario, pose, selector):
+    """erg: the governor moves q_v towards the selector's waypoint, seeing every
+    obstacle (unmodelled ones included); the selector advances when q_v, not the
+    robot, reaches a waypoint (SPEC §7). Logs the governor's ``margins``, ``dsm`` and
+    ``stuck`` outputs at its rate (``margins_log``, ``dsm_log``, ``stuck_log``).
+    Returns q_v's port."""
+    governor = builder.AddNamedSystem("governor", ExplicitReferenceGovernor(
+        scenario.robot_model, scenario.bounds.min, scenario.bounds.max,
+        period=CONTROL_PERIOD))
+    obstacles = builder.AddNamedSystem("obstacles", ConstantValueSource(
+        AbstractValue.Make(ObstacleSet(scenario.obstacles))))
+    builder.Connect(obstacles.get_output_port(), governor.GetInputPort("obstacles"))
+    builder.Connect(pose, governor.GetInputPort("pose"))
+    builder.Connect(selector.GetOutputPort("local_goal"), governor.GetInputPort("local_goal"))
+    reference = governor.GetOutputPort("reference")
+    builder.Connect(reference, selector.GetInputPort("tracked_pose"))
+    for name in ("margins", "dsm", "stuck"):
+        LogVectorOutput(governor.GetOutputPort(name), builder, CONTROL_PERIOD).set_name(
+            f"{name}_log")
+    return reference
+
+
 #: Controller wiring: (builder, scenario, pose port, waypoint selector) -> the port of
 #: the reference q_v the stabilizer tracks. Each also connects the selector's
 #: ``tracked_pose``.
-CONTROLLERS = {"pd": _wire_pd}
+CONTROLLERS = {"pd": _wire_pd, "erg": _wire_erg}
 METHODS = tuple(
     c if p == "direct" else f"{p}+{c}" for p in PLANNERS for c in CONTROLLERS
 )

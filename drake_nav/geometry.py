@@ -16,6 +16,7 @@ import math
 from collections.abc import Sequence
 
 import numpy as np
+import shapely
 
 
 class ObstacleSet:
@@ -58,6 +59,16 @@ class ObstacleSet:
                               np.cumsum(~self._is_cylinder)) - 1
         self._split_components()
         self._scalar = None  # per-obstacle Python tuples, built on first use
+        #: Identifies the set by value (a copy has the same one), for caches.
+        self.fingerprint = hash((self.centers.tobytes(), self.radii.tobytes(),
+                                 self._a.tobytes(), self._valid.tobytes(),
+                                 self._order.tobytes()))
+
+    def gaps(self) -> np.ndarray:
+        """(N, N) distances between the obstacles' shapes (m; 0 if they touch or
+        overlap), in obstacle order (shapely, cylinders as fine polygons)."""
+        shapes = np.array([o.shape() for o in self.obstacles], dtype=object)
+        return shapely.distance(shapes[:, None], shapes[None, :])
 
     def _split_components(self) -> None:
         """x and y components of the polygon edges, for the fast distance."""
@@ -93,6 +104,7 @@ class ObstacleSet:
             setattr(sub, name, getattr(self, name)[poly])
         sub.boxes, sub._is_cylinder = self.boxes[indices], is_cyl
         sub._scalar = None
+        sub.fingerprint = hash((self.fingerprint, indices.tobytes()))
         sub._rank = np.where(is_cyl, np.cumsum(is_cyl), np.cumsum(~is_cyl)) - 1
         sub._split_components()
         return sub

@@ -21,7 +21,9 @@ class SimulationResult:
 
     ``times`` (T,) s; ``poses`` (T, 3) true pose; ``commands`` (T, 2) the stabilizer's
     unsaturated [v, ω]; ``references`` (T, 3) the reference it tracked; ``paths`` the
-    planned paths, in order.
+    planned paths, in order. Governed methods also log, at the governor's rate,
+    ``margin_times`` (G,), ``margins`` (G, 3) [Δp, Δu, Δo] and ``dsm`` (G,) Δ_T;
+    ``stuck`` tells whether the governor reported being stuck (the run then ends).
     """
 
     scenario: Scenario
@@ -31,6 +33,10 @@ class SimulationResult:
     commands: np.ndarray
     references: np.ndarray
     paths: list[Path]
+    margin_times: np.ndarray | None = None
+    margins: np.ndarray | None = None
+    dsm: np.ndarray | None = None
+    stuck: bool = False
 
 
 def simulate(
@@ -52,9 +58,15 @@ def simulate(
     goals = diagram.GetSubsystemByName("goal_sequencer")
     goals_context = goals.GetMyContextFromRoot(context)
 
+    governor = diagram.GetSubsystemByName("governor") if diagram.HasSubsystemNamed(
+        "governor") else None
+    governor_context = governor.GetMyContextFromRoot(context) if governor else None
+
     def monitor(root_context):
         if goals.mission_complete(goals_context):
             return EventStatus.ReachedTermination(goals, "every goal reached")
+        if governor is not None and governor.memory(governor_context).stuck:
+            return EventStatus.ReachedTermination(governor, "the governor is stuck")
         return EventStatus.DidNothing()
 
     simulator.set_monitor(monitor)
@@ -78,4 +90,10 @@ def simulate(
         planned_lengths=[p.length for p in paths], wall_time_s=wall_time,
     )
     summary["time_s"] = float(context.get_time())
-    return SimulationResult(scenario, summary, times, poses, commands, references, paths)
+    result = SimulationResult(scenario, summary, times, poses, commands, references, paths)
+    if governor is not None:
+        result.margin_times = log("margins_log").sample_times()
+        result.margins = log("margins_log").data().T
+        result.dsm = log("dsm_log").data()[0]
+        result.stuck = bool(governor.memory(governor_context).stuck)
+    return result

@@ -9,17 +9,25 @@ tightened as in the safety margin). Distances are clearances d: the signed
 distance from the robot's disk at p_v to the obstacle, less ``std_factor`` standard
 deviations of the estimate; for a wall, the distance to the tightened bound.
 
-    F = a + Σ_i b_i n_i + Σ_obstacles s_i β_i max(0, −a·n_i) t_i,   ρ_NF = F / max(1, ‖F‖)
+    F = a + Σ_i b_i n_i + Σ_obstacles w_i (s_i ‖a‖ − a·t_i) t_i,   ρ_NF = F / max(1, ‖F‖)
 
 * attraction (17): a = (r − p_v) / max(‖r − p_v‖, η);
 * radial repulsion (19–20): b_i = clip((ε − d_i) / (ε − δ_m,i), 0, 1), from 0 at the
   influence clearance ε to 1 at the cancellation clearance δ_m,i;
 * rotational field (21–22): t_i = n_i turned by +90° (counter-clockwise round the
-  obstacle), s_i = ±1 the latched direction, β_i = clip((ε* − d_i)/(ε* − δ_m,i), 0, 1)
-  from 0 at the vortex clearance ε* to 1 at δ_m,i, and it acts only as far as the
-  attraction points into the obstacle (max(0, −a·n_i)): it turns the blocked part of
-  the attraction round the obstacle. Walls repel but have no vortex (a straight
-  wall cannot be gone round).
+  obstacle), s_i = ±1 the latched direction; inside the vortex clearance ε* it
+  replaces the attraction's tangential part a·t_i by ‖a‖ along s_i t_i, with the
+  weight w_i = min(1, b_i / (−a·n_i)) — as far as the radial part holds p_v off —
+  faded in over 0.1 m inside ε* and as the attraction turns into the obstacle
+  (a·n_i from +0.2 to −0.2), and faded out when the goal is nearer to p_v than
+  the obstacle (‖r − p_v‖ < d_i + 0.3: then it cannot be in the way). So where the obstacle blocks the way to the goal, p_v
+  follows its boundary in the chosen direction even against the attraction's
+  tangential part (as round a cluster, below), and it leaves the boundary as soon
+  as the goal lies away from it. Walls repel but have no vortex (a straight wall
+  cannot be gone round).
+
+The radial magnitude is the profile 1 − s², s = (d − δ_m,i)/(ε − δ_m,i): felt
+early, flat at δ_m,i, so p_v keeps its distance where there is room.
 
 How the five defects of the printed field (SPEC §4) are avoided:
 
@@ -30,13 +38,17 @@ How the five defects of the printed field (SPEC §4) are avoided:
    :class:`~drake_nav.governor.parameters.GovernorParameters`, which rejects any
    order other than δ < δ_m < ε* < ε. δ_m is small enough for the reference to pass a
    gap of 2(r + δ_m) = 1.5 m.
-2. No cancellation at the vortex boundary: b(ε*) = (ε − ε*)/(ε − δ_m) = 0.27 < 1, so
-   attraction and repulsion cannot cancel outside δ_m; at δ_m, where they can, the
-   rotational field has full strength. With the goal straight behind an obstacle,
-   F = (b − 1) n + s β t is never zero there: ‖F‖ ≥ ... > 0 on the whole approach.
+2. No cancellation at the vortex boundary: b(ε*) = 1 − ((ε* − δ_m)/(ε − δ_m))² = 0.46
+   < 1, so attraction and repulsion cannot cancel outside δ_m, and inside ε* the
+   rotational part is at least b: with the goal straight behind an obstacle,
+   F = (b − 1) n + s b t, never zero (‖F‖ ≥ 1/√2); at δ_m, F = (a·n + 1) n + s ‖a‖ t.
 3. No chattering: the direction s_i is chosen once, when p_v enters the vortex zone
    with the attraction pointing into the obstacle, and kept (latched) until p_v
-   leaves the influence zone or the goal changes. It is chosen *globally*: the
+   leaves the influence zone or the goal changes. Obstacles closer together than
+   p_v can pass (2 (r + δ_m)) form a cluster that is gone round as one: an
+   obstacle of a cluster with a latched member takes its direction, so p_v follows
+   the cluster's boundary keeping it on the same hand (as a bug algorithm does)
+   instead of turning back into the pocket between two of them. It is chosen *globally*: the
    field itself is rolled out from p_v for both directions (``lookahead_length``
    metres, plain scalar steps, other obstacles choosing by the local rule below) and
    the direction whose roll-out reaches the goal, or ends nearer to it, wins; a roll-
@@ -66,12 +78,21 @@ from __future__ import annotations
 import math
 
 import numpy as np
+from scipy.sparse import csr_matrix
+from scipy.sparse.csgraph import connected_components
 
 from drake_nav.geometry import ObstacleSet
 from drake_nav.governor.parameters import GovernorParameters
 
 #: |a·t| below which the attraction does not tell a side (local rule, defect 3).
 SIDE_THRESHOLD = 0.05
+#: The rotational field fades in as a·n goes from +INWARD_BAND to −INWARD_BAND.
+INWARD_BAND = 0.2
+#: Width (m) over which the rotational field fades in inside the vortex boundary.
+VORTEX_RAMP = 0.1
+#: A goal nearer to p_v than the obstacle's clearance cannot be blocked by it: the
+#: rotational field fades out as ‖r − p_v‖ − d falls from GOAL_RAMP (m) to 0.
+GOAL_RAMP = 0.3
 #: Roll-outs whose costs differ by less than this (m) are a tie.
 TIE_TOLERANCE = 0.3
 
@@ -93,14 +114,30 @@ class NavigationField:
         self._goal_key = None
         self._goal_clearance = None  # per obstacle: signed distance − radius at r
         self._goal_walls = None
+        self._clusters_key = None
+        self._clusters = None  # per obstacle: the label of its cluster
 
     # -- per goal ---------------------------------------------------------------
 
+    def clusters(self, obstacles: ObstacleSet) -> np.ndarray:
+        """Cluster label of each obstacle: obstacles closer than 2 (radius + δ_m) to
+        each other, directly or through others, are one cluster, which p_v cannot
+        pass between and goes round as one (they share a vortex direction)."""
+        if self._clusters_key != obstacles.fingerprint:
+            self._clusters_key = obstacles.fingerprint
+            if len(obstacles) == 0:
+                self._clusters = np.zeros(0, int)
+            else:
+                closed = obstacles.gaps() < 2.0 * (self.radius + self.params.cancellation)
+                self._clusters = connected_components(csr_matrix(closed), directed=False)[1]
+        return self._clusters
+
     def _prepare_goal(self, goal, obstacles: ObstacleSet) -> None:
-        key = (float(goal[0]), float(goal[1]), id(obstacles), len(obstacles))
+        key = (float(goal[0]), float(goal[1]), obstacles.fingerprint)
         if key == self._goal_key:
             return
         self._goal_key = key
+        self.clusters(obstacles)
         gx, gy = key[0], key[1]
         self._goal_clearance = [
             obstacles.distance_and_normal_at(gx, gy, i)[0] - self.radius
@@ -131,22 +168,27 @@ class NavigationField:
         latches = dict(latches)
         decide = self._decide_by_lookahead if lookahead else None
         context = (float(goal[0]), float(goal[1]), obstacles, extra, candidates)
-        field = self._field(x, y, context, latches, math.cos(heading), math.sin(heading), decide)
-        return field, latches
+        fx, fy, _ = self._field(x, y, context, latches, math.cos(heading), math.sin(heading),
+                                decide)
+        return (fx, fy), latches
 
     def _field(self, x, y, context, latches, hx, hy, decide):
-        """The field at (x, y); updates ``latches`` in place. ``decide(i, x, y,
-        latches, hx, hy, context, sides)`` chooses a new direction (None: the local
-        rule)."""
+        """(F_x, F_y, the smallest clearance less its safety margin) at (x, y);
+        updates ``latches`` in place. ``decide(i, x, y, latches, hx, hy, context,
+        sides)`` chooses a new direction (None: the local rule)."""
         gx, gy, obstacles, extra, candidates = context
         p = self.params
         eps, eps_v = p.influence, p.vortex
         ax, ay = gx - x, gy - y
-        scale = 1.0 / max(math.hypot(ax, ay), p.eta)
+        to_goal = math.hypot(ax, ay)
+        scale = 1.0 / max(to_goal, p.eta)
         ax, ay = ax * scale, ay * scale
+        attraction = math.hypot(ax, ay)
         fx, fy = ax, ay
+        lowest = math.inf
         for (d, nx, ny), (d_goal, _, _) in zip(self._walls(x, y), self._goal_walls):
             d -= extra
+            lowest = min(lowest, d)
             if d < eps:
                 b = _profile(d, eps, self.cancellation(d_goal - extra, 0.0))
                 fx, fy = fx + b * nx, fy + b * ny
@@ -162,26 +204,38 @@ class NavigationField:
             if d >= eps:
                 continue
             seen.add(i)
+            lowest = min(lowest, d - p.obstacle_margin)
             dm = self.cancellation(self._goal_clearance[i] - extra, p.obstacle_margin)
             b = _profile(d, eps, dm)
             fx, fy = fx + b * nx, fy + b * ny
             inward = -(ax * nx + ay * ny)
-            if d < eps_v and inward > 0.0:
+            if d < eps_v and inward > -INWARD_BAND:
                 tx, ty = -ny, nx
                 side = latches.get(i)
+                if side is None:  # the cluster's direction, else a new choice
+                    cluster = self._clusters[i]
+                    side = next((s for j, s in latches.items() if self._clusters[j] == cluster),
+                                None)
                 if side is None:
                     sides = (ax * tx + ay * ty, hx * tx + hy * ty)
                     side = (self._local_rule(*sides) if decide is None
                             else decide(i, x, y, latches, hx, hy, context, sides))
-                    latches[i] = side
-                beta = _profile(d, eps_v, dm) * inward * side
-                fx, fy = fx + beta * tx, fy + beta * ty
+                latches[i] = side
+                # Replace the attraction's tangential part by |a| along the chosen
+                # direction, as far as the radial part holds p_v off (b / (−a·n)),
+                # faded in across the vortex boundary and as a turns inwards.
+                weight = (min(1.0, (eps_v - d) / VORTEX_RAMP)
+                          * min(1.0, (inward + INWARD_BAND) / (2 * INWARD_BAND))
+                          * min(1.0, b / max(inward, INWARD_BAND))
+                          * max(0.0, min(1.0, (to_goal - d) / GOAL_RAMP)))
+                along = weight * (side * attraction - (ax * tx + ay * ty))
+                fx, fy = fx + along * tx, fy + along * ty
         for i in [i for i in latches if i not in seen]:
             del latches[i]  # left the influence zone: released
         norm = math.hypot(fx, fy)
         if norm > 1.0:
             fx, fy = fx / norm, fy / norm
-        return fx, fy
+        return fx, fy, lowest
 
     @staticmethod
     def _local_rule(attraction_side: float, heading_side: float) -> int:
@@ -206,7 +260,8 @@ class NavigationField:
         """Cost of following the field from (x, y) with ``latches``: the length
         travelled if it reaches the goal within ``lookahead_length``; else that
         length plus the remaining distance to the goal, plus the length again if it
-        stalls."""
+        stalls: the field vanishes, p_v circles, or p_v is pulled where the robot does
+        not fit (a clearance below the safety margin: the governor would stop there)."""
         gx, gy, obstacles, extra, _ = context
         p = self.params
         h, steps = p.lookahead_step, max(1, round(p.lookahead_length / p.lookahead_step))
@@ -220,10 +275,10 @@ class NavigationField:
             remaining = math.hypot(gx - x, gy - y)
             if remaining <= h:
                 return k * h + remaining
-            fx, fy = self._field(x, y, context, latches, hx, hy, None)
+            fx, fy, lowest = self._field(x, y, context, latches, hx, hy, None)
             norm = math.hypot(fx, fy)
-            if norm < 1e-3:
-                return 2 * p.lookahead_length + remaining  # stalled
+            if norm < 1e-3 or lowest < 0.0:
+                return 2 * p.lookahead_length + remaining  # stalled or blocked
             hx, hy = fx / norm, fy / norm
             x, y = x + h * hx, y + h * hy
             trail.append((x, y))

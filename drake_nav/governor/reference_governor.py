@@ -55,7 +55,6 @@ from __future__ import annotations
 import dataclasses as dc
 import math
 
-import numpy as np
 
 from drake_nav.geometry import ObstacleSet
 from drake_nav.governor.navigation_field import NavigationField

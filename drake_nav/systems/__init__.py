@@ -1,5 +1,6 @@
 """Drake LeafSystems of the navigation stack, one per file."""
 
+from drake_nav.systems.explicit_reference_governor import ExplicitReferenceGovernor
 from drake_nav.systems.goal_sequencer import GoalSequencer
 from drake_nav.systems.planner_system import PlannerSystem
 from drake_nav.systems.polar_stabilizer import PolarStabilizer, StabilizerGains
@@ -7,6 +8,7 @@ from drake_nav.systems.unicycle_plant import UnicyclePlant, UnicyclePlant_
 from drake_nav.systems.waypoint_selector import WaypointSelector
 
 __all__ = [
+    "ExplicitReferenceGovernor",
     "GoalSequencer",
     "PlannerSystem",
     "PolarStabilizer",
