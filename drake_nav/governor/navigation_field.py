@@ -45,7 +45,7 @@ How the five defects of the printed field (SPEC §4) are avoided:
 3. No chattering: the direction s_i is chosen once, when p_v enters the vortex zone
    with the attraction pointing into the obstacle, and kept (latched) until p_v
    leaves the influence zone or the goal changes. Obstacles closer together than
-   p_v can pass (2 (r + δ_m)) form a cluster that is gone round as one: an
+   the robot can pass (2 (r + δ)) form a cluster that is gone round as one: an
    obstacle of a cluster with a latched member takes its direction, so p_v follows
    the cluster's boundary keeping it on the same hand (as a bug algorithm does)
    instead of turning back into the pocket between two of them. It is chosen *globally*: the
@@ -120,15 +120,15 @@ class NavigationField:
     # -- per goal ---------------------------------------------------------------
 
     def clusters(self, obstacles: ObstacleSet) -> np.ndarray:
-        """Cluster label of each obstacle: obstacles closer than 2 (radius + δ_m) to
-        each other, directly or through others, are one cluster, which p_v cannot
-        pass between and goes round as one (they share a vortex direction)."""
+        """Cluster label of each obstacle: obstacles closer than 2 (radius + δ) to
+        each other, directly or through others, are one cluster, which the robot
+        cannot pass between and goes round as one (they share a vortex direction)."""
         if self._clusters_key != obstacles.fingerprint:
             self._clusters_key = obstacles.fingerprint
             if len(obstacles) == 0:
                 self._clusters = np.zeros(0, int)
             else:
-                closed = obstacles.gaps() < 2.0 * (self.radius + self.params.cancellation)
+                closed = obstacles.gaps() < 2.0 * (self.radius + self.params.obstacle_margin)
                 self._clusters = connected_components(csr_matrix(closed), directed=False)[1]
         return self._clusters
 

@@ -1,0 +1,122 @@
+"""The trajectory-based safety margin: hand-computed margins per component, the
+terminal check, and the prediction against the continuous plant in Drake."""
+
+import math
+
+import numpy as np
+import pytest
+from pydrake.systems.analysis import Simulator
+from pydrake.systems.framework import DiagramBuilder
+from pydrake.systems.primitives import ConstantVectorSource, LogVectorOutput
+
+from drake_nav.geometry import ObstacleSet
+from drake_nav.governor import GovernorParameters, SafetyMargin
+from drake_nav.scenario import Cylinder, Obstacle, load_robot_model
+from drake_nav.systems import PolarStabilizer, UnicyclePlant
+
+HUSKY = load_robot_model("husky_a200")
+PARAMS = GovernorParameters()
+
+
+def _margin(obstacles=(), bounds=((-10, -10), (10, 10))):
+    return SafetyMargin(HUSKY, *bounds, PARAMS), ObstacleSet(list(obstacles))
+
+
+def test_at_rest_every_margin_is_hand_computed():
+    """Robot at rest on its reference: the prediction is a single point."""
+    pillar = Obstacle(cylinder=Cylinder([3.0, 0.0], 0.5))
+    safety, obstacles = _margin([pillar])
+    prediction = safety.predict([1.0, 2.0, 0.3], [1.0, 2.0, 0.3], obstacles)
+    m = prediction.margins
+    # Bounds tightened by 0.1 x 10 m: [-9, 9]; nearest bound y = 9 is 7 m away (capped).
+    assert m.position == PARAMS.margin_cap
+    # Inputs: nothing commanded, margin = (1 - 0.1) v_max = 0.9 (the v margin is smaller).
+    assert m.input == pytest.approx(0.9)
+    # Obstacle: |(1,2) - (3,0)| - 0.5 - radius 0.6 - delta 0.05.
+    assert m.obstacle == pytest.approx(math.hypot(2, 2) - 0.5 - 0.6 - 0.05)
+    assert prediction.terminal_radius == 0.0
+    assert m.dsm(PARAMS) == pytest.approx(min(1.5 * 2.0, 0.9, m.obstacle))
+
+
+def test_position_margin_uses_half_range_not_the_bound_itself():
+    """Bounds [0, 4] x [-2, 2]: tightened by 0.1 x 2 m and 0.1 x 2 m to [0.2, 3.8]
+    x [-1.8, 1.8] (the paper's (1 + δ) 0 = 0 would not tighten x_min at all)."""
+    safety, obstacles = _margin(bounds=((0, -2), (4, 2)))
+    m = safety.margins([0.5, 0.0, 0.0], [0.5, 0.0, 0.0], obstacles)
+    assert m.position == pytest.approx(0.5 - 0.2)
+
+
+def test_input_margin_of_a_straight_drive():
+    """Reference 1 m straight ahead: v = k1 ρ = 0.8 at t = 0 is the largest, ω = 0."""
+    safety, obstacles = _margin()
+    prediction = safety.predict([0.0, 0.0, 0.0], [1.0, 0.0, 0.0], obstacles)
+    assert prediction.max_abs_v == pytest.approx(0.8)
+    assert prediction.max_abs_omega == pytest.approx(0.0, abs=1e-12)
+    # Each step shrinks ρ by k1 Δt: ρ(T) = (1 - 0.8 * 0.05)^80 (α = β = 0 stay 0).
+    assert prediction.terminal_radius == pytest.approx((1 - 0.8 * 0.05) ** 80)
+    assert prediction.margins.input == pytest.approx(0.9 - 0.8)
+    # Straight motion along +x: the x positions decay towards 1 m, never beyond.
+    assert np.all(np.diff(prediction.positions[:, 0]) > 0) and prediction.positions[-1, 0] < 1
+
+
+def test_obstacle_margin_of_a_straight_drive_towards_a_wall():
+    """Driving at a polygon face: the closest predicted point is the terminal disk
+    around p_v (x = 1 m), whose face is at x = 2.0: 1.0 - R_T - 0.6 - 0.05."""
+    wall = Obstacle(polygon=[[2.0, -1.0], [3.0, -1.0], [3.0, 1.0], [2.0, 1.0]])
+    safety, obstacles = _margin([wall])
+    prediction = safety.predict([0.0, 0.0, 0.0], [1.0, 0.0, 0.0], obstacles)
+    expected = 1.0 - prediction.terminal_radius - 0.6 - 0.05
+    assert prediction.margins.obstacle == pytest.approx(expected, abs=1e-9)
+
+
+def test_position_std_shrinks_obstacle_and_position_margins():
+    pillar = Obstacle(cylinder=Cylinder([3.0, 0.0], 0.5))
+    safety, obstacles = _margin([pillar])
+    exact = safety.margins([0.0, 0.0, 0.0], [0.0, 0.0, 0.0], obstacles)
+    blurred = safety.margins([0.0, 0.0, 0.0], [0.0, 0.0, 0.0], obstacles, position_std=0.1)
+    assert blurred.obstacle == pytest.approx(exact.obstacle - 3 * 0.1)
+    assert blurred.input == exact.input
+
+
+def test_a_reference_behind_the_robot_is_refused():
+    """q_v 1 m behind: the polar law commands |ω| far beyond the limit."""
+    safety, obstacles = _margin()
+    prediction = safety.predict([0.0, 0.0, 0.0], [-1.0, 0.0, 0.0], obstacles)
+    assert prediction.max_abs_omega > 2.0 and prediction.violates_hard_limits
+    assert prediction.margins.dsm(PARAMS) == 0.0
+
+
+def test_terminal_check_catches_what_the_horizon_misses():
+    """A reference far ahead: the motion has not settled in T, so the terminal disk
+    (radius √(2V(T))) and its input bound count."""
+    params = GovernorParameters(horizon=0.5)
+    safety = SafetyMargin(HUSKY, (-10, -10), (10, 10), params)
+    prediction = safety.predict([0.0, 0.0, 0.0], [1.0, 0.0, 0.0], ObstacleSet([]))
+    radius = prediction.terminal_radius
+    assert radius == pytest.approx((1 - 0.8 * 0.05) ** 10)
+    # |ω| after T is bounded by √((k1 + k2)² + k1² k3) R_T, the binding input bound.
+    assert prediction.margins.input == pytest.approx(1.8 - math.hypot(3.3, 0.8 * math.sqrt(3)) * radius)
+
+
+@pytest.mark.parametrize("q0, q_v", [([0, 0, 0], [1.0, 0.5, 0.3]), ([0, 0, 1.0], [0.8, 0.2, -0.5]),
+                                     ([0, 0, 0.2], [0.6, 0.1, 0.1])])
+def test_prediction_matches_the_continuous_plant(q0, q_v):
+    """The discrete prediction and Drake's integration of the same closed loop agree
+    to a few millimetres, far inside the 5 cm safety margin."""
+    safety, obstacles = _margin()
+    prediction = safety.predict(q0, q_v, obstacles)
+    assert not prediction.violates_hard_limits
+    builder = DiagramBuilder()
+    plant = builder.AddSystem(UnicyclePlant(HUSKY, initial_pose=q0))
+    stabilizer = builder.AddSystem(PolarStabilizer())
+    reference = builder.AddSystem(ConstantVectorSource(q_v))
+    builder.Connect(plant.GetOutputPort("pose"), stabilizer.GetInputPort("pose"))
+    builder.Connect(reference.get_output_port(), stabilizer.GetInputPort("reference"))
+    builder.Connect(stabilizer.GetOutputPort("command"), plant.GetInputPort("command"))
+    log = LogVectorOutput(plant.GetOutputPort("pose"), builder, PARAMS.step)
+    simulator = Simulator(builder.Build())
+    simulator.get_mutable_integrator().set_maximum_step_size(0.005)
+    simulator.AdvanceTo(PARAMS.horizon)
+    truth = log.FindLog(simulator.get_context()).data()[:2].T
+    n = min(len(truth), len(prediction.positions))
+    assert np.max(np.linalg.norm(truth[:n] - prediction.positions[:n], axis=1)) < 0.01
