@@ -1,0 +1,96 @@
+"""The governor's invariance property (SPEC §4): from an admissible start, with
+static obstacles, no constraint is violated at any sample, whatever the reference
+does, and q_v never moves to where the prediction is unsafe.
+
+Thirty random scenes of cylinders and polygons, with adversarial goals (inside or
+behind obstacles, outside the bounds), run by the governor's core against an RK4
+unicycle with the plant's saturation."""
+
+import math
+
+import numpy as np
+import pytest
+import shapely
+
+from drake_nav.geometry import ObstacleSet
+from drake_nav.governor import ReferenceGovernor
+from drake_nav.scenario import Cylinder, Obstacle, load_robot_model
+from drake_nav.systems.polar_stabilizer import polar_control
+
+HUSKY = load_robot_model("husky_a200")
+LO, HI = (-6.0, -6.0), (6.0, 6.0)
+PERIOD, SUBSTEPS = 1 / 40, 5
+
+
+def _scene(rng):
+    obstacles = []
+    for _ in range(rng.integers(3, 9)):
+        center = rng.uniform(-4.5, 4.5, 2)
+        if rng.random() < 0.4:
+            obstacles.append(Obstacle(cylinder=Cylinder(center.tolist(), rng.uniform(0.2, 0.8))))
+        else:
+            angles = np.sort(rng.uniform(0, 2 * np.pi, rng.integers(3, 7)))
+            radii = rng.uniform(0.3, 1.2, angles.size)
+            vertices = center + np.c_[radii * np.cos(angles), radii * np.sin(angles)]
+            polygon = shapely.Polygon(vertices)
+            if polygon.is_valid and polygon.area > 0.05:
+                obstacles.append(Obstacle(polygon=vertices.tolist()))
+    obstacles = ObstacleSet(obstacles)
+    while True:  # an admissible start: inside the tightened bounds, clear of obstacles
+        start = rng.uniform(-4.5, 4.5, 2)
+        if obstacles.clearance([start], HUSKY.radius)[0] > 0.1:
+            break
+    kind = rng.integers(3)
+    if kind == 0:  # inside an obstacle
+        goal = obstacles.obstacles[0].shape().representative_point().coords[0]
+    elif kind == 1:  # outside the bounds
+        goal = rng.uniform(6.5, 9.0, 2) * rng.choice([-1, 1], 2)
+    else:  # anywhere, often behind an obstacle
+        goal = rng.uniform(-5.5, 5.5, 2)
+    return obstacles, [*start, rng.uniform(-math.pi, math.pi)], goal
+
+
+def _step(q, q_v):
+    """One governor period of the plant: RK4 with the saturated polar law."""
+    def f(s):
+        v, w = polar_control(*s, *q_v)
+        v = min(max(v, -HUSKY.v_max), HUSKY.v_max)
+        w = min(max(w, -HUSKY.omega_max), HUSKY.omega_max)
+        return np.array([v * math.cos(s[2]), v * math.sin(s[2]), w])
+
+    dt = PERIOD / SUBSTEPS
+    commands = []
+    for _ in range(SUBSTEPS):
+        commands.append(polar_control(*q, *q_v))
+        k1 = f(q)
+        k2 = f(q + 0.5 * dt * k1)
+        k3 = f(q + 0.5 * dt * k2)
+        k4 = f(q + dt * k3)
+        q = q + dt / 6 * (k1 + 2 * k2 + 2 * k3 + k4)
+    return q, commands
+
+
+@pytest.mark.parametrize("seed", range(30))
+def test_no_constraint_is_ever_violated(seed):
+    rng = np.random.default_rng(seed)
+    obstacles, start, goal = _scene(rng)
+    governor = ReferenceGovernor(HUSKY, LO, HI)
+    q = np.array(start, float)
+    state = governor.initial_state(q, obstacles)
+    positions, commands = [], []
+    for k in range(400):  # 10 s
+        previous = state
+        state = governor.update(state, q, goal, obstacles, 0.0, k * PERIOD)
+        assert not state.braked
+        if state.q_v != previous.q_v:
+            # q_v moved: the prediction of the applied q_v from this pose is safe.
+            margins = governor.safety.margins(q, state.q_v, obstacles)
+            assert margins.dsm(governor.params) > 0.0
+            assert state.dsm == pytest.approx(margins.dsm(governor.params))
+        q, step_commands = _step(q, state.q_v)
+        positions.append(q[:2])
+        commands.extend(step_commands)
+    positions, commands = np.array(positions), np.array(commands)
+    assert np.all(obstacles.clearance(positions, HUSKY.radius) > 0.0)
+    assert np.all(np.abs(commands) <= HUSKY.input_limits + 1e-9)
+    assert np.all((positions >= LO) & (positions <= HI))
