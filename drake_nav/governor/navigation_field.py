@@ -265,13 +265,14 @@ class NavigationField:
         gx, gy, obstacles, extra, _ = context
         p = self.params
         h, steps = p.lookahead_step, max(1, round(p.lookahead_length / p.lookahead_step))
-        reach = p.lookahead_length + self.radius + extra + p.influence
-        candidates = obstacles.near((x, y), (x, y), reach) if len(obstacles) else ()
-        context = (gx, gy, obstacles, extra, candidates)
         latches = dict(latches)
         window = max(2, round(1.0 / h))  # stall test over the last metre
+        reach = window * h + self.radius + extra + p.influence
         trail = [(x, y)]
         for k in range(steps):
+            if k % window == 0:  # the obstacles the next metre can meet
+                candidates = obstacles.near((x, y), (x, y), reach) if len(obstacles) else ()
+                context = (gx, gy, obstacles, extra, candidates)
             remaining = math.hypot(gx - x, gy - y)
             if remaining <= h:
                 return k * h + remaining

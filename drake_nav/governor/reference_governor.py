@@ -38,8 +38,8 @@ Terminal behaviour. The last step lands exactly on r (no overshoot of the
 discrete update, whatever η), q_v then stays put, and the stabilizer's own
 terminal turn-in-place (ρ < ρ_stop) settles the robot's heading; the prediction
 includes it, so its ω is within the limits too. Whenever the robot turns in place
-within ρ_stop of a p_v that is not (or no longer) the goal, p_v moves to the
-robot's position: the command does not change (it does not depend on p_v there),
+within ρ_stop of a resting p_v that is not (or no longer) the goal, p_v moves to
+the robot's position: the command does not change (it does not depend on p_v there),
 but the robot then leaves along its heading instead of from a point up to ρ_stop
 beside it, which the polar law could only reach with a sharp turn.
 
@@ -77,7 +77,7 @@ class GovernorState:
     ((obstacle index, ±1) pairs); ``goal`` the local goal they belong to; ``anchor``
     (x, y, θ, t) where and when q_v last moved, for the stuck test; ``step_scale``
     the fraction of the step tried; ``braked`` whether the last update had to stop
-    the robot."""
+    the robot; ``resting`` whether p_v stayed put in the last update."""
 
     q_v: tuple
     margins: Margins
@@ -88,6 +88,7 @@ class GovernorState:
     stuck: bool = False
     step_scale: float = 1.0
     braked: bool = False
+    resting: bool = True
 
 
 class ReferenceGovernor:
@@ -119,7 +120,8 @@ class ReferenceGovernor:
             state = dc.replace(state, latches=(), goal=goal, stuck=False,
                                anchor=(*state.q_v, float(time)))
         x_v, y_v, theta_v = state.q_v
-        if (x_v, y_v) != goal and math.hypot(pose[0] - x_v, pose[1] - y_v) < self.gains.rho_stop:
+        if (state.resting and (x_v, y_v) != goal
+                and math.hypot(pose[0] - x_v, pose[1] - y_v) < self.gains.rho_stop):
             # The robot turns in place, whatever p_v within ρ_stop: leave from where
             # it is, not from a point beside it.
             state = dc.replace(state, q_v=(float(pose[0]), float(pose[1]), theta_v))
@@ -149,7 +151,8 @@ class ReferenceGovernor:
                 margins = self.safety.margins(pose, q_v, obstacles, position_std)
         anchor, stuck = self._stuck_test(state, q_v, goal, time)
         return GovernorState(q_v, margins, margins.dsm(p), tuple(sorted(latches.items())),
-                             goal, anchor, stuck, step_scale, braked)
+                             goal, anchor, stuck, step_scale, braked,
+                             q_v[:2] == state.q_v[:2])
 
     def _candidate(self, state, goal, obstacles, position_std):
         """The stepped reference and the field's latches."""
