@@ -178,47 +178,10 @@ class ObstacleSet:
             best = np.minimum(best, np.sqrt(gap2.reshape(len(p), -1).min(axis=1)))
         return best
 
-    def distance_and_normal(self, point, indices) -> tuple[np.ndarray, np.ndarray]:
-        """Signed distance (K,) from one ``point`` [x, y] to the obstacles ``indices``
-        (K,), and the outward unit normals (K, 2): the direction from the closest
-        boundary point to the point (towards the point when outside; an exact
-        gradient of the distance). Fast for one point and few obstacles."""
-        indices = np.asarray(indices, int)
-        x, y = float(point[0]), float(point[1])
-        kind = self._is_cylinder[indices]
-        distance = np.empty(len(indices))
-        normal = np.empty((len(indices), 2))
-        cyl = self._rank[indices[kind]]
-        if cyl.size:
-            dx, dy = x - self.centers[cyl, 0], y - self.centers[cyl, 1]
-            norm = np.maximum(np.hypot(dx, dy), 1e-300)
-            distance[kind] = norm - self.radii[cyl]
-            normal[kind] = np.c_[dx / norm, dy / norm]
-        poly = self._rank[indices[~kind]]
-        if poly.size:
-            ax, ay = self._ax[poly], self._ay[poly]
-            abx, aby = self._abx[poly], self._aby[poly]
-            dx, dy = x - ax, y - ay
-            t = np.clip((dx * abx + dy * aby) * self._inv_ab2[poly], 0.0, 1.0)
-            dx -= t * abx
-            dy -= t * aby
-            gap2 = dx * dx + dy * dy
-            best = np.argmin(gap2, axis=1)[:, None]
-            ex = np.take_along_axis(dx, best, 1)[:, 0]
-            ey = np.take_along_axis(dy, best, 1)[:, 0]
-            gap = np.maximum(np.hypot(ex, ey), 1e-300)
-            by = ay + aby
-            straddle = (ay > y) != (by > y)
-            x_cross = ax + (y - ay) * abx / np.where(straddle, aby, 1.0)
-            inside = np.sum(straddle & (x < x_cross) & self._valid[poly], axis=1) % 2 == 1
-            sign = np.where(inside, -1.0, 1.0)
-            distance[~kind] = sign * gap
-            normal[~kind] = np.c_[sign * ex / gap, sign * ey / gap]
-        return distance, normal
-
     def distance_and_normal_at(self, x: float, y: float, index: int):
-        """(signed distance, n_x, n_y) of the point (x, y) to obstacle ``index``, the
-        normal as in :meth:`distance_and_normal`. Plain ``math`` on one obstacle: for
+        """(signed distance, n_x, n_y) of the point (x, y) to obstacle ``index``, n the
+        outward unit normal: the direction from the closest boundary point to the
+        point (an exact gradient of the distance). Plain ``math`` on one obstacle: for
         the navigation field, which looks at the few obstacles near one point."""
         if self._scalar is None:
             self._scalar = [self._scalar_shape(i) for i in range(len(self.obstacles))]

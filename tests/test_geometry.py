@@ -63,3 +63,30 @@ def test_no_obstacles_means_infinite_clearance():
 def test_polygon_sign(point, expected):
     square = ObstacleSet([Obstacle(polygon=[[-1, -1], [1, -1], [1, 1], [-1, 1]])])
     assert square.signed_distance([point])[0, 0] == pytest.approx(expected)
+
+
+def test_fast_paths_match_the_exact_distances():
+    """The governor's fast paths: prefilter, subsets, unsigned minimum, one-point
+    distance and normal."""
+    rng = np.random.default_rng(5)
+    obstacles = _random_obstacles(rng, 16)
+    full = ObstacleSet(obstacles)
+    points = rng.uniform(-10, 10, (200, 2))
+    distance, closest = full.signed_distance_and_closest(points)
+    indices = [5, 0, 3, 11]
+    np.testing.assert_allclose(full.subset(indices).signed_distance(points),
+                               distance[:, indices], atol=1e-12)
+    np.testing.assert_allclose(full.min_boundary_distance(points, indices),
+                               np.abs(distance[:, indices]).min(axis=1), atol=1e-12)
+    for k, (x, y) in enumerate(points[:40]):
+        for i in range(len(full)):
+            d, nx, ny = full.distance_and_normal_at(x, y, i)
+            assert d == pytest.approx(distance[k, i], abs=1e-9)
+            np.testing.assert_allclose(np.array([x, y]) - closest[k, i],
+                                       abs(d) * np.sign(d) * np.array([nx, ny]), atol=1e-9)
+    # near(): every obstacle within the margin of the box is listed.
+    box_min, box_max, margin = np.array([-1.0, -1.0]), np.array([1.0, 0.5]), 1.5
+    near = set(full.near(box_min, box_max, margin).tolist())
+    probe = np.array([[x, y] for x in np.linspace(-1, 1, 21) for y in np.linspace(-1, 0.5, 16)])
+    within = np.flatnonzero(np.abs(full.signed_distance(probe)).min(axis=0) < margin)
+    assert set(within.tolist()) <= near

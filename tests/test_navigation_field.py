@@ -76,13 +76,13 @@ def test_defect4_no_inward_component_at_the_cancellation_clearance():
             d = cube.signed_distance([[-2.0, 0.0] + mid * direction])[0, 0] - RADIUS
             lo, hi = (mid, hi) if d < PARAMS.cancellation else (lo, mid)
         point = np.array([-2.0, 0.0]) + hi * direction
-        _, n = cube.distance_and_normal(point, [0])
+        _, *n = cube.distance_and_normal_at(*point, 0)
         goals = rng.uniform(-8, 8, (8, 2))
         # (A goal nearer the cube than 2 δ_m lowers its δ_m,i to let p_v reach it.)
         goals = goals[cube.signed_distance(goals)[:, 0] - RADIUS > 2 * PARAMS.cancellation]
         for goal in goals:
             (fx, fy), _ = field.evaluate(point, goal, obstacles, {}, heading=0.0)
-            assert fx * n[0, 0] + fy * n[0, 1] >= -1e-9
+            assert fx * n[0] + fy * n[1] >= -1e-9
 
 
 def test_walls_push_back_a_goal_outside_the_bounds():
