@@ -24,6 +24,9 @@ class SimulationResult:
     unsaturated [v, ω]; ``references`` (T, 3) the reference it tracked; ``paths`` the
     planned paths, in order; ``estimates`` (T, 3) the ekf's q̂ (θ wrapped);
     ``measurement_counts`` the ekf's {"accepted", "gated", "invalid"} at the end.
+    Governed methods also log, at the governor's rate, ``margin_times`` (G,),
+    ``margins`` (G, 3) [Δp, Δu, Δo] and ``dsm`` (G,) Δ_T; ``stuck`` tells whether the
+    governor reported being stuck (the run then ends).
     """
 
     scenario: Scenario
@@ -35,6 +38,10 @@ class SimulationResult:
     paths: list[Path]
     estimates: np.ndarray | None = None
     measurement_counts: dict | None = None
+    margin_times: np.ndarray | None = None
+    margins: np.ndarray | None = None
+    dsm: np.ndarray | None = None
+    stuck: bool = False
 
 
 def simulate(
@@ -74,9 +81,15 @@ def simulate(
     goals = navigation.GetSubsystemByName("goal_sequencer")
     goals_context = goals.GetMyContextFromRoot(context)
 
+    governor = navigation.GetSubsystemByName("governor") if navigation.HasSubsystemNamed(
+        "governor") else None
+    governor_context = governor.GetMyContextFromRoot(context) if governor else None
+
     def monitor(root_context):
         if goals.mission_complete(goals_context):
             return EventStatus.ReachedTermination(goals, "every goal reached")
+        if governor is not None and governor.memory(governor_context).stuck:
+            return EventStatus.ReachedTermination(governor, "the governor is stuck")
         return EventStatus.DidNothing()
 
     simulator.set_monitor(monitor)
@@ -108,5 +121,11 @@ def simulate(
     summary["time_s"] = float(context.get_time())
     ekf = navigation.GetSubsystemByName("ekf")
     counts = ekf.measurement_counts(ekf.GetMyContextFromRoot(context))
-    return SimulationResult(scenario, summary, times, poses, commands, references, paths,
-                            estimates, counts)
+    result = SimulationResult(scenario, summary, times, poses, commands, references, paths,
+                              estimates, counts)
+    if governor is not None:
+        result.margin_times = log("margins_log").sample_times()
+        result.margins = log("margins_log").data().T
+        result.dsm = log("dsm_log").data()[0]
+        result.stuck = bool(governor.memory(governor_context).stuck)
+    return result

@@ -13,13 +13,6 @@ from drake_nav.visualization.plots import (
     MARGIN_LABELS, margins_figure, position_figure, trajectory_figure, write_plots)
 
 
-@dc.dataclass
-class GovernedResult(SimulationResult):
-    """A result as a governed method returns it: with the governor's margins."""
-
-    margins: np.ndarray | None = None
-
-
 @pytest.fixture(scope="module")
 def result():
     return simulate(load_scenario("construction_site"), "pd")
@@ -30,8 +23,7 @@ def governed(result):
     t = result.times
     parts = np.column_stack([1.0 + np.cos(t), 0.5 + 0.5 * np.sin(t), 2.0 - t / 10])
     dsm = np.maximum(0.0, np.min(parts * [1.5, 1.0, 1.0], axis=1))
-    fields = {f.name: getattr(result, f.name) for f in dc.fields(SimulationResult)}
-    return GovernedResult(**fields, margins=np.column_stack([parts, dsm]))
+    return dc.replace(result, margins=parts, dsm=dsm)
 
 
 def legend_labels(ax) -> list[str]:
@@ -68,12 +60,13 @@ def test_margins_only_for_a_result_that_has_them(result, governed):
     (ax,) = margins_figure(governed).axes
     assert legend_labels(ax) == list(MARGIN_LABELS)
     assert ax.get_xlabel() == "time (s)" and "m/s" in ax.get_ylabel()
+    expected = np.column_stack([governed.margins, governed.dsm])
     for k, line in enumerate(ax.get_lines()[:4]):
-        assert np.array_equal(line.get_ydata(), governed.margins[:, k])
+        assert np.array_equal(line.get_ydata(), expected[:, k])
 
 
 def test_margins_on_their_own_clock(governed):
-    own = dc.replace(governed, margins=governed.margins[::4])
+    own = dc.replace(governed, margins=governed.margins[::4], dsm=governed.dsm[::4])
     with pytest.raises(ValueError, match="margin samples"):
         margins_figure(own)
     own.margin_times = governed.times[::4]

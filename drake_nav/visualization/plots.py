@@ -128,14 +128,18 @@ def margins_figure(result) -> Figure | None:
     has none (an ungoverned method).
 
     Reads ``result.margins``: a (T, k) array whose columns are :data:`MARGIN_LABELS`
-    in order (Δp, Δu, Δobs and the DSM Δ = max(0, min(κ_p Δp, κ_u Δu, κ_o Δobs)),
-    each in the units of its constraint: m, m/s or rad/s, m), sampled at
-    ``result.margin_times`` if the result has it, else at ``result.times``.
+    in order (Δp, Δu, Δobs, each in the units of its constraint: m, m/s or rad/s, m),
+    then the DSM Δ = max(0, min(κ_p Δp, κ_u Δu, κ_o Δobs)) from ``result.dsm`` when the
+    result has it, sampled at ``result.margin_times`` if the result has it, else at
+    ``result.times``.
     """
     margins = getattr(result, "margins", None)
     if margins is None or len(margins) == 0:
         return None
     margins = np.asarray(margins, dtype=float).reshape(len(margins), -1)
+    dsm = getattr(result, "dsm", None)
+    if dsm is not None:
+        margins = np.column_stack([margins, dsm])
     times = getattr(result, "margin_times", None)
     times = result.times if times is None else np.asarray(times)
     if len(times) != len(margins):
