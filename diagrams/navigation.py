@@ -2,13 +2,14 @@
 
 A method is ``[PLANNER+]CONTROLLER``: the planner is ``veshp`` or, when omitted, the
 straight line to each goal; the controller is ``pd`` (the polar stabilizer alone,
-driven to each waypoint in turn — the paper's "PD" baseline) or ``erg``.
+driven to each waypoint in turn — the paper's "PD" baseline), ``erg`` or ``nmpc``
+(receding-horizon optimal control, which outputs the command itself: no stabilizer).
 
 Named subsystems (``diagram.GetSubsystemByName``): ``station``, ``goal_sequencer``,
-``planner``, ``waypoint_selector``, ``stabilizer``, and the loggers ``pose_log`` (the
-station's pose), ``command_log`` (the stabilizer's unsaturated command) and
-``reference_log`` (the reference the stabilizer tracks), all sampled every
-``log_period`` s.
+``planner``, ``waypoint_selector``, ``stabilizer`` (or ``nmpc``), and the loggers
+``pose_log`` (the station's pose), ``command_log`` (the unsaturated command) and
+``reference_log`` (the reference the stabilizer tracks; NMPC's local goal), all sampled
+every ``log_period`` s; ``controller_log`` (NMPC's ``solve_info``, once per control step).
 """
 
 from pydrake.systems.framework import Diagram, DiagramBuilder
@@ -18,7 +19,13 @@ from diagrams.station import MakeRobotStation
 from drake_nav.errors import InputError
 from drake_nav.planning import StraightLinePlanner
 from drake_nav.scenario import Scenario
-from drake_nav.systems import GoalSequencer, PlannerSystem, PolarStabilizer, WaypointSelector
+from drake_nav.systems import (
+    GoalSequencer,
+    NmpcController,
+    PlannerSystem,
+    PolarStabilizer,
+    WaypointSelector,
+)
 
 #: Planner factories: scenario -> object with ``plan(start_xy, goal_xy) -> Path``.
 PLANNERS = {"direct": lambda scenario: StraightLinePlanner()}
@@ -32,10 +39,31 @@ def _wire_pd(builder, scenario, pose, selector):
     return selector.GetOutputPort("local_goal")
 
 
+# NMPC tracks waypoints with the robot itself, which keeps a margin beyond the robot
+# radius from every obstacle, so it cannot reach a waypoint on an inflated corner
+# within the goal tolerance: intermediate waypoints count as passed within this (m).
+NMPC_WAYPOINT_TOLERANCE = 0.3
+
+
+def _wire_nmpc(builder, scenario, pose, selector):
+    """nmpc: the controller drives the robot to the waypoint and outputs the command.
+    Returns (command port, reference port to log: the local goal)."""
+    nmpc = builder.AddNamedSystem("nmpc", NmpcController(
+        scenario.robot_model, scenario.obstacles, scenario.bounds, period=CONTROL_PERIOD))
+    selector.tolerance = max(selector.tolerance, NMPC_WAYPOINT_TOLERANCE)
+    builder.Connect(pose, selector.GetInputPort("tracked_pose"))
+    builder.Connect(pose, nmpc.GetInputPort("pose"))
+    builder.Connect(selector.GetOutputPort("local_goal"), nmpc.GetInputPort("local_goal"))
+    LogVectorOutput(nmpc.GetOutputPort("solve_info"), builder, CONTROL_PERIOD).set_name(
+        "controller_log")
+    return nmpc.GetOutputPort("command"), selector.GetOutputPort("local_goal")
+
+
 #: Controller wiring: (builder, scenario, pose port, waypoint selector) -> the port of
-#: the reference q_v the stabilizer tracks. Each also connects the selector's
-#: ``tracked_pose``.
-CONTROLLERS = {"pd": _wire_pd}
+#: the reference q_v the stabilizer tracks (the builder adds the ``stabilizer``), or a
+#: (command port, reference port) pair for a controller that outputs u = [v, ω]
+#: itself. Each also connects the selector's ``tracked_pose``.
+CONTROLLERS = {"pd": _wire_pd, "nmpc": _wire_nmpc}
 METHODS = tuple(
     c if p == "direct" else f"{p}+{c}" for p in PLANNERS for c in CONTROLLERS
 )
@@ -75,20 +103,25 @@ def MakeNavigationDiagram(
     selector = builder.AddNamedSystem(
         "waypoint_selector", WaypointSelector(scenario.goal_tolerance, CONTROL_PERIOD)
     )
-    stabilizer = builder.AddNamedSystem("stabilizer", PolarStabilizer())
     builder.Connect(pose, goals.GetInputPort("pose"))
     builder.Connect(goals.GetOutputPort("goal"), planner.GetInputPort("goal"))
     builder.Connect(pose, planner.GetInputPort("pose"))
     builder.Connect(planner.GetOutputPort("path"), selector.GetInputPort("path"))
-    builder.Connect(pose, stabilizer.GetInputPort("pose"))
-    builder.Connect(stabilizer.GetOutputPort("command"), station.GetInputPort("command"))
 
-    reference = CONTROLLERS[controller](builder, scenario, pose, selector)
-    builder.Connect(reference, stabilizer.GetInputPort("reference"))
+    wired = CONTROLLERS[controller](builder, scenario, pose, selector)
+    if isinstance(wired, tuple):
+        command, reference = wired
+    else:
+        reference = wired
+        stabilizer = builder.AddNamedSystem("stabilizer", PolarStabilizer())
+        builder.Connect(pose, stabilizer.GetInputPort("pose"))
+        builder.Connect(reference, stabilizer.GetInputPort("reference"))
+        command = stabilizer.GetOutputPort("command")
+    builder.Connect(command, station.GetInputPort("command"))
 
     for name, port in (
         ("pose_log", pose),
-        ("command_log", stabilizer.GetOutputPort("command")),
+        ("command_log", command),
         ("reference_log", reference),
     ):
         LogVectorOutput(port, builder, log_period).set_name(name)

@@ -21,7 +21,8 @@ class SimulationResult:
 
     ``times`` (T,) s; ``poses`` (T, 3) true pose; ``commands`` (T, 2) the stabilizer's
     unsaturated [v, ω]; ``references`` (T, 3) the reference it tracked; ``paths`` the
-    planned paths, in order.
+    planned paths, in order; ``controller_log`` the controller's per-step diagnostics
+    (one row per control step, e.g. NMPC's ``solve_info``), or None if it logs none.
     """
 
     scenario: Scenario
@@ -31,6 +32,7 @@ class SimulationResult:
     commands: np.ndarray
     references: np.ndarray
     paths: list[Path]
+    controller_log: np.ndarray | None = None
 
 
 def simulate(
@@ -78,4 +80,7 @@ def simulate(
         planned_lengths=[p.length for p in paths], wall_time_s=wall_time,
     )
     summary["time_s"] = float(context.get_time())
-    return SimulationResult(scenario, summary, times, poses, commands, references, paths)
+    controller_log = (log("controller_log").data().T
+                      if diagram.HasSubsystemNamed("controller_log") else None)
+    return SimulationResult(scenario, summary, times, poses, commands, references, paths,
+                            controller_log)

@@ -1,6 +1,7 @@
 """Drake LeafSystems of the navigation stack, one per file."""
 
 from drake_nav.systems.goal_sequencer import GoalSequencer
+from drake_nav.systems.nmpc_controller import NmpcController
 from drake_nav.systems.planner_system import PlannerSystem
 from drake_nav.systems.polar_stabilizer import PolarStabilizer, StabilizerGains
 from drake_nav.systems.unicycle_plant import UnicyclePlant, UnicyclePlant_
@@ -8,6 +9,7 @@ from drake_nav.systems.waypoint_selector import WaypointSelector
 
 __all__ = [
     "GoalSequencer",
+    "NmpcController",
     "PlannerSystem",
     "PolarStabilizer",
     "StabilizerGains",

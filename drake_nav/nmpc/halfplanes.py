@@ -1,0 +1,94 @@
+"""Polygon obstacles as separating half-planes, linearised at a reference trajectory.
+
+The signed distance to a polygon is not smooth (it has kinks on the medial axis and at
+the corners) and not convex outside a non-convex polygon, which a gradient-based NLP
+solver handles badly. The NMPC instead splits every polygon into convex pieces and,
+at each predicted position p̄_k of the warm start, keeps for every piece P the
+half-plane
+
+    n_kᵀ p_k ≥ n_kᵀ c_k + d,
+
+where c_k is the point of P closest to p̄_k and n_k = (p̄_k − c_k)/‖p̄_k − c_k‖ the
+outward direction (when p̄_k is inside or on P: the outward normal of the edge whose
+line p̄_k is furthest beyond). This is the first-order expansion of the signed
+distance at p̄_k and, since the distance to a convex set is convex, it lies below it
+everywhere: every p satisfying the half-plane is at least d from P. The constraint is
+therefore *sound* (conservative) for any warm start, and exact at p̄_k. It is linear,
+so it costs the solver nothing, and the receding horizon re-linearises it every
+control step (the "convex feasible set" scheme of Liu et al. 2017).
+
+Non-convex polygons are split into triangles (``shapely.constrained_delaunay_triangles``);
+convex ones are kept whole.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+
+import numpy as np
+import shapely
+
+from drake_nav.geometry import ObstacleSet
+from drake_nav.scenario import Obstacle
+
+
+def convex_pieces(polygon: Sequence[Sequence[float]]) -> list[np.ndarray]:
+    """The polygon (vertices (M, 2)) as convex pieces, each counter-clockwise (K, 2)."""
+    shape = shapely.Polygon(polygon)
+    if shape.convex_hull.area - shape.area > 1e-9 * max(shape.area, 1e-12):
+        pieces = list(shapely.constrained_delaunay_triangles(shape).geoms)
+    else:
+        pieces = [shape]
+    return [np.asarray(shapely.orient_polygons(p).exterior.coords)[:-1] for p in pieces]
+
+
+class ConvexPieces:
+    """The convex pieces of a set of polygons, with their edge lines.
+
+    ``polygons``: vertex lists (world frame, m). :meth:`halfplanes` gives, for each of
+    P points and each of the K pieces, the linearised constraint ``a·p ≥ b``.
+    """
+
+    def __init__(self, polygons: Sequence[Sequence[Sequence[float]]] = ()):
+        self.pieces = [piece for polygon in polygons for piece in convex_pieces(polygon)]
+        self._closest = ObstacleSet([Obstacle(polygon=p.tolist()) for p in self.pieces])
+        # Edge lines n_j·x ≤ o_j (outward unit normals), padded by repeating edge 0.
+        width = max((len(p) for p in self.pieces), default=1)
+        self._normals = np.zeros((len(self.pieces), width, 2))
+        self._offsets = np.zeros((len(self.pieces), width))
+        for k, piece in enumerate(self.pieces):
+            edges = np.roll(piece, -1, axis=0) - piece
+            normals = np.c_[edges[:, 1], -edges[:, 0]] / np.linalg.norm(edges, axis=1)[:, None]
+            offsets = np.einsum("mi,mi->m", normals, piece)
+            m = len(piece)
+            self._normals[k, :m], self._offsets[k, :m] = normals, offsets
+            self._normals[k, m:], self._offsets[k, m:] = normals[0], offsets[0]
+
+    def __len__(self) -> int:
+        return len(self.pieces)
+
+    def distance(self, points) -> np.ndarray:
+        """(P, K) signed distances from points (P, 2) to each piece (m)."""
+        return self._closest.signed_distance(points)
+
+    def halfplanes(self, points, distance: float) -> tuple[np.ndarray, np.ndarray]:
+        """(P, K, 2) normals ``a`` and (P, K) offsets ``b`` such that ``a·p ≥ b`` keeps
+        p at least ``distance`` (m) from piece k, linearised at ``points`` (P, 2)."""
+        p = np.asarray(points, float).reshape(-1, 2)
+        if not self.pieces:
+            return np.zeros((len(p), 0, 2)), np.zeros((len(p), 0))
+        signed, closest = self._closest.signed_distance_and_closest(p)
+        offset = p[:, None, :] - closest
+        gap = np.linalg.norm(offset, axis=2)
+        outside = (signed > 1e-9)[..., None]
+        # Inside or on a piece: the edge whose line the point is furthest beyond.
+        beyond = np.einsum("kmi,pi->pkm", self._normals, p) - self._offsets[None]
+        edge = np.argmax(beyond, axis=2)
+        edge_normal = np.take_along_axis(self._normals[None], edge[..., None, None], 2)[:, :, 0]
+        normal = np.where(outside, offset / np.maximum(gap, 1e-300)[..., None], edge_normal)
+        # c lies on the piece's boundary, so n·c is the supporting line's offset; for an
+        # edge normal the same holds for any point of that edge.
+        edge_offset = np.take_along_axis(self._offsets[None], edge[..., None], 2)[..., 0]
+        support = np.where(outside[..., 0], np.einsum("pki,pki->pk", normal, closest),
+                           edge_offset)
+        return normal, support + distance

@@ -1,0 +1,116 @@
+"""The NMPC baseline as a Drake system: one warm-started solve per control period."""
+
+from __future__ import annotations
+
+import time
+
+import numpy as np
+from pydrake.systems.framework import BasicVector, EventStatus, LeafSystem
+
+from drake_nav.nmpc import NmpcParameters, NmpcProblem, shifted
+
+#: Layout of the ``solve_info`` output.
+SOLVE_INFO = (
+    "step_ms",      # wall time of the whole update: warm start, solve, checks (ms)
+    "solve_ms",     # wall time of the solver alone (ms)
+    "code",         # the solver's status (SNOPT info / IPOPT status)
+    "fallback",     # 0 the new solution's u_0, 1 the previous plan's next input, 2 brake
+    "failures",     # solves the solver did not report successful, so far
+    "rejections",   # successful solves whose u_0 failed the exact safety check, so far
+    "brakes",       # steps that commanded zero, so far
+)
+FRESH, PREVIOUS_PLAN, BRAKE = 0, 1, 2
+
+
+class NmpcController(LeafSystem):
+    """Receding-horizon control of the unicycle towards a local goal, avoiding every
+    obstacle (modelled and unmodelled) — the method a user would pick instead of the ERG.
+
+    Inputs ``pose`` q = [x, y, θ] (world frame, m, rad; the truth or an estimate) and
+    ``local_goal`` r = [x, y, θ] (the heading is ignored). Every ``period`` s (a discrete
+    update) it solves :class:`~drake_nav.nmpc.NmpcProblem` from q, warm-started from
+    the previous solution shifted by one period, and holds the first input.
+
+    Safety does not rest on the solver: the input to be applied is accepted only if
+    the solver reports success *and* :meth:`NmpcProblem.is_safe` confirms, against the
+    exact obstacles, that holding it for one period keeps the robot clear. Otherwise
+    the previous plan's next input is used if it passes the same check, else the robot
+    brakes (u = 0, always safe for a kinematic robot at a safe pose). Counters of
+    solver failures, rejected solutions and brakes are kept in the state.
+
+    Discrete state (and outputs): ``command`` u = [v, ω] (m/s, rad/s), the applied input,
+    always within (1 − δ_u) × the robot's limits; ``solve_info`` (:data:`SOLVE_INFO`);
+    and the current plan, output as ``predicted_poses`` ((N+1)·3: [x, y, θ] per node,
+    every ``params.step`` s from now).
+    """
+
+    def __init__(self, robot, obstacles, bounds, params: NmpcParameters = NmpcParameters(),
+                 period: float = 1 / 40):
+        super().__init__()
+        if not 0 < period < params.step:
+            raise ValueError(f"the period {period} s must be shorter than the step {params.step} s")
+        self.problem = NmpcProblem(robot, obstacles, bounds, params)
+        self.period = float(period)
+        n = params.horizon_steps
+        self._shape = ((n + 1) * 3, n * 2)
+        self.DeclareVectorInputPort("pose", 3)
+        self.DeclareVectorInputPort("local_goal", 3)
+        self._command = self.DeclareDiscreteState(2)
+        self._info = self.DeclareDiscreteState(len(SOLVE_INFO))
+        # The plan: poses, inputs, and a flag "holds a plan" (0 before the first solve
+        # and after a brake, when the next solve starts cold).
+        self._plan = self.DeclareDiscreteState(BasicVector(np.zeros(sum(self._shape) + 1)))
+        self.DeclarePeriodicDiscreteUpdateEvent(self.period, 0.0, self._update)
+        self.DeclareStateOutputPort("command", self._command)
+        self.DeclareStateOutputPort("solve_info", self._info)
+        self.DeclareVectorOutputPort("predicted_poses", self._shape[0], self._calc_predicted)
+
+    def plan(self, context) -> tuple[np.ndarray, np.ndarray] | None:
+        """The plan held in ``context``: (poses (N+1, 3), inputs (N, 2)) from the last
+        update's pose; None before the first solve and after a brake."""
+        values = context.get_discrete_state(self._plan).get_value()
+        if values[-1] == 0:
+            return None
+        n = self.problem.params.horizon_steps
+        return (values[: self._shape[0]].reshape(n + 1, 3),
+                values[self._shape[0]: -1].reshape(n, 2))
+
+    def info(self, context) -> dict:
+        """:data:`SOLVE_INFO` of the last update, by name."""
+        values = context.get_discrete_state(self._info).get_value()
+        return dict(zip(SOLVE_INFO, values.tolist()))
+
+    def _update(self, context, discrete_state):
+        started = time.perf_counter()
+        pose = self.get_input_port(0).Eval(context)
+        goal = self.get_input_port(1).Eval(context)
+        command = context.get_discrete_state(self._command).get_value()
+        info = context.get_discrete_state(self._info).get_value().copy()
+        problem, params = self.problem, self.problem.params
+        previous = self.plan(context)
+        warm = None if previous is None else shifted(previous[1], pose, self.period, params.step)
+        solution = problem.solve(pose, goal, warm, command)
+        candidate = np.clip(solution.inputs[0], -problem.input_limits, problem.input_limits)
+        if solution.success and problem.is_safe(pose, candidate, self.period):
+            fallback, plan = FRESH, (solution.poses, solution.inputs)
+        else:
+            info[4 if not solution.success else 5] += 1
+            if warm is not None and problem.is_safe(pose, warm[1][0], self.period):
+                fallback, plan, candidate = PREVIOUS_PLAN, warm, warm[1][0]
+            else:
+                fallback, plan, candidate = BRAKE, None, np.zeros(2)
+                info[6] += 1
+        discrete_state.get_mutable_vector(self._command).SetFromVector(candidate)
+        flat = (np.zeros(sum(self._shape) + 1) if plan is None
+                else np.concatenate([plan[0].ravel(), plan[1].ravel(), [1.0]]))
+        discrete_state.get_mutable_vector(self._plan).SetFromVector(flat)
+        info[:4] = ((time.perf_counter() - started) * 1e3, solution.solve_time * 1e3,
+                    solution.code, fallback)
+        discrete_state.get_mutable_vector(self._info).SetFromVector(info)
+        return EventStatus.Succeeded()
+
+    def _calc_predicted(self, context, output):
+        plan = self.plan(context)
+        poses = (np.tile(self.get_input_port(0).Eval(context), self.problem.params.horizon_steps + 1)
+                 if plan is None else plan[0].ravel())
+        output.SetFromVector(poses)
