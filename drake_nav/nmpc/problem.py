@@ -78,6 +78,13 @@ class NmpcParameters:
     time_limit: float = 0.5             # s of wall time per solve (IPOPT only, see below)
     tolerance: float = 1e-4             # optimality tolerance
 
+    def __post_init__(self):
+        if self.solver not in ("snopt", "ipopt"):
+            raise ValueError(f"solver must be 'snopt' or 'ipopt', got {self.solver!r}")
+        if not (self.horizon_steps >= 1 and self.step > 0):
+            raise ValueError(f"the horizon needs N ≥ 1 steps of h > 0 s, got "
+                             f"N = {self.horizon_steps}, h = {self.step}")
+
     @property
     def horizon(self) -> float:
         """N h (s)."""

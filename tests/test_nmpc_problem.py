@@ -1,0 +1,199 @@
+"""The NMPC formulation (drake_nav.nmpc) against hand-made cases."""
+
+import dataclasses as dc
+
+import numpy as np
+import pytest
+import shapely
+
+from drake_nav.geometry import ObstacleSet
+from drake_nav.nmpc import ConvexPieces, NmpcParameters, NmpcProblem, convex_pieces, rollout, shifted
+from drake_nav.scenario import Bounds, Cylinder, Obstacle, load_robot_model
+
+HUSKY = load_robot_model("husky_a200")
+OPEN = Bounds(min=[-10.0, -10.0], max=[10.0, 10.0])
+PERIOD = 1 / 40
+
+
+def _closed_loop(problem, pose, goal, steps):
+    """Runs the receding horizon on the exact model: yields (pose, solution) per step."""
+    pose, warm, command = np.asarray(pose, float), None, np.zeros(2)
+    for _ in range(steps):
+        solution = problem.solve(pose, goal, warm, command)
+        yield pose, solution
+        command = solution.inputs[0]
+        pose = rollout(pose, [command], PERIOD)[1]
+        warm = shifted(solution.inputs, pose, PERIOD, problem.params.step)
+
+
+def _arc(pose, v, omega, t):
+    """Closed-form unicycle motion under constant (v, ω ≠ 0) for t s."""
+    x, y, theta = pose
+    return np.array([x + v / omega * (np.sin(theta + omega * t) - np.sin(theta)),
+                     y - v / omega * (np.cos(theta + omega * t) - np.cos(theta)),
+                     theta + omega * t])
+
+
+def test_rollout_is_the_exact_motion_under_a_zero_order_hold():
+    inputs = [[0.8, 1.5], [-0.4, -1.8], [0.9, 1e-3]]
+    poses = rollout([1.0, -2.0, 0.3], inputs, 0.1)
+    expected = [np.array([1.0, -2.0, 0.3])]
+    for v, omega in inputs:
+        expected.append(_arc(expected[-1], v, omega, 0.1))
+    np.testing.assert_allclose(poses, expected, atol=1e-12)
+    np.testing.assert_allclose(rollout([0, 0, 0], [[0.5, 0.0]], 0.2)[1], [0.1, 0, 0])
+
+
+def test_shifted_warm_start_starts_at_the_pose_and_averages_the_inputs():
+    inputs = np.array([[0.4, 0.0], [0.8, 1.0], [0.8, 1.0]])
+    poses, moved = shifted(inputs, [1.0, 1.0, 0.0], 0.025, 0.1)
+    np.testing.assert_allclose(moved, [[0.5, 0.25], [0.8, 1.0], [0.8, 1.0]])
+    np.testing.assert_allclose(poses, rollout([1.0, 1.0, 0.0], moved, 0.1))
+
+
+def test_a_straight_run_reaches_the_goal_within_the_input_limits():
+    problem = NmpcProblem(HUSKY, [], OPEN)
+    goal = np.array([3.0, 1.0])
+    for pose, solution in _closed_loop(problem, [0.0, 0.0, 0.0], goal, 240):
+        assert solution.success
+        assert np.all(np.abs(solution.inputs) <= problem.input_limits + 1e-7)
+        if np.linalg.norm(pose[:2] - goal) < 0.02:
+            break
+    else:
+        pytest.fail(f"the goal was not reached within 6 s: stopped at {pose}")
+
+
+def _cluttered():
+    """A cylinder just below the straight line to the goal and a non-convex L above the
+    way around it: both constraints bind on the way."""
+    cylinder = Obstacle(cylinder=Cylinder(center=[2.0, -0.3], radius=0.4))
+    ell = Obstacle(polygon=[[3.0, 1.3], [4.4, 1.3], [4.4, 1.9], [3.6, 1.9], [3.6, 2.5],
+                            [3.0, 2.5]])
+    return [cylinder, ell], Bounds(min=[-3.0, -3.0], max=[8.0, 3.0])
+
+
+GOAL = np.array([5.0, 0.6])
+
+
+def test_constraints_hold_at_every_solution():
+    obstacles, bounds = _cluttered()
+    problem = NmpcProblem(HUSKY, obstacles, bounds)
+    exact = ObstacleSet(obstacles)
+    h, margin = problem.params.step, problem.params.safety_margin
+    closest = np.full(len(obstacles), np.inf)
+    for pose, solution in _closed_loop(problem, [0.0, 0.0, 0.0], GOAL, 320):
+        assert solution.success
+        assert np.all(np.abs(solution.inputs) <= problem.input_limits + 1e-7)
+        nodes = solution.poses[1:, :2]
+        assert np.all(nodes >= np.asarray(bounds.min) + margin - 1e-7)
+        assert np.all(nodes <= np.asarray(bounds.max) - margin + 1e-7)
+        # Exact distances: the cylinder's constraint is exact, the polygon's is sound.
+        distances = exact.signed_distance(nodes)
+        assert np.all(distances >= problem.clearance - 1e-6)
+        closest = np.minimum(closest, distances.min(axis=0))
+        # The dynamics constraint is the exact motion, to SNOPT's (scaled) feasibility
+        # tolerance accumulated over the horizon: far below the safety margin.
+        np.testing.assert_allclose(solution.poses, rollout(solution.poses[0], solution.inputs, h),
+                                   atol=1e-4)
+        if np.linalg.norm(pose[:2] - GOAL) < 0.02:
+            break
+    else:
+        pytest.fail(f"the goal was not reached within 8 s: stopped at {pose}")
+    np.testing.assert_allclose(closest, problem.clearance, atol=1e-3)  # both did bind
+
+
+def _star_polygons(rng, count):
+    polygons = []
+    while len(polygons) < count:
+        angles = np.sort(rng.uniform(0, 2 * np.pi, rng.integers(3, 9)))
+        radii = rng.uniform(0.3, 1.5, angles.size)
+        vertices = rng.uniform(-3, 3, 2) + np.c_[radii * np.cos(angles), radii * np.sin(angles)]
+        if shapely.Polygon(vertices).is_valid and shapely.Polygon(vertices).area > 1e-2:
+            polygons.append(vertices.tolist())
+    return polygons
+
+
+def test_convex_pieces_are_convex_and_cover_the_polygon():
+    for polygon in _star_polygons(np.random.default_rng(1), 30):
+        pieces = [shapely.Polygon(p) for p in convex_pieces(polygon)]
+        for piece in pieces:
+            assert piece.area == pytest.approx(piece.convex_hull.area, rel=1e-9)
+            assert piece.exterior.is_ccw
+        union = shapely.unary_union(pieces)
+        assert union.symmetric_difference(shapely.Polygon(polygon)).area < 1e-9
+
+
+def test_halfplanes_are_sound_everywhere_and_exact_at_the_linearisation_point():
+    rng = np.random.default_rng(2)
+    distance = 0.7
+    anchors = rng.uniform(-5, 5, (100, 2))  # inside and outside the polygons
+    points = rng.uniform(-6, 6, (400, 2))
+    for polygon in _star_polygons(rng, 12):
+        pieces = ConvexPieces([polygon])
+        normals, offsets = pieces.halfplanes(anchors, distance)
+        np.testing.assert_allclose(np.linalg.norm(normals, axis=2), 1.0)
+        # Exact at the anchor when it is outside the piece.
+        signed = pieces.distance(anchors)
+        outside = signed > 1e-9
+        residual = np.einsum("aki,ai->ak", normals, anchors) - offsets
+        np.testing.assert_allclose(residual[outside], signed[outside] - distance, atol=1e-9)
+        # Sound: a point that every piece's half-plane admits is at least `distance`
+        # from the polygon, whatever the anchor.
+        admitted = np.all(np.einsum("aki,pi->apk", normals, points) >= offsets[:, None], axis=2)
+        exact = ObstacleSet([Obstacle(polygon=polygon)]).signed_distance(points)[:, 0]
+        assert np.all(np.broadcast_to(exact, admitted.shape)[admitted] >= distance - 1e-9)
+        assert admitted.any() and not admitted.all()
+
+
+def test_warm_start_converges_in_fewer_iterations():
+    """Along a run, the shifted previous solution converges within 10 SQP (major)
+    iterations; from rest the same problems need 16-32 (measured)."""
+    obstacles, bounds = _cluttered()
+    problem = NmpcProblem(HUSKY, obstacles, bounds)
+    capped = NmpcProblem(HUSKY, obstacles, bounds, NmpcParameters(max_iterations=10))
+    warm_codes, cold_codes = [], []
+    for step, (pose, solution) in enumerate(_closed_loop(problem, [0.0, 0.0, 0.0], GOAL, 150)):
+        if step % 40 != 25:
+            continue
+        command = solution.inputs[0]
+        pose = rollout(pose, [command], PERIOD)[1]
+        warm = shifted(solution.inputs, pose, PERIOD, problem.params.step)
+        warm_capped = capped.solve(pose, GOAL, warm, command)
+        warm_codes.append(warm_capped.code)
+        cold_codes.append(capped.solve(pose, GOAL, None, command).code)
+        reference = problem.solve(pose, GOAL, warm, command)
+        np.testing.assert_allclose(warm_capped.inputs[0], reference.inputs[0], atol=1e-3)
+    optimal = 1  # SNOPT's info code for "optimality conditions satisfied"
+    assert warm_codes == [optimal] * 4
+    assert cold_codes.count(optimal) <= 1, cold_codes  # mostly 32: iteration limit
+
+
+def test_ipopt_agrees_with_snopt():
+    goal = [2.0, 1.5]
+    snopt = NmpcProblem(HUSKY, [], OPEN).solve([0.0, 0.0, 0.5], goal)
+    ipopt = NmpcProblem(HUSKY, [], OPEN, NmpcParameters(solver="ipopt")).solve(
+        [0.0, 0.0, 0.5], goal)
+    assert snopt.success and ipopt.success
+    # Both stop at an optimality tolerance of 1e-4: the plans agree to about 1 cm.
+    np.testing.assert_allclose(ipopt.inputs[0], snopt.inputs[0], atol=1e-2)
+    np.testing.assert_allclose(ipopt.poses[-1], snopt.poses[-1], atol=2e-2)
+
+
+def test_is_safe_checks_the_whole_arc_against_the_exact_obstacles():
+    wall = Obstacle(polygon=[[1.0, -1.0], [1.2, -1.0], [1.2, 1.0], [1.0, 1.0]])
+    problem = NmpcProblem(HUSKY, [wall], Bounds(min=[-5.0, -5.0], max=[0.5, 5.0]))
+    r = HUSKY.radius
+    pose = np.array([1.0 - r - 0.01, 0.0, 0.0])  # 1 cm from the wall, facing it
+    assert not problem.is_safe(pose, [0.9, 0.0], PERIOD)  # 2.25 cm forward: contact
+    assert problem.is_safe(pose, [-0.9, 0.0], PERIOD)
+    assert problem.is_safe(pose, [0.0, 1.8], PERIOD)  # turning in place
+    # The centre must stay inside the bounds (x ≤ 0.5) as well.
+    assert not problem.is_safe(np.array([0.49, -3.0, 0.0]), [0.9, 0.0], PERIOD)
+    assert problem.is_safe(np.array([0.49, -3.0, 0.0]), [0.0, 0.0], PERIOD)
+
+
+def test_parameters_are_checked():
+    with pytest.raises(ValueError, match="solver"):
+        NmpcParameters(solver="gurobi")
+    with pytest.raises(ValueError, match="horizon"):
+        dc.replace(NmpcParameters(), horizon_steps=0)
