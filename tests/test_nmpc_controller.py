@@ -117,3 +117,18 @@ def test_an_unsafe_solution_is_rejected(monkeypatch):
 def test_the_period_must_be_shorter_than_the_prediction_step():
     with pytest.raises(ValueError, match="shorter than the step"):
         NmpcController(HUSKY, [], BOUNDS, NmpcParameters(step=0.02), period=1 / 40)
+
+
+def test_step_statistics_skip_the_rows_before_the_first_update():
+    from drake_nav.systems.nmpc_controller import step_statistics
+
+    log = np.zeros((5, len(SOLVE_INFO)))
+    log[1:, 0] = [2.0, 4.0, 6.0, 8.0]          # step_ms
+    log[1:, 1] = [1.0, 3.0, 5.0, 7.0]          # solve_ms
+    log[-1, 4:] = [2, 1, 1]                    # failures, rejections, brakes so far
+    stats = step_statistics(log)
+    assert stats["steps"] == 4
+    assert stats["step_ms_median"] == 5.0 and stats["solve_ms_median"] == 4.0
+    assert stats["step_ms_p95"] == pytest.approx(np.percentile([2, 4, 6, 8], 95))
+    assert stats["step_ms_max"] == 8.0
+    assert (stats["failures"], stats["rejections"], stats["brakes"]) == (2, 1, 1)

@@ -81,3 +81,17 @@ def test_cli_simulates_nmpc(tmp_path):
                  "--json", str(out)]) == 0
     summary = json.loads(out.read_text())
     assert summary["method"] == "nmpc" and summary["constraint_violations"] == 0
+
+
+def test_bench_nmpc_reports_per_step_times_and_every_run(tmp_path):
+    out = tmp_path / "bench.json"
+    assert main(["bench", "nmpc", "--time-limit", "0.5", "--json", str(out)]) == 0
+    report = json.loads(out.read_text())
+    runs = report["runs"]
+    assert [(r["scenario"], r["unmodelled"]) for r in runs if r["method"] == "nmpc"] == [
+        ("lab_single_cube", True), ("lab_two_cubes", True),
+        ("construction_site", True), ("construction_site", False)]
+    assert report["steps"] == sum(r["steps"] for r in runs) == 20 * len(runs)
+    assert 0 < report["nmpc_step_ms_median"] <= report["nmpc_step_ms_p95"]
+    assert report["collisions"] == 0
+    assert main(["bench", "nmpc", "--time-limit", "-1"]) == 2

@@ -44,6 +44,7 @@ between-node margin v̄ h/2 stays 4.5 cm.
 from __future__ import annotations
 
 import dataclasses as dc
+import math
 import time
 from collections.abc import Sequence
 
@@ -113,15 +114,16 @@ def _sinc_half(a):
 def rollout(pose, inputs, step: float) -> np.ndarray:
     """Poses (N+1, 3) of the unicycle from ``pose`` under the zero-order-held
     ``inputs`` (N, 2), each for ``step`` s: the exact solution of eq. (7)."""
-    inputs = np.asarray(inputs, float).reshape(-1, 2)
-    poses = np.empty((len(inputs) + 1, 3))
-    poses[0] = pose
-    for k, (v, omega) in enumerate(inputs):
+    x, y, theta = (float(c) for c in pose)
+    poses = [(x, y, theta)]
+    for v, omega in np.asarray(inputs, float).reshape(-1, 2).tolist():
         half = 0.5 * omega * step
-        heading = poses[k, 2] + half
-        chord = v * step * np.sinc(half / np.pi)
-        poses[k + 1] = poses[k] + (chord * np.cos(heading), chord * np.sin(heading), 2 * half)
-    return poses
+        chord = v * step * (math.sin(half) / half if half else 1.0)
+        x += chord * math.cos(theta + half)
+        y += chord * math.sin(theta + half)
+        theta += 2 * half
+        poses.append((x, y, theta))
+    return np.array(poses)
 
 
 def shifted(inputs, pose, shift: float, step: float) -> tuple[np.ndarray, np.ndarray]:

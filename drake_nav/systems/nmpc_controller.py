@@ -114,3 +114,20 @@ class NmpcController(LeafSystem):
         poses = (np.tile(self.get_input_port(0).Eval(context), self.problem.params.horizon_steps + 1)
                  if plan is None else plan[0].ravel())
         output.SetFromVector(poses)
+
+
+def step_statistics(controller_log: np.ndarray) -> dict:
+    """Per-step compute time (median and p95 of ``step_ms`` and ``solve_ms``, ms) and the
+    final counters of a run, from its ``controller_log`` (rows of :data:`SOLVE_INFO`,
+    one per control step; rows before the first update, all zero, are skipped)."""
+    rows = np.asarray(controller_log, float).reshape(-1, len(SOLVE_INFO))
+    rows = rows[rows[:, 0] > 0]
+    stats = {"steps": len(rows)}
+    for column in ("step_ms", "solve_ms"):
+        values = rows[:, SOLVE_INFO.index(column)]
+        stats[f"{column}_median"] = float(np.median(values)) if len(rows) else None
+        stats[f"{column}_p95"] = float(np.percentile(values, 95)) if len(rows) else None
+    stats["step_ms_max"] = float(rows[:, 0].max()) if len(rows) else None
+    for column in ("failures", "rejections", "brakes"):
+        stats[column] = int(rows[-1, SOLVE_INFO.index(column)]) if len(rows) else 0
+    return stats
