@@ -102,6 +102,29 @@ def test_constraints_hold_at_every_solution():
     np.testing.assert_allclose(closest, problem.clearance, atol=1e-3)  # both did bind
 
 
+@pytest.mark.parametrize("wall", [
+    Obstacle(polygon=[[-5.0, 0.62], [5.0, 0.62], [5.0, 1.5], [-5.0, 1.5]]),
+    Obstacle(cylinder=Cylinder(center=[0.0, 5.62], radius=5.0)),
+])
+def test_a_start_inside_the_margin_regains_it_instead_of_deadlocking(wall):
+    """2 cm outside the robot's radius (a valid start) and parallel to the obstacle,
+    the full margin d = 0.665 m at the first node is infeasible (the robot can move
+    ~8 mm sideways in 0.1 s): the clearance funnel lets it drive off."""
+    problem = NmpcProblem(HUSKY, [wall], OPEN)
+    exact = ObstacleSet([wall])
+    goal = np.array([3.0, -0.2])
+    distances = []
+    for pose, solution in _closed_loop(problem, [0.0, 0.0, 0.0], goal, 200):
+        assert solution.success
+        distances.append(exact.signed_distance(pose[:2])[0, 0])
+        if np.linalg.norm(pose[:2] - goal) < 0.02:
+            break
+    else:
+        pytest.fail(f"the goal was not reached within 5 s: stopped at {pose}")
+    assert distances[0] == pytest.approx(0.62)
+    assert min(distances) >= 0.62 - 1e-3  # never closer than at the start
+
+
 def _star_polygons(rng, count):
     polygons = []
     while len(polygons) < count:
@@ -123,20 +146,25 @@ def test_convex_pieces_are_convex_and_cover_the_polygon():
         assert union.symmetric_difference(shapely.Polygon(polygon)).area < 1e-9
 
 
-def test_halfplanes_are_sound_everywhere_and_exact_at_the_linearisation_point():
+@pytest.mark.parametrize("fallback", [None, [-5.9, 5.9]])
+def test_halfplanes_are_sound_everywhere_and_exact_at_the_linearisation_point(fallback):
     rng = np.random.default_rng(2)
     distance = 0.7
     anchors = rng.uniform(-5, 5, (100, 2))  # inside and outside the polygons
     points = rng.uniform(-6, 6, (400, 2))
     for polygon in _star_polygons(rng, 12):
         pieces = ConvexPieces([polygon])
-        normals, offsets = pieces.halfplanes(anchors, distance)
+        normals, offsets = pieces.halfplanes(anchors, distance, fallback=fallback)
         np.testing.assert_allclose(np.linalg.norm(normals, axis=2), 1.0)
         # Exact at the anchor when it is outside the piece.
         signed = pieces.distance(anchors)
         outside = signed > 1e-9
         residual = np.einsum("aki,ai->ak", normals, anchors) - offsets
         np.testing.assert_allclose(residual[outside], signed[outside] - distance, atol=1e-9)
+        if fallback is not None:  # inside: exact at the fallback point (outside every piece)
+            residual = np.einsum("aki,i->ak", normals, fallback) - offsets
+            at_fallback = np.broadcast_to(pieces.distance(fallback) - distance, residual.shape)
+            np.testing.assert_allclose(residual[~outside], at_fallback[~outside], atol=1e-9)
         # Sound: a point that every piece's half-plane admits is at least `distance`
         # from the polygon, whatever the anchor.
         admitted = np.all(np.einsum("aki,pi->apk", normals, points) >= offsets[:, None], axis=2)
@@ -146,26 +174,31 @@ def test_halfplanes_are_sound_everywhere_and_exact_at_the_linearisation_point():
 
 
 def test_warm_start_converges_in_fewer_iterations():
-    """Along a run, the shifted previous solution converges within 10 SQP (major)
-    iterations; from rest the same problems need 16-32 (measured)."""
+    """Along a run, the shifted previous solution needs fewer SQP (major) iterations
+    than the cold start (the stabilizer's rollout). Measured on this case: 1-8 warm,
+    6-24 cold (16-32 from rest)."""
     obstacles, bounds = _cluttered()
     problem = NmpcProblem(HUSKY, obstacles, bounds)
-    capped = NmpcProblem(HUSKY, obstacles, bounds, NmpcParameters(max_iterations=10))
-    warm_codes, cold_codes = [], []
-    for step, (pose, solution) in enumerate(_closed_loop(problem, [0.0, 0.0, 0.0], GOAL, 150)):
-        if step % 40 != 25:
+    caps = (1, 2, 3, 4, 6, 8, 12, 16, 24, 32, 48)
+    capped = [NmpcProblem(HUSKY, obstacles, bounds, NmpcParameters(max_iterations=k))
+              for k in caps]
+    optimal = 1  # SNOPT's info code for "optimality conditions satisfied"
+
+    def iterations(*args):
+        """The smallest iteration limit at which SNOPT converges (it is deterministic)."""
+        return next(k for k, p in zip(caps, capped) if p.solve(*args).code == optimal)
+
+    warm_counts, cold_counts = [], []
+    for step, (pose, solution) in enumerate(_closed_loop(problem, [0.0, 0.0, 0.0], GOAL, 230)):
+        if step % 50 != 25:
             continue
         command = solution.inputs[0]
         pose = rollout(pose, [command], PERIOD)[1]
         warm = shifted(solution.inputs, pose, PERIOD, problem.params.step)
-        warm_capped = capped.solve(pose, GOAL, warm, command)
-        warm_codes.append(warm_capped.code)
-        cold_codes.append(capped.solve(pose, GOAL, None, command).code)
-        reference = problem.solve(pose, GOAL, warm, command)
-        np.testing.assert_allclose(warm_capped.inputs[0], reference.inputs[0], atol=1e-3)
-    optimal = 1  # SNOPT's info code for "optimality conditions satisfied"
-    assert warm_codes == [optimal] * 4
-    assert cold_codes.count(optimal) <= 1, cold_codes  # mostly 32: iteration limit
+        warm_counts.append(iterations(pose, GOAL, warm, command))
+        cold_counts.append(iterations(pose, GOAL, None, command))
+    assert all(w <= c for w, c in zip(warm_counts, cold_counts)), (warm_counts, cold_counts)
+    assert sum(warm_counts) * 2 <= sum(cold_counts), (warm_counts, cold_counts)
 
 
 def test_ipopt_agrees_with_snopt():

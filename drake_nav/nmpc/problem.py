@@ -18,7 +18,12 @@ each step (zero-order hold, as the controller applies them).
   separating half-planes of their convex pieces (:mod:`drake_nav.nmpc.halfplanes`),
   sound for any linearisation point. The v̄ h/2 term covers the motion *between* the
   nodes: a point on the arc from p_k to p_{k+1} (length ≤ v̄ h) is within v̄ h/2 of one
-  of them.
+  of them. If the robot is *already* closer than d to an obstacle (a start or a goal
+  near one, a jump of the estimate), node k need only be at min(d, now + ρ k h) from it,
+  ρ = 5 cm/s: demanding d at once can be infeasible (a robot parallel to a wall can move
+  only ~8 mm sideways in the first step) and would leave it braking for ever; the
+  funnel makes it regain the margin, never lose it. The cylinders' relaxations are
+  parameters (variables pinned by a bounding box, like q_0).
 * **Cost**: Σ_{k=1..N} w_k ‖p_k − r‖² (progress towards the local goal r at every
   step, w_N the terminal weight), + Σ uᵀ R u (control effort) + Σ Δuᵀ S Δu (smoothness,
   including u_0 against the command applied last).
@@ -52,6 +57,7 @@ import numpy as np
 from pydrake.solvers import (
     IpoptSolver,
     MathematicalProgram,
+    QuadraticConstraint,
     SnoptSolver,
     SolverOptions,
 )
@@ -70,6 +76,7 @@ class NmpcParameters:
     step: float = 0.1                   # h (s)
     input_margin: float = 0.1           # δ_u: inputs limited to (1 − δ_u) × the robot's
     safety_margin: float = 0.02         # m, beyond the robot radius and v̄ h/2
+    recovery_rate: float = 0.05         # ρ (m/s): regain of clearance when within d
     position_weight: float = 1.0        # w_k, k < N
     terminal_weight: float = 10.0       # w_N
     effort_weights: tuple[float, float] = (0.05, 0.05)   # R = diag(v, ω)
@@ -185,13 +192,20 @@ class NmpcProblem:
                 q[1:, i])
 
         cylinders = [o for o in obstacles if o.cylinder is not None]
-        centers = np.array([o.cylinder.center for o in cylinders], float).reshape(-1, 2)
-        radii = np.array([o.cylinder.radius for o in cylinders], float)
-        # ‖p − c‖² ≥ (r + d)²  ⇔  pᵀp − 2cᵀp ≥ (r + d)² − cᵀc
-        lower = (radii + self.clearance) ** 2 - np.sum(centers ** 2, axis=1)
+        self._centers = np.array([o.cylinder.center for o in cylinders], float).reshape(-1, 2)
+        self._radii = np.array([o.cylinder.radius for o in cylinders], float)
+        # ‖p_k − c‖² + σ_k ≥ (r + d)², i.e. pᵀp − 2cᵀp + σ_k ≥ (r + d)² − cᵀc, where the
+        # relaxation σ_k = (r + d)² − (r + d_k)² is a parameter pinned by a bounding box.
+        self._relaxation = prog.NewContinuousVariables(n, len(cylinders), "sigma")
+        self._relaxed = prog.AddBoundingBoxConstraint(
+            0.0, 0.0, self._relaxation.ravel()).evaluator()
+        hessian = np.diag([2.0, 2.0, 0.0])
+        lower = (self._radii + self.clearance) ** 2 - np.sum(self._centers ** 2, axis=1)
         for k in range(1, n + 1):
-            for c, lb in zip(centers, lower):
-                prog.AddQuadraticConstraint(2 * np.eye(2), -2 * c, lb, np.inf, q[k, :2])
+            for c, lb, sigma in zip(self._centers, lower, self._relaxation[k - 1]):
+                prog.AddQuadraticConstraint(
+                    hessian, np.r_[-2 * c, 1.0], lb, np.inf, np.r_[q[k, :2], sigma],
+                    QuadraticConstraint.HessianType.kPositiveSemidefinite)
         self.pieces = ConvexPieces([o.polygon for o in obstacles if o.polygon is not None])
         self._halfplanes = [
             prog.AddLinearConstraint(np.zeros((len(self.pieces), 2)),
@@ -231,9 +245,23 @@ class NmpcProblem:
             options.SetOption(sid, "mu_init", 1e-3)  # start near the warm start
         return options
 
-    def cold_start(self, pose) -> tuple[np.ndarray, np.ndarray]:
-        """The initial guess with no previous solution: standing still at ``pose``."""
-        inputs = np.zeros((self.params.horizon_steps, 2))
+    def cold_start(self, pose, goal) -> tuple[np.ndarray, np.ndarray]:
+        """The initial guess with no previous solution: the polar stabilizer driving
+        towards ``goal`` (set-point heading: the line of sight), inputs clipped to the
+        limits, rolled out over the horizon. Not standing still: at rest the unicycle's
+        linearisation cannot move sideways, and SQP from there fails whenever the first
+        nodes must (e.g. parallel to a wall, inside the margin)."""
+        # Imported here: drake_nav.systems imports this package (NmpcController).
+        from drake_nav.systems.polar_stabilizer import polar_control
+
+        x, y, theta = (float(c) for c in pose)
+        gx, gy = (float(c) for c in goal[:2])
+        heading = math.atan2(gy - y, gx - x) if math.hypot(gx - x, gy - y) > 1e-9 else theta
+        inputs = np.empty((self._n, 2))
+        for k in range(self._n):
+            inputs[k] = np.clip(polar_control(x, y, theta, gx, gy, heading),
+                                -self.input_limits, self.input_limits)
+            x, y, theta = rollout((x, y, theta), inputs[k:k + 1], self.params.step)[1]
         return rollout(pose, inputs, self.params.step), inputs
 
     def solve(self, pose, goal, warm_start=None, previous_command=(0.0, 0.0)) -> NmpcSolution:
@@ -245,7 +273,7 @@ class NmpcProblem:
         """
         pose = np.asarray(pose, float)
         goal = np.asarray(goal, float)[:2]
-        poses, inputs = self.cold_start(pose) if warm_start is None else warm_start
+        poses, inputs = self.cold_start(pose, goal) if warm_start is None else warm_start
         self._start.set_bounds(pose, pose)
         # Σ w_k ‖p_k − r‖² = ½ pᵀ(2W)p − 2(W r)ᵀp + Σ w_k ‖r‖²
         self._position_cost.UpdateCoefficients(
@@ -257,7 +285,7 @@ class NmpcProblem:
         b[:2] = -2 * self._rate @ u_prev
         self._input_cost.UpdateCoefficients(
             self._input_hessian, b, float(u_prev @ self._rate @ u_prev), is_convex=True)
-        self._update_obstacles(poses)
+        self._update_obstacles(pose, poses)
 
         guess = np.zeros(self.prog.num_vars())
         guess[self._q_index] = poses.ravel()
@@ -271,9 +299,21 @@ class NmpcProblem:
             result.GetSolution(self.q), result.GetSolution(self.u), result.is_success(),
             code, solve_time)
 
-    def _update_obstacles(self, poses) -> None:
-        """Re-linearises the polygons' half-planes at ``poses`` (N+1, 3)."""
-        normals, offsets = self.pieces.halfplanes(poses[1:, :2], self.clearance)
+    def _update_obstacles(self, pose, poses) -> None:
+        """Sets the clearance of node k from each obstacle, d_k = min(d, its distance
+        from ``pose`` + ρ k h), and re-linearises the polygons at ``poses`` (N+1, 3)."""
+        funnel = self.params.recovery_rate * self.params.step * np.arange(1, self._n + 1)
+        if len(self._centers):
+            now = np.linalg.norm(self._centers - pose[:2], axis=1) - self._radii
+            allowed = np.clip(now[None] + funnel[:, None], 0.0, self.clearance)
+            relaxation = ((self._radii + self.clearance) ** 2 - (self._radii + allowed) ** 2)
+            self._relaxed.set_bounds(relaxation.ravel(), relaxation.ravel())
+        if not self._halfplanes:
+            return
+        now = self.pieces.distance(pose[:2])[0]
+        allowed = np.clip(now[None] + funnel[:, None], 0.0, self.clearance)
+        normals, offsets = self.pieces.halfplanes(poses[1:, :2], 0.0, fallback=pose[:2])
+        offsets += allowed
         upper = np.full(len(self.pieces), np.inf)
         for constraint, a, b in zip(self._halfplanes, normals, offsets):
             constraint.UpdateCoefficients(a, b, upper)
