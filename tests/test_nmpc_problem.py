@@ -7,7 +7,14 @@ import pytest
 import shapely
 
 from drake_nav.geometry import ObstacleSet
-from drake_nav.nmpc import ConvexPieces, NmpcParameters, NmpcProblem, convex_pieces, rollout, shifted
+from drake_nav.nmpc import (
+    ConvexPieces,
+    NmpcParameters,
+    NmpcProblem,
+    convex_pieces,
+    rollout,
+    shifted,
+)
 from drake_nav.scenario import Bounds, Cylinder, Obstacle, load_robot_model
 
 HUSKY = load_robot_model("husky_a200")

@@ -30,10 +30,15 @@ each step (zero-order hold, as the controller applies them).
 
 Only data changes between solves: the initial pose (a bounding box with lb = ub), the
 goal (the linear term of the position cost), the half-planes (``UpdateCoefficients``),
-and the previous command. Nothing is re-parsed per step.
+the cylinders' relaxations and the previous command. Nothing is re-parsed per step.
 
-Solver: SNOPT by default (SQP: it profits from the warm start, ~5x fewer iterations
-than from rest, and solves a step ~8x faster than IPOPT here). Each solve is bounded by
+Initial guess: the previous solution shifted by one control period (:func:`shifted`);
+with none (the first step, after a brake), the polar stabilizer's rollout towards the
+goal (:meth:`NmpcProblem.cold_start`).
+
+Solver: SNOPT by default (SQP, which profits from the warm start: measured along a run,
+1-8 major iterations warm, 6-24 from the stabilizer's rollout, 16-32 from rest; and
+~8x faster per solve than IPOPT here). Each solve is bounded by
 ``max_iterations`` major iterations (the SNOPT 7.4 in pydrake has no wall-time option);
 IPOPT gets ``max_iter`` and ``max_wall_time``. A solve that stops at a limit is not
 "successful" and the controller falls back (see :class:`NmpcController`).
@@ -42,7 +47,7 @@ Horizon: N = 25 steps of h = 0.1 s, i.e. 2.5 s ≈ 2.25 m at the speed limit. Th
 kinematic robot can stop at once, so the horizon is not needed for braking; it must be
 long enough to see a way *around* an obstacle: a 0.9 m cube plus the robot's 1.2 m
 diameter needs a ~1.1 m sideways swerve, which a 2.5 s horizon contains from ~2 m
-away. h = 4 control periods keeps the problem small (125 variables) while the
+away. h = 4 control periods keeps the problem small (128 variables) while the
 between-node margin v̄ h/2 stays 4.5 cm.
 """
 
@@ -150,6 +155,9 @@ class NmpcProblem:
     ``obstacles``: every :class:`~drake_nav.scenario.Obstacle` the controller must
     avoid; ``bounds``: the workspace. :meth:`solve` solves it from a pose towards a
     local goal; :meth:`is_safe` checks a command against the exact obstacles.
+
+    Each solve overwrites the program's coefficients: use one instance per simulation,
+    not shared between threads.
     """
 
     def __init__(

@@ -20,6 +20,8 @@ SOLVE_INFO = (
     "brakes",       # steps that commanded zero, so far
 )
 FRESH, PREVIOUS_PLAN, BRAKE = 0, 1, 2
+_FAILURES, _REJECTIONS, _BRAKES = (
+    SOLVE_INFO.index(k) for k in ("failures", "rejections", "brakes"))
 
 
 class NmpcController(LeafSystem):
@@ -48,7 +50,8 @@ class NmpcController(LeafSystem):
                  period: float = 1 / 40):
         super().__init__()
         if not 0 < period < params.step:
-            raise ValueError(f"the period {period} s must be shorter than the step {params.step} s")
+            raise ValueError(
+                f"the period {period} s must be shorter than the step {params.step} s")
         self.problem = NmpcProblem(robot, obstacles, bounds, params)
         self.period = float(period)
         n = params.horizon_steps
@@ -94,12 +97,12 @@ class NmpcController(LeafSystem):
         if solution.success and problem.is_safe(pose, candidate, self.period):
             fallback, plan = FRESH, (solution.poses, solution.inputs)
         else:
-            info[4 if not solution.success else 5] += 1
+            info[_FAILURES if not solution.success else _REJECTIONS] += 1
             if warm is not None and problem.is_safe(pose, warm[1][0], self.period):
                 fallback, plan, candidate = PREVIOUS_PLAN, warm, warm[1][0]
             else:
                 fallback, plan, candidate = BRAKE, None, np.zeros(2)
-                info[6] += 1
+                info[_BRAKES] += 1
         discrete_state.get_mutable_vector(self._command).SetFromVector(candidate)
         flat = (np.zeros(sum(self._shape) + 1) if plan is None
                 else np.concatenate([plan[0].ravel(), plan[1].ravel(), [1.0]]))
@@ -111,8 +114,10 @@ class NmpcController(LeafSystem):
 
     def _calc_predicted(self, context, output):
         plan = self.plan(context)
-        poses = (np.tile(self.get_input_port(0).Eval(context), self.problem.params.horizon_steps + 1)
-                 if plan is None else plan[0].ravel())
+        if plan is None:  # standing still
+            poses = np.tile(self.get_input_port(0).Eval(context), self._shape[0] // 3)
+        else:
+            poses = plan[0].ravel()
         output.SetFromVector(poses)
 
 
