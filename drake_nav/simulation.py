@@ -27,6 +27,8 @@ class SimulationResult:
     Governed methods also log, at the governor's rate, ``margin_times`` (G,),
     ``margins`` (G, 3) [Δp, Δu, Δo] and ``dsm`` (G,) Δ_T; ``stuck`` tells whether the
     governor reported being stuck (the run then ends).
+    ``controller_log`` the controller's per-step diagnostics (one row per control step,
+    e.g. NMPC's ``solve_info``), or None if it logs none.
     """
 
     scenario: Scenario
@@ -42,6 +44,7 @@ class SimulationResult:
     margins: np.ndarray | None = None
     dsm: np.ndarray | None = None
     stuck: bool = False
+    controller_log: np.ndarray | None = None
 
 
 def simulate(
@@ -128,4 +131,6 @@ def simulate(
         result.margins = log("margins_log").data().T
         result.dsm = log("dsm_log").data()[0]
         result.stuck = bool(governor.memory(governor_context).stuck)
+    if navigation.HasSubsystemNamed("controller_log"):
+        result.controller_log = log("controller_log").data().T
     return result

@@ -47,7 +47,8 @@ def test_only_the_loggers_read_the_true_pose(method):
     diagram = MakeNavigationDiagram(_two_rooms(0.5), method)
     assert _consumers(diagram, "station", "pose") == {"pose_log"}
     readers = _consumers(diagram, "ekf", "estimated_pose")
-    assert {"goal_sequencer", "planner", "stabilizer", "estimate_log"} <= readers
+    controller = "nmpc" if method.endswith("nmpc") else "stabilizer"
+    assert {"goal_sequencer", "planner", controller, "estimate_log"} <= readers
     for name in ("pose_measurement", "pose_measurement_covariance", "velocity"):
         assert _consumers(diagram, "station", name) == {"ekf"}
 

@@ -3,6 +3,7 @@
 from drake_nav.systems.explicit_reference_governor import ExplicitReferenceGovernor
 from drake_nav.systems.goal_sequencer import GoalSequencer
 from drake_nav.systems.lagged_unicycle_plant import LaggedUnicyclePlant
+from drake_nav.systems.nmpc_controller import NmpcController
 from drake_nav.systems.planner_system import PlannerSystem
 from drake_nav.systems.polar_stabilizer import PolarStabilizer, StabilizerGains
 from drake_nav.systems.unicycle_plant import UnicyclePlant, UnicyclePlant_
@@ -12,6 +13,7 @@ __all__ = [
     "ExplicitReferenceGovernor",
     "GoalSequencer",
     "LaggedUnicyclePlant",
+    "NmpcController",
     "PlannerSystem",
     "PolarStabilizer",
     "StabilizerGains",
