@@ -9,7 +9,7 @@ report ratios as well as times, since the machine may be shared.
 import importlib
 
 #: subject name -> module name in this package.
-SUBJECTS: dict[str, str] = {}
+SUBJECTS: dict[str, str] = {"planner": "planner"}
 
 
 def load(subject: str):

@@ -1,0 +1,128 @@
+"""VESHP against its peers on random polygon maps (``drake-nav bench planner``).
+
+Side by side in one run, on seeded maps of random disjoint convex polygons in a
+20 × 20 m square (a point robot, so every planner sees the same polygons): VESHP,
+extremitypathfinder 2.7.2 (pure Python) and a shapely + networkx full visibility
+graph. For each map: preprocessing time, median and 95th-percentile query time, and
+the largest relative difference of the path lengths to VESHP's (they must agree to
+1e-9). The queries of the three planners are interleaved, so a busy machine slows
+all of them alike; the ratios are what to read.
+"""
+
+from __future__ import annotations
+
+import time
+
+import numpy as np
+from tqdm import tqdm
+
+from drake_nav.bench.maps import random_convex_polygons, random_queries
+from drake_nav.bench.visibility_graph import FullVisibilityGraph
+from drake_nav.planning import PlanningError, VeshpPlanner
+
+SIZE = 20.0
+AGREEMENT = 1e-9
+
+
+def add_arguments(parser) -> None:
+    parser.add_argument("--polygons", type=int, nargs="+", default=[30, 60, 120],
+                        help="polygon counts of the maps (default: 30 60 120)")
+    parser.add_argument("--queries", type=int, default=200, help="queries per map")
+    parser.add_argument("--seed", type=int, default=0)
+    parser.add_argument("--quick", action="store_true",
+                        help="a smoke run: maps of 8 and 16 polygons, 10 queries")
+
+
+def run(args) -> dict:
+    counts, queries = args.polygons, args.queries
+    if args.quick:
+        counts, queries = [8, 16], 10
+    maps = [_bench_map(n, queries, args.seed + k) for k, n in enumerate(counts)]
+    largest = maps[-1]
+    return {
+        "size_m": SIZE,
+        "maps": maps,
+        "all_lengths_agree": all(m["lengths_agree"] for m in maps),
+        "goal": {
+            "median_speedup_vs_extremitypathfinder_on_largest": largest[
+                "median_speedup_vs_extremitypathfinder"],
+            "target_speedup": 100.0,
+            "veshp_preprocess_s_on_largest": largest["veshp"]["preprocess_s"],
+        },
+    }
+
+
+def _bench_map(count: int, n_queries: int, seed: int) -> dict:
+    from extremitypathfinder import PolygonEnvironment
+
+    polygons = random_convex_polygons(count, seed, SIZE)
+    queries = random_queries(n_queries, seed + 1000, polygons, SIZE)
+    planners, preprocess = {}, {}
+
+    started = time.perf_counter()
+    planners["veshp"] = VeshpPlanner.build(polygons, [0.0, 0.0], [SIZE, SIZE])
+    preprocess["veshp"] = time.perf_counter() - started
+
+    started = time.perf_counter()
+    environment = PolygonEnvironment()
+    boundary = [(0.0, 0.0), (SIZE, 0.0), (SIZE, SIZE), (0.0, SIZE)]  # counter-clockwise
+    environment.store(boundary, [p[::-1].tolist() for p in polygons], validate=False)
+    planners["extremitypathfinder"] = environment
+    preprocess["extremitypathfinder"] = time.perf_counter() - started
+
+    started = time.perf_counter()
+    planners["visibility_graph"] = FullVisibilityGraph.from_polygons(polygons, [0, 0],
+                                                                     [SIZE, SIZE])
+    preprocess["visibility_graph"] = time.perf_counter() - started
+
+    times = {name: [] for name in planners}
+    lengths = {name: [] for name in planners}
+    for start, goal in tqdm(queries, desc=f"{count} polygons", unit="query", leave=False,
+                            disable=None):
+        for name, planner in planners.items():
+            started = time.perf_counter()
+            length = _query(name, planner, start, goal)
+            times[name].append(time.perf_counter() - started)
+            lengths[name].append(length)
+
+    reference = np.array(lengths["veshp"])
+    result = {"polygons": len(polygons), "vertices": int(sum(len(p) for p in polygons)),
+              "queries": len(queries), "veshp_nodes": len(planners["veshp"].nodes)}
+    agree = True
+    for name in planners:
+        t = np.array(times[name]) * 1e3
+        values = np.array(lengths[name])
+        difference = _relative_difference(values, reference)
+        agree &= bool(difference <= AGREEMENT)
+        result[name] = {
+            "preprocess_s": round(preprocess[name], 4),
+            "median_query_ms": round(float(np.median(t)), 4),
+            "p95_query_ms": round(float(np.percentile(t, 95)), 4),
+            "max_relative_length_difference": float(difference),
+            "failed_queries": int(np.sum(~np.isfinite(values))),
+        }
+    result["lengths_agree"] = agree
+    for name in ("extremitypathfinder", "visibility_graph"):
+        result[f"median_speedup_vs_{name}"] = round(
+            result[name]["median_query_ms"] / result["veshp"]["median_query_ms"], 1)
+    return result
+
+
+def _query(name: str, planner, start, goal) -> float:
+    try:
+        if name == "veshp":
+            return planner.plan(start, goal).length
+        if name == "extremitypathfinder":
+            _, length = planner.find_shortest_path(tuple(start), tuple(goal))
+            return float("inf") if length is None else float(length)
+        return planner.shortest_path(start, goal)[0]
+    except (PlanningError, ValueError):
+        return float("inf")
+
+
+def _relative_difference(values: np.ndarray, reference: np.ndarray) -> float:
+    both_inf = np.isinf(values) & np.isinf(reference)
+    with np.errstate(invalid="ignore"):
+        difference = np.abs(values - reference) / np.maximum(np.abs(reference), 1.0)
+    difference = np.where(both_inf, 0.0, difference)
+    return float(np.nanmax(np.where(np.isnan(difference), np.inf, difference), initial=0.0))

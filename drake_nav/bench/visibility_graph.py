@@ -1,0 +1,73 @@
+"""The reference peer: a full visibility graph (shapely) searched with Dijkstra (networkx).
+
+Every vertex of the free space is a node; two points are joined when the segment
+between them lies in the free space (``shapely.covers`` on a prepared polygon, up
+to a tolerance ``tau`` — F dilated by τ, as the planner does). A query adds the
+start and the goal, joins them to every vertex they see, and runs Dijkstra. It
+knows nothing of VESHP's reflex nodes, bitangents, visibility polygons or regions,
+so the tests use it as the brute force that VESHP must equal, and the benchmark as
+the straightforward peer.
+"""
+
+from __future__ import annotations
+
+import itertools
+
+import networkx as nx
+import numpy as np
+import shapely
+
+
+class FullVisibilityGraph:
+    """Shortest paths in ``free_space`` (a shapely (Multi)Polygon, closed)."""
+
+    def __init__(self, free_space: shapely.Geometry, tau: float = 0.0):
+        self.free_space = free_space
+        self.tolerant = free_space.buffer(tau, join_style="mitre") if tau > 0 else free_space
+        shapely.prepare(self.tolerant)
+        rings = []
+        for part in getattr(free_space, "geoms", [free_space]):
+            rings += [np.asarray(r.coords)[:-1] for r in [part.exterior, *part.interiors]]
+        self.vertices = np.unique(np.concatenate(rings), axis=0) if rings else np.zeros((0, 2))
+        self.graph = nx.Graph()
+        self.graph.add_nodes_from(range(len(self.vertices)))
+        pairs = np.array(list(itertools.combinations(range(len(self.vertices)), 2)), int)
+        if len(pairs):
+            visible = self._visible(self.vertices[pairs[:, 0]], self.vertices[pairs[:, 1]])
+            for (i, j) in pairs[visible]:
+                self.graph.add_edge(int(i), int(j), weight=self._length(i, j))
+
+    @classmethod
+    def from_polygons(cls, polygons, bounds_min, bounds_max, tau_relative: float = 1e-9):
+        """The free space of disjoint obstacle polygons in a box (a point robot)."""
+        box = shapely.box(*bounds_min, *bounds_max)
+        free = box.difference(shapely.union_all([shapely.Polygon(p) for p in polygons]))
+        diagonal = float(np.linalg.norm(np.subtract(bounds_max, bounds_min)))
+        return cls(shapely.orient_polygons(free), tau_relative * diagonal)
+
+    def shortest_path(self, start, goal) -> tuple[float, np.ndarray]:
+        """(length, waypoints (N, 2)); length is inf when the goal cannot be reached."""
+        s, g = np.asarray(start, float), np.asarray(goal, float)
+        points = np.vstack([self.vertices, s, g])
+        S, G = len(self.vertices), len(self.vertices) + 1
+        graph = self.graph.copy()
+        for name, p in ((S, s), (G, g)):
+            graph.add_node(name)
+            others = np.arange(len(self.vertices))
+            visible = self._visible(np.broadcast_to(p, (len(others), 2)), self.vertices)
+            for i in others[visible]:
+                graph.add_edge(name, int(i), weight=float(np.linalg.norm(self.vertices[i] - p)))
+        if self._visible(s[None], g[None])[0]:
+            graph.add_edge(S, G, weight=float(np.linalg.norm(g - s)))
+        try:
+            length, nodes = nx.single_source_dijkstra(graph, S, G, weight="weight")
+        except nx.NetworkXNoPath:
+            return float("inf"), np.zeros((0, 2))
+        return float(length), points[nodes]
+
+    def _visible(self, p: np.ndarray, q: np.ndarray) -> np.ndarray:
+        lines = shapely.linestrings(np.stack([p, q], axis=1))
+        return shapely.covers(self.tolerant, lines)
+
+    def _length(self, i, j) -> float:
+        return float(np.linalg.norm(self.vertices[i] - self.vertices[j]))

@@ -1,0 +1,234 @@
+"""The inflated free space of a map, and exact admissibility of points and segments.
+
+Free space F = (workspace bounds shrunk by r) minus the union of the inflated
+obstacles (:mod:`drake_nav.planning.inflation`), closed, in a local frame (world
+minus ``origin``, m). Decisions:
+
+* **Touching obstacles leave no gap.** The union merges obstacles that overlap or
+  share an edge. Where the boundary of F touches itself at a point (two inflated
+  obstacles meeting at a corner, an obstacle touching a wall) or comes within the
+  tolerance τ of itself, a small square plug (half-width 3τ) is added there, so a
+  zero-width gap is never a passage.
+* **Tolerance.** τ = 1e-9 × the workspace diagonal (at least a few ulps of the
+  coordinates). A point or segment is admissible if it lies in F dilated by τ
+  (``tolerant``), so a goal given exactly on an inflated corner — or on it up to
+  the rounding of far-from-origin world coordinates — is accepted, and a segment
+  that grazes a corner is not rejected by rounding. Shortest-path lengths change by
+  O(τ²) at most.
+* The boundary is stored as rings of vertices oriented with the free space on the
+  left of every edge (outer rings counter-clockwise, holes clockwise).
+"""
+
+from __future__ import annotations
+
+import dataclasses as dc
+
+import numpy as np
+import shapely
+
+from drake_nav.planning.errors import (
+    InsideObstacleError,
+    InvalidGeometryError,
+    InvalidQueryError,
+    OutsideWorkspaceError,
+)
+from drake_nav.planning.inflation import (
+    DEFAULT_ARC_STEP,
+    inflate_obstacle,
+    obstacle_label,
+)
+
+PLUG_HALF_WIDTH = 3.0  # in units of τ
+
+
+@dc.dataclass(eq=False)
+class FreeSpace:
+    """F in the local frame. ``region``: shapely (Multi)Polygon; ``tolerant``: F ⊕ τ
+    (prepared); ``inflated``/``labels``: each original obstacle inflated, and its name;
+    ``vertices`` (V, 2) ring vertices with ``prev``/``next`` indices and ``component``
+    (the index of the connected part of F); edge i runs vertices[i] → vertices[next[i]]."""
+
+    origin: np.ndarray
+    lo: np.ndarray
+    hi: np.ndarray
+    radius: float
+    tau: float
+    region: shapely.Geometry
+    inflated: list
+    labels: list
+    vertices: np.ndarray = dc.field(init=False)
+    prev: np.ndarray = dc.field(init=False)
+    next: np.ndarray = dc.field(init=False)
+    component: np.ndarray = dc.field(init=False)
+
+    def __post_init__(self):
+        self.region = shapely.orient_polygons(shapely.remove_repeated_points(self.region))
+        self.parts = list(getattr(self.region, "geoms", [self.region]))
+        self.parts = [p for p in self.parts if not p.is_empty]
+        self.tolerant = shapely.buffer(self.region, self.tau, join_style="mitre")
+        shapely.prepare(self.tolerant)
+        self._inflated_tree = shapely.STRtree(self.inflated)
+        rings, components = [], []
+        for k, part in enumerate(self.parts):
+            for ring in [part.exterior, *part.interiors]:
+                rings.append(np.asarray(ring.coords)[:-1])
+                components.append(k)
+        sizes = np.array([len(r) for r in rings], int)
+        starts = np.concatenate([[0], np.cumsum(sizes)[:-1]]).astype(int)
+        self.vertices = np.concatenate(rings) if rings else np.zeros((0, 2))
+        index = np.arange(len(self.vertices))
+        ring_of = np.repeat(np.arange(len(rings)), sizes)
+        local = index - starts[ring_of]
+        self.next = starts[ring_of] + (local + 1) % sizes[ring_of]
+        self.prev = starts[ring_of] + (local - 1) % sizes[ring_of]
+        self.component = np.repeat(np.array(components, int), sizes)
+
+    # -- construction -------------------------------------------------------------
+
+    @classmethod
+    def build(cls, obstacles, bounds_min, bounds_max, radius: float,
+              arc_step: float = DEFAULT_ARC_STEP) -> "FreeSpace":
+        """Inflates ``obstacles`` (scenario-like objects with ``polygon`` or
+        ``cylinder``, world frame) by ``radius`` and shrinks the bounds by it."""
+        lo_w = _finite_point(bounds_min, "bounds.min")
+        hi_w = _finite_point(bounds_max, "bounds.max")
+        if not np.all(lo_w < hi_w):
+            raise InvalidGeometryError(
+                f"bounds.min {lo_w.tolist()} must be below bounds.max {hi_w.tolist()}",
+                field="bounds")
+        radius = float(radius)
+        if not (np.isfinite(radius) and radius >= 0):
+            raise InvalidGeometryError(f"must be finite and not negative, got {radius}",
+                                       field="radius")
+        origin = np.round((lo_w + hi_w) / 2)
+        lo, hi = lo_w - origin + radius, hi_w - origin - radius
+        if not np.all(lo < hi):
+            raise InvalidGeometryError(
+                f"the workspace {lo_w.tolist()}..{hi_w.tolist()} is narrower than the "
+                f"robot's diameter {2 * radius} m", field="bounds")
+        diagonal = float(np.linalg.norm(hi_w - lo_w))
+        tau = max(1e-9 * diagonal, 8 * float(np.spacing(np.abs(origin).max() + diagonal)))
+        inflated = [inflate_obstacle(o, radius, origin, i, arc_step)
+                    for i, o in enumerate(obstacles)]
+        labels = [obstacle_label(o, i) for i, o in enumerate(obstacles)]
+        region = shapely.box(*lo, *hi).difference(shapely.union_all(inflated))
+        for _ in range(2):  # plugs can themselves come within τ of an edge
+            contacts = _self_contacts(region, tau)
+            if not len(contacts):
+                break
+            half = PLUG_HALF_WIDTH * tau
+            plugs = shapely.box(*(contacts - half).T, *(contacts + half).T)
+            region = region.difference(shapely.union_all(plugs))
+        return cls(origin, lo, hi, radius, tau, region, inflated, labels)
+
+    # -- queries --------------------------------------------------------------------
+
+    def to_local(self, point_world, name: str) -> np.ndarray:
+        """A query point in the local frame, after checking it is a finite [x, y]."""
+        try:
+            p = np.asarray(point_world, dtype=float).reshape(2)
+        except (TypeError, ValueError):
+            raise InvalidQueryError(f"expected [x, y], got {point_world!r}"[:100],
+                                    field=name) from None
+        if not (np.isfinite(p[0]) and np.isfinite(p[1])):
+            raise InvalidQueryError(f"must be finite, got {p.tolist()}", field=name)
+        return p - self.origin
+
+    def check_admissible(self, p: np.ndarray, name: str) -> None:
+        """Raises OutsideWorkspaceError / InsideObstacleError unless the local point p
+        is in the free space (up to τ); the message names the point and obstacle."""
+        x, y = float(p[0]), float(p[1])
+        lo, hi, tau = self.lo, self.hi, self.tau
+        inside_box = (lo[0] - tau <= x <= hi[0] + tau) and (lo[1] - tau <= y <= hi[1] + tau)
+        if inside_box and shapely.intersects_xy(self.tolerant, x, y):
+            return
+        world = (p + self.origin).tolist()
+        if not inside_box:
+            lo_w, hi_w = (lo + self.origin).tolist(), (hi + self.origin).tolist()
+            raise OutsideWorkspaceError(
+                f"{world} is outside the workspace {lo_w}..{hi_w} (the bounds shrunk by "
+                f"the robot radius {self.radius} m)", field=name)
+        hits = self._inflated_tree.query(shapely.Point(p), predicate="intersects")
+        names = ", ".join(self.labels[i] for i in sorted(hits))
+        if len(hits) == 1:
+            where = f"inside obstacle {names}"
+        elif hits.size:
+            where = f"inside the merged obstacles {names}"
+        else:  # in a plug between obstacles that touch
+            near = self._inflated_tree.query(shapely.Point(p), predicate="dwithin",
+                                             distance=10 * self.tau)
+            names = ", ".join(self.labels[i] for i in sorted(near)) or "and the walls"
+            where = f"in the zero-width gap between touching obstacles {names}"
+        raise InsideObstacleError(
+            f"{world} is {where} (inflated by the robot radius {self.radius} m)", field=name)
+
+    def segments_admissible(self, p: np.ndarray, q: np.ndarray) -> np.ndarray:
+        """(K,) whether each segment p[k]–q[k] (local, (K, 2) or (2,)) lies in F ⊕ τ."""
+        p, q = np.broadcast_arrays(np.atleast_2d(p), np.atleast_2d(q))
+        ok = shapely.covers(self.tolerant, shapely.linestrings(np.stack([p, q], axis=1)))
+        same = (p[:, 0] == q[:, 0]) & (p[:, 1] == q[:, 1])  # zero length: a point
+        if same.any():
+            ok[same] = shapely.intersects_xy(self.tolerant, *p[same].T)
+        return ok
+
+    def segment_admissible(self, p: np.ndarray, q: np.ndarray) -> bool:
+        """Whether the one segment p–q (local) lies in F ⊕ τ."""
+        if p[0] == q[0] and p[1] == q[1]:
+            return bool(shapely.intersects_xy(self.tolerant, p[0], p[1]))
+        return bool(self.tolerant.covers(shapely.LineString([p, q])))
+
+    def component_of(self, p: np.ndarray) -> int:
+        """Index of the connected part of F that holds p (up to τ), or -1."""
+        for k, part in enumerate(self.parts):
+            if part.distance(shapely.Point(p)) <= self.tau:
+                return k
+        return -1
+
+    def labels_around(self, component: int) -> list[str]:
+        """Names of the obstacles that bound one connected part of F."""
+        ring = self.parts[component].boundary
+        hits = self._inflated_tree.query(ring, predicate="dwithin", distance=10 * self.tau)
+        return [self.labels[i] for i in sorted(hits)]
+
+    def obstacles_world(self) -> list[shapely.Polygon]:
+        """The merged, inflated obstacles as shapely polygons in the world frame."""
+        blocked = shapely.box(*self.lo, *self.hi).difference(self.region)
+        parts = getattr(blocked, "geoms", [blocked])
+        return [shapely.transform(g, lambda xy: xy + self.origin) for g in parts
+                if not g.is_empty]
+
+
+def _self_contacts(region: shapely.Geometry, tau: float) -> np.ndarray:
+    """Points where the boundary of ``region`` comes within ``tau`` of itself, away
+    from a vertex's own two edges: a vertex within τ of a non-adjacent edge. (Two
+    non-crossing segments are closest at an endpoint of one of them, so this finds
+    every near-contact of edges too.)"""
+    rings = []
+    for part in getattr(region, "geoms", [region]):
+        if part.is_empty:
+            continue
+        rings += [np.asarray(r.coords)[:-1] for r in [part.exterior, *part.interiors]]
+    if not rings:
+        return np.zeros((0, 2))
+    vertices = np.concatenate(rings)
+    sizes = np.array([len(r) for r in rings])
+    starts = np.repeat(np.concatenate([[0], np.cumsum(sizes)[:-1]]), sizes)
+    index = np.arange(len(vertices))
+    local = index - starts
+    nxt = starts + (local + 1) % np.repeat(sizes, sizes)
+    prv = starts + (local - 1) % np.repeat(sizes, sizes)
+    edges = shapely.linestrings(np.stack([vertices, vertices[nxt]], axis=1))
+    tree = shapely.STRtree(edges)
+    v, e = tree.query(shapely.points(vertices), predicate="dwithin", distance=tau)
+    contact = (e != v) & (e != prv[v])
+    return np.unique(vertices[v[contact]], axis=0)
+
+
+def _finite_point(value, field: str) -> np.ndarray:
+    try:
+        p = np.asarray(value, dtype=float).reshape(2)
+    except (TypeError, ValueError):
+        raise InvalidGeometryError(f"expected [x, y], got {value!r}"[:100], field=field) from None
+    if not np.all(np.isfinite(p)):
+        raise InvalidGeometryError(f"must be finite, got {p.tolist()}", field=field)
+    return p

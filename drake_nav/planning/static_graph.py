@@ -1,0 +1,112 @@
+"""The static sub-graph of VESHP (offline, once per map; paper §3, SPEC §5).
+
+Nodes are the reflex vertices of the free space F (the free-space-convex corners of
+the inflated obstacles: a shortest path bends only there). Two nodes are joined
+when they see each other and the line through them is *bitangent* (tangent to the
+boundary at both ends: both ring neighbours of each node lie on one side of it),
+since a shortest path can only turn around a corner, never into it. All-pairs
+shortest distances and predecessors over this graph (scipy's Dijkstra) make an
+online query a table look-up.
+"""
+
+from __future__ import annotations
+
+import dataclasses as dc
+
+import numpy as np
+from scipy.sparse import coo_matrix
+from scipy.sparse.csgraph import shortest_path
+
+from drake_nav.planning.free_space import FreeSpace
+from drake_nav.planning.regions import RegionGrid
+from drake_nav.planning.visibility import VisibilityPolygons
+
+
+def reflex_vertices(space: FreeSpace) -> np.ndarray:
+    """Indices of the vertices of F where the free space turns right (interior angle
+    above 180°, with the free space on the left of every edge)."""
+    v = space.vertices
+    incoming = v - v[space.prev]
+    outgoing = v[space.next] - v
+    turn = incoming[:, 0] * outgoing[:, 1] - incoming[:, 1] * outgoing[:, 0]
+    return np.flatnonzero(turn < 0)
+
+
+def tangent_at(node, neighbours_prev, neighbours_next, other) -> np.ndarray:
+    """(K,) whether the line through ``node`` (K, 2) and ``other`` (K, 2) is tangent
+    to the boundary at ``node``: its two ring neighbours lie on one side of the line."""
+    d = other - node
+    p, n = neighbours_prev - node, neighbours_next - node
+    side_p = d[:, 0] * p[:, 1] - d[:, 1] * p[:, 0]
+    side_n = d[:, 0] * n[:, 1] - d[:, 1] * n[:, 0]
+    return side_p * side_n >= 0
+
+
+@dc.dataclass(eq=False)
+class StaticGraph:
+    """Nodes (local frame), their ring neighbours, the bitangent visibility edges
+    (``edge_i`` < ``edge_j``), all-pairs ``distances`` (m, inf between separate parts
+    of F) and ``predecessors`` (-9999 for none), the visibility polygons and the
+    sub-region grid."""
+
+    node_vertices: np.ndarray
+    nodes: np.ndarray
+    node_prev: np.ndarray
+    node_next: np.ndarray
+    edge_i: np.ndarray
+    edge_j: np.ndarray
+    distances: np.ndarray
+    predecessors: np.ndarray
+    visibility: VisibilityPolygons
+    regions: RegionGrid
+
+    @classmethod
+    def build(cls, space: FreeSpace) -> "StaticGraph":
+        node_vertices = reflex_vertices(space)
+        nodes = space.vertices[node_vertices]
+        prev = space.vertices[space.prev[node_vertices]]
+        nxt = space.vertices[space.next[node_vertices]]
+        visibility = VisibilityPolygons.compute(space, node_vertices)
+        edge_i, edge_j = _visible_bitangent_pairs(space, node_vertices, nodes, prev, nxt,
+                                                  visibility)
+        n = len(nodes)
+        weights = np.linalg.norm(nodes[edge_i] - nodes[edge_j], axis=1)
+        graph = coo_matrix((weights, (edge_i, edge_j)), shape=(n, n)).tocsr()
+        if n:
+            distances, predecessors = shortest_path(graph, method="D", directed=False,
+                                                    return_predecessors=True)
+        else:
+            distances, predecessors = np.zeros((0, 0)), np.zeros((0, 0), np.int32)
+        regions = RegionGrid.build(space.lo, space.hi, visibility)
+        return cls(node_vertices, nodes, prev, nxt, edge_i, edge_j, distances,
+                   predecessors.astype(np.int32), visibility, regions)
+
+    def node_path(self, i: int, j: int) -> list[int]:
+        """The nodes of the shortest static path from node i to node j, both included."""
+        chain = [j]
+        while chain[-1] != i:
+            chain.append(int(self.predecessors[i, chain[-1]]))
+        return chain[::-1]
+
+
+def _visible_bitangent_pairs(space, node_vertices, nodes, prev, nxt, visibility,
+                             chunk: int = 200_000):
+    """The pairs (i < j) of mutually visible nodes whose line is bitangent."""
+    n = len(nodes)
+    i_all, j_all = np.triu_indices(n, k=1)
+    found_i, found_j = [], []
+    component = space.component[node_vertices]
+    for start in range(0, len(i_all), chunk):
+        i, j = i_all[start:start + chunk], j_all[start:start + chunk]
+        keep = (component[i] == component[j])
+        keep &= tangent_at(nodes[i], prev[i], nxt[i], nodes[j])
+        keep &= tangent_at(nodes[j], prev[j], nxt[j], nodes[i])
+        i, j = i[keep], j[keep]
+        # The fast test rules out the clearly hidden pairs; the exact test decides.
+        status = visibility.classify(nodes[j], i)
+        i, j = i[status >= 0], j[status >= 0]
+        visible = space.segments_admissible(nodes[i], nodes[j])
+        found_i.append(i[visible])
+        found_j.append(j[visible])
+    cat = (lambda xs: np.concatenate(xs).astype(np.int64) if xs else np.zeros(0, np.int64))
+    return cat(found_i), cat(found_j)

@@ -1,0 +1,234 @@
+"""VESHP: exact Euclidean shortest paths on a polygonal map (paper §3, SPEC §5).
+
+Offline (:meth:`VeshpPlanner.from_scenario`, once per map): inflate the modelled
+obstacles by the robot radius and shrink the bounds (:mod:`.free_space`), then build
+the static sub-graph over the reflex corners with bitangent pruning, a visibility
+polygon per node, all-pairs distances, and the sub-region grid (:mod:`.static_graph`).
+The static part is saved and loaded with :meth:`save`/:meth:`load` (:mod:`.storage`).
+
+Online (:meth:`plan`):
+
+1. check start and goal (typed errors name the point and the obstacle);
+2. if the goal is visible from the start, the path is the segment;
+3. else the dynamic sub-graph: the nodes that see the start (resp. goal) are found
+   among the candidates of its sub-region by point-in-visibility-polygon tests, and
+   only those whose line to the point is tangent at the node are kept;
+4. the shortest path is min over (i, j) of |s−i| + D[i, j] + |j−g|, one vectorised
+   reduction over the all-pairs table, and its nodes come from the predecessors.
+
+The result equals the shortest path of the full visibility graph searched with
+Dijkstra (``tests/test_planning_exactness.py`` checks it to 1e-9 relative).
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+
+import numpy as np
+
+from drake_nav.planning.errors import NoPathError
+from drake_nav.planning.free_space import FreeSpace
+from drake_nav.planning.inflation import DEFAULT_ARC_STEP
+from drake_nav.planning.path import Path
+from drake_nav.planning.static_graph import StaticGraph
+
+
+class VeshpPlanner:
+    """Shortest admissible paths for a disk robot on one map (world frame, metres).
+
+    Build it with :meth:`from_scenario`, :meth:`from_obstacles` or :meth:`load`;
+    then ``plan(start_xy, goal_xy) -> Path``. ``obstacles`` are the merged, inflated
+    obstacles the planner avoids (shapely polygons, world frame); ``free_space`` is
+    the local-frame :class:`~drake_nav.planning.free_space.FreeSpace`.
+    """
+
+    def __init__(self, space: FreeSpace, graph: StaticGraph, fingerprint: str = ""):
+        self.free_space = space
+        self.graph = graph
+        self.fingerprint = fingerprint
+        self._nodes_world = graph.nodes + space.origin
+
+    # -- construction -----------------------------------------------------------------
+
+    @classmethod
+    def from_scenario(cls, scenario, clearance: float = 0.0, *,
+                      arc_step: float = DEFAULT_ARC_STEP) -> "VeshpPlanner":
+        """The planner of a scenario's modelled obstacles, inflated by the robot radius
+        plus ``clearance`` (m), with the bounds shrunk by the same. Built once per
+        process for each distinct map (an in-memory cache keyed by the map)."""
+        radius = scenario.robot_model.radius + float(clearance)
+        return cls.from_obstacles(scenario.modelled_obstacles, scenario.bounds.min,
+                                  scenario.bounds.max, radius, arc_step=arc_step)
+
+    @classmethod
+    def from_obstacles(cls, obstacles, bounds_min, bounds_max, radius: float = 0.0, *,
+                       arc_step: float = DEFAULT_ARC_STEP) -> "VeshpPlanner":
+        """The planner of ``obstacles``: :class:`drake_nav.scenario.Obstacle` objects or
+        plain polygons (each a (K, 2) sequence of vertices, world frame)."""
+        obstacles = [_as_obstacle(o) for o in obstacles]
+        key = map_fingerprint(obstacles, bounds_min, bounds_max, radius, arc_step)
+        planner = _CACHE.get(key)
+        if planner is None:
+            planner = cls.build(obstacles, bounds_min, bounds_max, radius, arc_step=arc_step)
+            if len(_CACHE) >= _CACHE_SIZE:
+                _CACHE.pop(next(iter(_CACHE)))
+            _CACHE[key] = planner
+        return planner
+
+    @classmethod
+    def build(cls, obstacles, bounds_min, bounds_max, radius: float = 0.0, *,
+              arc_step: float = DEFAULT_ARC_STEP) -> "VeshpPlanner":
+        """Like :meth:`from_obstacles`, but always builds (no cache): the offline phase."""
+        obstacles = [_as_obstacle(o) for o in obstacles]
+        space = FreeSpace.build(obstacles, bounds_min, bounds_max, radius, arc_step)
+        key = map_fingerprint(obstacles, bounds_min, bounds_max, radius, arc_step)
+        return cls(space, StaticGraph.build(space), key)
+
+    @classmethod
+    def load(cls, path, scenario=None, clearance: float = 0.0) -> "VeshpPlanner":
+        """Loads a planner saved by :meth:`save`. With ``scenario`` (and the
+        ``clearance`` it was built with), checks that the file is for that map."""
+        from drake_nav.planning.storage import load_planner
+
+        expected = None
+        if scenario is not None:
+            expected = map_fingerprint(
+                [_as_obstacle(o) for o in scenario.modelled_obstacles], scenario.bounds.min,
+                scenario.bounds.max, scenario.robot_model.radius + clearance,
+                DEFAULT_ARC_STEP)
+        return load_planner(cls, path, expected)
+
+    def save(self, path) -> None:
+        """Writes the static part to ``path`` (a ``.npz`` of plain arrays; loading it
+        cannot run code)."""
+        from drake_nav.planning.storage import save_planner
+
+        save_planner(self, path)
+
+    # -- the map ----------------------------------------------------------------------
+
+    @property
+    def radius(self) -> float:
+        """The inflation radius (robot radius plus clearance, m)."""
+        return self.free_space.radius
+
+    @property
+    def obstacles(self) -> list:
+        return self.free_space.obstacles_world()
+
+    @property
+    def nodes(self) -> np.ndarray:
+        """(N, 2) the static graph's nodes (reflex corners), world frame."""
+        return self._nodes_world.copy()
+
+    # -- queries ------------------------------------------------------------------------
+
+    def plan(self, start_xy, goal_xy) -> Path:
+        """The shortest admissible path from ``start_xy`` to ``goal_xy`` (world, m).
+
+        Raises :class:`~drake_nav.planning.PlanningError` subclasses:
+        InvalidQueryError, OutsideWorkspaceError, InsideObstacleError, NoPathError.
+        """
+        space, graph = self.free_space, self.graph
+        s = space.to_local(start_xy, "start")
+        g = space.to_local(goal_xy, "goal")
+        space.check_admissible(s, "start")
+        space.check_admissible(g, "goal")
+        start_w, goal_w = s + space.origin, g + space.origin
+        if space.segment_admissible(s, g):
+            return Path(np.array([start_w, goal_w]))
+        from_s, ds = self._dynamic_edges(s)
+        to_g, dg = self._dynamic_edges(g)
+        if from_s.size and to_g.size:
+            total = ds[:, None] + graph.distances[np.ix_(from_s, to_g)] + dg[None, :]
+            best = int(np.argmin(total))
+            if np.isfinite(total.flat[best]):
+                i, j = from_s[best // len(to_g)], to_g[best % len(to_g)]
+                chain = self._nodes_world[graph.node_path(int(i), int(j))]
+                return Path(np.vstack([start_w, chain, goal_w]))
+        raise NoPathError(self._no_path_reason(s, g), field="goal")
+
+    def _dynamic_edges(self, x: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """The nodes that see the local point x with a line tangent at the node, and
+        their distances to x (m)."""
+        graph, space = self.graph, self.free_space
+        sure, maybe = graph.regions.candidates(x)
+        if maybe.size:
+            status = graph.visibility.classify(x, maybe)
+            seen = [sure, maybe[status > 0]]
+            unsure = maybe[status == 0]
+            if unsure.size:
+                seen.append(unsure[space.segments_admissible(x, graph.nodes[unsure])])
+            seen = np.concatenate(seen)
+        else:
+            seen = sure
+        nodes = graph.nodes[seen]
+        dx, dy = nodes[:, 0] - x[0], nodes[:, 1] - x[1]
+        distance = np.hypot(dx, dy)
+        if distance.size and distance.min() <= graph.visibility.band:
+            # x is a node: every path from x is a path from that node.
+            k = int(np.argmin(distance))
+            return seen[k:k + 1], distance[k:k + 1]
+        # Keep the nodes where the line from x is tangent (both ring neighbours on
+        # one side); a shortest path turns around a corner, never into it.
+        prev, nxt = graph.node_prev[seen] - nodes, graph.node_next[seen] - nodes
+        side_prev = dx * prev[:, 1] - dy * prev[:, 0]
+        side_next = dx * nxt[:, 1] - dy * nxt[:, 0]
+        keep = side_prev * side_next >= 0
+        return seen[keep], distance[keep]
+
+    def _no_path_reason(self, s: np.ndarray, g: np.ndarray) -> str:
+        space = self.free_space
+        start, goal = (s + space.origin).tolist(), (g + space.origin).tolist()
+        part = space.component_of(g)
+        around = ", ".join(space.labels_around(part)) if part >= 0 else ""
+        enclosed = f"; obstacles {around} close off the goal's free region" if around else ""
+        return (f"no admissible path from start {start} to goal {goal}: they lie in "
+                f"separate free regions{enclosed} (inflated by {space.radius} m)")
+
+
+#: Planners built in this process, by map fingerprint (oldest dropped first).
+_CACHE: dict[str, VeshpPlanner] = {}
+_CACHE_SIZE = 16
+
+
+class _PolygonObstacle:
+    """A plain polygon given to :meth:`VeshpPlanner.from_obstacles`."""
+
+    cylinder = None
+
+    def __init__(self, vertices, name=""):
+        self.polygon = vertices
+        self.name = name
+
+
+def _as_obstacle(obstacle):
+    if hasattr(obstacle, "polygon") or hasattr(obstacle, "cylinder"):
+        return obstacle
+    return _PolygonObstacle(np.asarray(obstacle, dtype=float).tolist())
+
+
+def map_fingerprint(obstacles, bounds_min, bounds_max, radius, arc_step) -> str:
+    """A hash of everything the static part depends on (saved with it)."""
+    from drake_nav.planning.storage import FORMAT_VERSION
+
+    def describe(o):
+        cylinder = getattr(o, "cylinder", None)
+        try:
+            if cylinder is not None:
+                shape = {"cylinder": [np.asarray(cylinder.center, float).tolist(),
+                                      float(cylinder.radius)]}
+            else:
+                shape = {"polygon": np.asarray(o.polygon, float).tolist()}
+        except (TypeError, ValueError):  # reported by the build, which validates
+            shape = {"raw": repr((getattr(o, "polygon", None), cylinder))}
+        return {**shape, "name": getattr(o, "name", "")}
+
+    text = json.dumps({
+        "version": FORMAT_VERSION,
+        "obstacles": [describe(o) for o in obstacles],
+        "bounds": [np.ravel(bounds_min).tolist(), np.ravel(bounds_max).tolist()],
+        "radius": float(radius), "arc_step": float(arc_step),
+    }, sort_keys=True)
+    return hashlib.sha256(text.encode()).hexdigest()

@@ -1,0 +1,173 @@
+"""Visibility polygons of the graph nodes, and the fast point-in-visibility-polygon test.
+
+The visibility polygon VP(c) of a node c is star-shaped about c, so it is stored in
+polar form: sorted *break angles* and, for the angular interval that starts at each
+break, the boundary edge of F whose line bounds VP(c) there (or -1: the interval
+points into c's own obstacle, VP is {c} there). It is computed by casting one ray
+per interval between consecutive vertex angles (the nearest edge cannot change
+inside such an interval) against the edges that face c, all in numpy, then merging
+neighbouring intervals with the same edge.
+
+A point x is then tested against VP(c) with one binary search on the angle of x and
+one signed distance to a line. Points within ``band`` (2τ) of the boundary of VP(c),
+or whose ray is within ``band`` of a break, are reported *uncertain*, and the caller
+decides them with the exact segment test (:meth:`FreeSpace.segments_admissible`): the
+fast test is an exact filter, never the last word on a degenerate case.
+"""
+
+from __future__ import annotations
+
+import dataclasses as dc
+
+import numpy as np
+
+from drake_nav.planning.free_space import FreeSpace
+
+TWO_PI = 2 * np.pi
+MIN_INTERVAL = 1e-12  # rad: vertex angles closer than this are one break
+NODE_STRIDE = 20.0  # > 6π: padded angles + 20·node form one sorted array
+
+
+def _cross(ax, ay, bx, by):
+    return ax * by - ay * bx
+
+
+@dc.dataclass(eq=False)
+class VisibilityPolygons:
+    """Polar visibility polygons of ``nodes`` (local coordinates (N, 2)).
+
+    Node k owns breaks ``starts[k]:starts[k+1]`` of ``angles`` (ascending, rad, in
+    (-π, π]) and ``edges`` (index of the edge of F bounding the interval that begins
+    there, -1 for blocked). ``normals``/``offsets`` give each edge's line as
+    n·x = h with n the unit normal pointing into the free space.
+    """
+
+    nodes: np.ndarray
+    starts: np.ndarray
+    angles: np.ndarray
+    edges: np.ndarray
+    normals: np.ndarray
+    offsets: np.ndarray
+    band: float
+
+    def __post_init__(self):
+        # Flat search arrays: each node's breaks padded with the last break − 2π in
+        # front and the first break + 2π behind, so that every angle in [-π, π] falls
+        # in an interval [lower, upper) of its own node without wrap-around logic.
+        count = np.diff(self.starts)
+        last = self.starts[1:] - 1
+        padded = np.insert(self.angles, self.starts[:-1], self.angles[last] - TWO_PI)
+        head = self.starts[:-1] + np.arange(len(count))  # positions of the front pads
+        padded = np.insert(padded, head + count + 1, self.angles[self.starts[:-1]] + TWO_PI)
+        edges = np.insert(self.edges, self.starts[:-1], self.edges[last])
+        edges = np.insert(edges, head + count + 1, -1)
+        owner = np.repeat(np.arange(len(count)), count + 2)
+        self._angles, self._edges = padded, edges
+        self._keys = padded + NODE_STRIDE * owner
+        # Edge lines n·x = h, with a last "edge" (index -1) that rejects every point.
+        self._nx = np.r_[self.normals[:, 0], 0.0]
+        self._ny = np.r_[self.normals[:, 1], 0.0]
+        self._h = np.r_[self.offsets, np.inf]
+
+    @classmethod
+    def compute(cls, space: FreeSpace, node_vertices: np.ndarray) -> "VisibilityPolygons":
+        """The visibility polygons of the given vertices of F (indices into
+        ``space.vertices``), which must be reflex vertices."""
+        v = space.vertices
+        a, b = v, v[space.next]
+        e = b - a
+        length = np.hypot(e[:, 0], e[:, 1])
+        normals = np.c_[-e[:, 1], e[:, 0]] / np.where(length > 0, length, 1.0)[:, None]
+        offsets = np.einsum("ij,ij->i", normals, a)
+        starts, angles, edges = [0], [], []
+        for vi in node_vertices:
+            u, ids = _polar_visibility(space, int(vi), a, e)
+            angles.append(u)
+            edges.append(ids)
+            starts.append(starts[-1] + len(u))
+        cat = (lambda xs, dtype: np.concatenate(xs).astype(dtype) if xs
+               else np.zeros(0, dtype))
+        return cls(v[node_vertices].copy(), np.array(starts, np.int64),
+                   cat(angles, float), cat(edges, np.int64), normals, offsets,
+                   2 * space.tau)
+
+    # -- the fast test -------------------------------------------------------------
+
+    def classify(self, x: np.ndarray, nodes: np.ndarray) -> np.ndarray:
+        """For points x (K, 2) or (2,) and node indices (K,): +1 if x is inside VP of
+        the node (by more than ``band``), -1 if outside, 0 if uncertain."""
+        x = np.asarray(x, float)
+        c = self.nodes[nodes]
+        dx, dy = x[..., 0] - c[:, 0], x[..., 1] - c[:, 1]
+        theta = np.arctan2(dy, dx)
+        j = np.searchsorted(self._keys, theta + NODE_STRIDE * nodes, side="right") - 1
+        e = self._edges[j]
+        distance = self._nx[e] * x[..., 0] + self._ny[e] * x[..., 1] - self._h[e]
+        r = np.hypot(dx, dy)
+        near = (r * np.minimum(theta - self._angles[j], self._angles[j + 1] - theta)
+                <= self.band) | (r <= self.band)
+        status = (distance >= self.band).astype(np.int8) - (distance <= -self.band)
+        status[near] = 0
+        return status
+
+    # -- as polygons (for the sub-region classification) ----------------------------
+
+    def ring(self, k: int) -> tuple[np.ndarray, bool]:
+        """The boundary of VP(node k) as an (M, 2) ring (local frame), and whether it
+        is exact (False if a break's ray runs parallel to its edge, a degenerate case
+        in which the ring is only an approximation)."""
+        c = self.nodes[k]
+        u = self.angles[self.starts[k]:self.starts[k + 1]]
+        ids = self.edges[self.starts[k]:self.starts[k + 1]]
+        d = np.c_[np.cos(u), np.sin(u)]
+        points, exact = [], True
+        for bounding in (np.roll(ids, 1), ids):
+            safe = np.where(bounding < 0, 0, bounding)
+            n = self.normals[safe]
+            along = np.einsum("ij,ij->i", n, d)
+            parallel = (bounding >= 0) & (along >= 0)
+            exact &= not parallel.any()
+            t = (self.offsets[safe] - n @ c) / np.where(along < 0, along, -1.0)
+            t = np.where(bounding < 0, 0.0, np.maximum(t, 0.0))
+            points.append(c + t[:, None] * d)
+        return np.stack(points, axis=1).reshape(-1, 2), exact
+
+
+def _polar_visibility(space: FreeSpace, vi: int, a: np.ndarray, e: np.ndarray):
+    """(break angles, edge ids) of VP(vertex vi); see the module docstring."""
+    c = space.vertices[vi]
+    same = np.flatnonzero(space.component == space.component[vi])
+    others = same[np.any(space.vertices[same] != c, axis=1)]
+    rel = space.vertices[others] - c
+    u = np.arctan2(rel[:, 1], rel[:, 0])
+    u = np.unique(np.where(u == -np.pi, np.pi, u))  # breaks in (-π, π]
+    u = u[np.r_[True, np.diff(u) > MIN_INTERVAL]]
+    if len(u) > 1 and u[-1] - u[0] > TWO_PI - MIN_INTERVAL:
+        u = u[:-1]
+    mids = 0.5 * (u + np.r_[u[1:], u[0] + TWO_PI])
+    dx, dy = np.cos(mids)[:, None], np.sin(mids)[:, None]
+    w = a[same] - c
+    ex, ey = e[same, 0], e[same, 1]
+    facing = _cross(ex, ey, -w[:, 0], -w[:, 1]) > 0  # c strictly on the free side
+    front = same[facing]
+    wx, wy, ex, ey = w[facing, 0], w[facing, 1], ex[facing], ey[facing]
+    denom = _cross(dx, dy, ex, ey)  # (M, F): > 0 when the ray enters the obstacle
+    s_num = _cross(wx, wy, dx, dy)
+    t_num = _cross(wx, wy, ex, ey)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        hit = (denom > 0) & (s_num >= 0) & (s_num <= denom)
+        t = np.where(hit, t_num / denom, np.inf)
+    nearest = np.argmin(t, axis=1) if front.size else np.zeros(len(u), int)
+    ids = front[nearest] if front.size else np.full(len(u), -1)
+    if front.size:
+        ids = np.where(np.isfinite(t[np.arange(len(u)), nearest]), ids, -1)
+    # Rays into c's own obstacle: the convex cone from (next - c) clockwise to (prev - c).
+    e1 = space.vertices[space.next[vi]] - c
+    e2 = space.vertices[space.prev[vi]] - c
+    inside = (_cross(e1[0], e1[1], dx[:, 0], dy[:, 0]) < 0) & (
+        _cross(dx[:, 0], dy[:, 0], e2[0], e2[1]) < 0)
+    ids = np.where(inside, -1, ids)
+    change = ids != np.roll(ids, 1)
+    if not change.any():
+        change[0] = True
+    return u[change], ids[change]
