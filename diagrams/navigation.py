@@ -16,12 +16,15 @@ from pydrake.systems.primitives import LogVectorOutput
 
 from diagrams.station import MakeRobotStation
 from drake_nav.errors import InputError
-from drake_nav.planning import StraightLinePlanner
+from drake_nav.planning import StraightLinePlanner, VeshpPlanner
 from drake_nav.scenario import Scenario
 from drake_nav.systems import GoalSequencer, PlannerSystem, PolarStabilizer, WaypointSelector
 
 #: Planner factories: scenario -> object with ``plan(start_xy, goal_xy) -> Path``.
-PLANNERS = {"direct": lambda scenario: StraightLinePlanner()}
+PLANNERS = {
+    "direct": lambda scenario: StraightLinePlanner(),
+    "veshp": VeshpPlanner.from_scenario,
+}
 CONTROL_PERIOD = 1 / 40  # s: the paper's 40 Hz governor; every discrete system runs at it
 
 

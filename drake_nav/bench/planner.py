@@ -5,8 +5,16 @@ Side by side in one run, on seeded maps of random disjoint convex polygons in a
 extremitypathfinder 2.7.2 (pure Python) and a shapely + networkx full visibility
 graph. For each map: preprocessing time, median and 95th-percentile query time, and
 the largest relative difference of the path lengths to VESHP's (they must agree to
-1e-9). The queries of the three planners are interleaved, so a busy machine slows
-all of them alike; the ratios are what to read.
+1e-9). Query times are measured two ways, both side by side in one run:
+
+* ``median_query_ms``: each planner answers all the queries back to back (the usual
+  benchmark loop, warm caches); the planners take turns over ``--rounds`` rounds so
+  that a busy machine slows all of them alike;
+* ``median_query_ms_interleaved``: the planners take turns query by query, so each
+  query starts with caches cold from the other planners' work — as on a robot,
+  where a plan is asked for now and then. Fixed per-call costs weigh more here.
+
+The ratios are what to read; the machine may be shared.
 """
 
 from __future__ import annotations
@@ -29,6 +37,8 @@ def add_arguments(parser) -> None:
                         help="polygon counts of the maps (default: 30 60 120)")
     parser.add_argument("--queries", type=int, default=200, help="queries per map")
     parser.add_argument("--seed", type=int, default=0)
+    parser.add_argument("--rounds", type=int, default=3,
+                        help="turns of back-to-back queries per planner (default 3)")
     parser.add_argument("--quick", action="store_true",
                         help="a smoke run: maps of 8 and 16 polygons, 10 queries")
 
@@ -37,7 +47,8 @@ def run(args) -> dict:
     counts, queries = args.polygons, args.queries
     if args.quick:
         counts, queries = [8, 16], 10
-    maps = [_bench_map(n, queries, args.seed + k) for k, n in enumerate(counts)]
+    rounds = 1 if args.quick else max(1, args.rounds)
+    maps = [_bench_map(n, queries, args.seed + k, rounds) for k, n in enumerate(counts)]
     largest = maps[-1]
     return {
         "size_m": SIZE,
@@ -46,13 +57,15 @@ def run(args) -> dict:
         "goal": {
             "median_speedup_vs_extremitypathfinder_on_largest": largest[
                 "median_speedup_vs_extremitypathfinder"],
+            "median_speedup_vs_extremitypathfinder_on_largest_interleaved": largest[
+                "median_speedup_vs_extremitypathfinder_interleaved"],
             "target_speedup": 100.0,
             "veshp_preprocess_s_on_largest": largest["veshp"]["preprocess_s"],
         },
     }
 
 
-def _bench_map(count: int, n_queries: int, seed: int) -> dict:
+def _bench_map(count: int, n_queries: int, seed: int, rounds: int) -> dict:
     from extremitypathfinder import PolygonEnvironment
 
     polygons = random_convex_polygons(count, seed, SIZE)
@@ -76,14 +89,26 @@ def _bench_map(count: int, n_queries: int, seed: int) -> dict:
     preprocess["visibility_graph"] = time.perf_counter() - started
 
     times = {name: [] for name in planners}
+    interleaved = {name: [] for name in planners}
     lengths = {name: [] for name in planners}
-    for start, goal in tqdm(queries, desc=f"{count} polygons", unit="query", leave=False,
-                            disable=None):
+    progress = tqdm(total=(rounds + 1) * len(queries) * len(planners), unit="query",
+                    desc=f"{count} polygons", leave=False, disable=None)
+    for turn in range(rounds):
+        for name, planner in planners.items():
+            for start, goal in queries:
+                started = time.perf_counter()
+                length = _query(name, planner, start, goal)
+                times[name].append(time.perf_counter() - started)
+                if turn == 0:
+                    lengths[name].append(length)
+                progress.update()
+    for start, goal in queries:
         for name, planner in planners.items():
             started = time.perf_counter()
-            length = _query(name, planner, start, goal)
-            times[name].append(time.perf_counter() - started)
-            lengths[name].append(length)
+            _query(name, planner, start, goal)
+            interleaved[name].append(time.perf_counter() - started)
+            progress.update()
+    progress.close()
 
     reference = np.array(lengths["veshp"])
     result = {"polygons": len(polygons), "vertices": int(sum(len(p) for p in polygons)),
@@ -98,13 +123,16 @@ def _bench_map(count: int, n_queries: int, seed: int) -> dict:
             "preprocess_s": round(preprocess[name], 4),
             "median_query_ms": round(float(np.median(t)), 4),
             "p95_query_ms": round(float(np.percentile(t, 95)), 4),
+            "median_query_ms_interleaved": round(float(np.median(interleaved[name])) * 1e3, 4),
             "max_relative_length_difference": float(difference),
             "failed_queries": int(np.sum(~np.isfinite(values))),
         }
     result["lengths_agree"] = agree
     for name in ("extremitypathfinder", "visibility_graph"):
-        result[f"median_speedup_vs_{name}"] = round(
-            result[name]["median_query_ms"] / result["veshp"]["median_query_ms"], 1)
+        for suffix in ("", "_interleaved"):
+            result[f"median_speedup_vs_{name}{suffix}"] = round(
+                result[name][f"median_query_ms{suffix}"]
+                / result["veshp"][f"median_query_ms{suffix}"], 1)
     return result
 
 

@@ -22,6 +22,7 @@ minus ``origin``, m). Decisions:
 from __future__ import annotations
 
 import dataclasses as dc
+import math
 
 import numpy as np
 import shapely
@@ -62,6 +63,7 @@ class FreeSpace:
     component: np.ndarray = dc.field(init=False)
 
     def __post_init__(self):
+        self._origin = (float(self.origin[0]), float(self.origin[1]))
         self.region = shapely.orient_polygons(shapely.remove_repeated_points(self.region))
         self.parts = list(getattr(self.region, "geoms", [self.region]))
         self.parts = [p for p in self.parts if not p.is_empty]
@@ -126,13 +128,15 @@ class FreeSpace:
     def to_local(self, point_world, name: str) -> np.ndarray:
         """A query point in the local frame, after checking it is a finite [x, y]."""
         try:
-            p = np.asarray(point_world, dtype=float).reshape(2)
+            if isinstance(point_world, (str, bytes)):
+                raise TypeError
+            x, y = (float(v) for v in point_world)
         except (TypeError, ValueError):
             raise InvalidQueryError(f"expected [x, y], got {point_world!r}"[:100],
                                     field=name) from None
-        if not (np.isfinite(p[0]) and np.isfinite(p[1])):
-            raise InvalidQueryError(f"must be finite, got {p.tolist()}", field=name)
-        return p - self.origin
+        if not (math.isfinite(x) and math.isfinite(y)):
+            raise InvalidQueryError(f"must be finite, got {[x, y]}", field=name)
+        return np.array((x - self._origin[0], y - self._origin[1]))
 
     def check_admissible(self, p: np.ndarray, name: str) -> None:
         """Raises OutsideWorkspaceError / InsideObstacleError unless the local point p

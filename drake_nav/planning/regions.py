@@ -88,6 +88,16 @@ class RegionGrid:
     def __post_init__(self):
         self._lo = (float(self.lo[0]), float(self.lo[1]))
         self._shape = (int(self.shape[0]), int(self.shape[1]))
+        # Both lists of a cell in one block, sure first: cell c owns
+        # candidates[indptr[c]:indptr[c + 1]], of which the first n_sure[c] are sure.
+        n_sure = np.diff(self.sure_indptr)
+        n_maybe = np.diff(self.maybe_indptr)
+        self.indptr = np.concatenate([[0], np.cumsum(n_sure + n_maybe)]).astype(np.int64)
+        self.n_sure = n_sure
+        order = np.argsort(np.r_[np.repeat(np.arange(len(n_sure)), n_sure) * 2,
+                                 np.repeat(np.arange(len(n_maybe)), n_maybe) * 2 + 1],
+                           kind="stable")
+        self.candidates_flat = np.r_[self.sure_indices, self.maybe_indices][order]
 
     def cell(self, x) -> int:
         """Index of the cell that holds the local point x (clamped to the grid)."""

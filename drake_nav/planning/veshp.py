@@ -31,6 +31,7 @@ from drake_nav.planning.errors import NoPathError
 from drake_nav.planning.free_space import FreeSpace
 from drake_nav.planning.inflation import DEFAULT_ARC_STEP
 from drake_nav.planning.path import Path
+from drake_nav.planning.query import QueryTables
 from drake_nav.planning.static_graph import StaticGraph
 
 
@@ -48,6 +49,7 @@ class VeshpPlanner:
         self.graph = graph
         self.fingerprint = fingerprint
         self._nodes_world = graph.nodes + space.origin
+        self._query = QueryTables(space, graph)
 
     # -- construction -----------------------------------------------------------------
 
@@ -130,53 +132,26 @@ class VeshpPlanner:
         Raises :class:`~drake_nav.planning.PlanningError` subclasses:
         InvalidQueryError, OutsideWorkspaceError, InsideObstacleError, NoPathError.
         """
-        space, graph = self.free_space, self.graph
+        space, graph, query = self.free_space, self.graph, self._query
         s = space.to_local(start_xy, "start")
         g = space.to_local(goal_xy, "goal")
-        space.check_admissible(s, "start")
-        space.check_admissible(g, "goal")
+        for point, name in ((s, "start"), (g, "goal")):
+            if not query.admissible_fast(point[0], point[1]):
+                space.check_admissible(point, name)
         start_w, goal_w = s + space.origin, g + space.origin
         if space.segment_admissible(s, g):
             return Path(np.array([start_w, goal_w]))
-        from_s, ds = self._dynamic_edges(s)
-        to_g, dg = self._dynamic_edges(g)
+        (from_s, ds), (to_g, dg) = query.dynamic_edges(complex(*s), complex(*g))
         if from_s.size and to_g.size:
-            total = ds[:, None] + graph.distances[np.ix_(from_s, to_g)] + dg[None, :]
+            total = graph.distances[from_s][:, to_g]
+            total += ds[:, None]
+            total += dg
             best = int(np.argmin(total))
-            if np.isfinite(total.flat[best]):
-                i, j = from_s[best // len(to_g)], to_g[best % len(to_g)]
-                chain = self._nodes_world[graph.node_path(int(i), int(j))]
-                return Path(np.vstack([start_w, chain, goal_w]))
+            i, j = divmod(best, len(to_g))
+            if np.isfinite(total[i, j]):
+                chain = self._nodes_world[graph.node_path(int(from_s[i]), int(to_g[j]))]
+                return Path(np.concatenate(([start_w], chain, [goal_w])))
         raise NoPathError(self._no_path_reason(s, g), field="goal")
-
-    def _dynamic_edges(self, x: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        """The nodes that see the local point x with a line tangent at the node, and
-        their distances to x (m)."""
-        graph, space = self.graph, self.free_space
-        sure, maybe = graph.regions.candidates(x)
-        if maybe.size:
-            status = graph.visibility.classify(x, maybe)
-            seen = [sure, maybe[status > 0]]
-            unsure = maybe[status == 0]
-            if unsure.size:
-                seen.append(unsure[space.segments_admissible(x, graph.nodes[unsure])])
-            seen = np.concatenate(seen)
-        else:
-            seen = sure
-        nodes = graph.nodes[seen]
-        dx, dy = nodes[:, 0] - x[0], nodes[:, 1] - x[1]
-        distance = np.hypot(dx, dy)
-        if distance.size and distance.min() <= graph.visibility.band:
-            # x is a node: every path from x is a path from that node.
-            k = int(np.argmin(distance))
-            return seen[k:k + 1], distance[k:k + 1]
-        # Keep the nodes where the line from x is tangent (both ring neighbours on
-        # one side); a shortest path turns around a corner, never into it.
-        prev, nxt = graph.node_prev[seen] - nodes, graph.node_next[seen] - nodes
-        side_prev = dx * prev[:, 1] - dy * prev[:, 0]
-        side_next = dx * nxt[:, 1] - dy * nxt[:, 0]
-        keep = side_prev * side_next >= 0
-        return seen[keep], distance[keep]
 
     def _no_path_reason(self, s: np.ndarray, g: np.ndarray) -> str:
         space = self.free_space

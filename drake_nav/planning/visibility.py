@@ -64,10 +64,13 @@ class VisibilityPolygons:
         owner = np.repeat(np.arange(len(count)), count + 2)
         self._angles, self._edges = padded, edges
         self._keys = padded + NODE_STRIDE * owner
-        # Edge lines n·x = h, with a last "edge" (index -1) that rejects every point.
-        self._nx = np.r_[self.normals[:, 0], 0.0]
-        self._ny = np.r_[self.normals[:, 1], 0.0]
-        self._h = np.r_[self.offsets, np.inf]
+        # One row per padded interval: [lower angle, upper angle, n_x, n_y, h] of its
+        # bounding line n·x = h; a blocked interval gets n = 0, h = inf (rejects all).
+        normals = np.vstack([self.normals, [0.0, 0.0]])[edges]
+        offsets = np.r_[self.offsets, np.inf][edges]
+        upper = np.r_[padded[1:], np.inf]
+        self.intervals = np.c_[padded, upper, normals, offsets]
+        self.key_offset = NODE_STRIDE * np.arange(len(count), dtype=float)
 
     @classmethod
     def compute(cls, space: FreeSpace, node_vertices: np.ndarray) -> "VisibilityPolygons":
@@ -98,14 +101,19 @@ class VisibilityPolygons:
         the node (by more than ``band``), -1 if outside, 0 if uncertain."""
         x = np.asarray(x, float)
         c = self.nodes[nodes]
-        dx, dy = x[..., 0] - c[:, 0], x[..., 1] - c[:, 1]
-        theta = np.arctan2(dy, dx)
-        j = np.searchsorted(self._keys, theta + NODE_STRIDE * nodes, side="right") - 1
-        e = self._edges[j]
-        distance = self._nx[e] * x[..., 0] + self._ny[e] * x[..., 1] - self._h[e]
+        return self.classify_from(x, c[:, 0] - x[..., 0], c[:, 1] - x[..., 1],
+                                  self.key_offset[nodes])
+
+    def classify_from(self, x, dx, dy, key_offset) -> np.ndarray:
+        """:meth:`classify` given the offsets (dx, dy) = node − x and the nodes'
+        ``key_offset``: the query's hot path, which has them precomputed."""
+        theta = np.arctan2(-dy, -dx)
+        j = np.searchsorted(self._keys, theta + key_offset, side="right") - 1
+        row = self.intervals[j]
+        distance = (row[:, 2:4] * x).sum(axis=1) - row[:, 4]
         r = np.hypot(dx, dy)
-        near = (r * np.minimum(theta - self._angles[j], self._angles[j + 1] - theta)
-                <= self.band) | (r <= self.band)
+        near = (r * np.minimum(theta - row[:, 0], row[:, 1] - theta) <= self.band) | (
+            r <= self.band)
         status = (distance >= self.band).astype(np.int8) - (distance <= -self.band)
         status[near] = 0
         return status

@@ -1,0 +1,108 @@
+"""The online phase's hot path: the dynamic sub-graph of one start and one goal.
+
+A query is dominated by the fixed cost of each numpy call, not by arithmetic (a
+sub-region holds a few dozen candidates), and after other work the caches are cold,
+so every call counts. Hence flat per-candidate tables aligned with the sub-regions'
+candidate lists, 2-D vectors as complex numbers (cross(a, b) = Im(conj(a)·b),
+n·x = Re(conj(n)·x)), and start and goal processed in one batch.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import shapely
+
+from drake_nav.planning.free_space import FreeSpace
+from drake_nav.planning.static_graph import StaticGraph
+
+
+class QueryTables:
+    """Arrays for :meth:`dynamic_edges`, derived from a free space and a static graph."""
+
+    def __init__(self, space: FreeSpace, graph: StaticGraph):
+        self.space, self.graph = space, graph
+        regions, visibility = graph.regions, graph.visibility
+        self.band = visibility.band
+        self.indptr = regions.indptr
+        self.node = regions.candidates_flat
+        at = graph.nodes[self.node]
+        self.z = at[:, 0] + 1j * at[:, 1]
+        self.key = visibility.key_offset[self.node]
+        prev, nxt = graph.node_prev[self.node] - at, graph.node_next[self.node] - at
+        self.neighbours = np.c_[prev[:, 0] + 1j * prev[:, 1], nxt[:, 0] + 1j * nxt[:, 1]]
+        cell_of = np.repeat(np.arange(len(regions.n_sure)), np.diff(regions.indptr))
+        rank = np.arange(len(self.node)) - regions.indptr[cell_of]
+        self.maybe = rank >= regions.n_sure[cell_of]
+        self.positions = np.arange(len(self.node))
+        iv = visibility.intervals
+        self.keys = visibility._keys
+        # Per padded interval: [lower + i·upper angle, normal n, offset h].
+        self.rows = np.c_[iv[:, 0] + 1j * np.where(np.isinf(iv[:, 1]), 1e300, iv[:, 1]),
+                          iv[:, 2] + 1j * iv[:, 3], iv[:, 4]]
+        # Cells that lie wholly inside the free space (grown by the band): a point
+        # there needs no point-in-polygon test.
+        lo, size, shape = regions.lo, regions.size, regions.shape
+        ix, iy = np.meshgrid(np.arange(shape[0]), np.arange(shape[1]), indexing="ij")
+        corner = lo + size * np.c_[ix.ravel(), iy.ravel()]
+        boxes = shapely.box(*(corner - self.band).T, *(corner + size + self.band).T)
+        shapely.prepare(space.region)
+        self.free_cell = shapely.contains_properly(space.region, boxes)
+        self._lo, self._size = (float(lo[0]), float(lo[1])), float(size)
+        self._shape = (int(shape[0]), int(shape[1]))
+
+    def dynamic_edges(self, s: complex, g: complex):
+        """((nodes seeing s, distances), (nodes seeing g, distances)) for local points
+        given as complex numbers; only nodes whose line to the point is tangent at the
+        node are kept (a shortest path turns around a corner, never into it). A point
+        on a node returns that node alone."""
+        regions, band = self.graph.regions, self.band
+        a1, b1, a2, b2 = self._span(s) + self._span(g)
+        k1 = b1 - a1
+        idx = np.concatenate((self.positions[a1:b1], self.positions[a2:b2]))
+        x = np.full(len(idx), g)
+        x[:k1] = s
+        d = self.z[idx] - x
+        r = np.abs(d)
+        snapped = [None, None]
+        for side, (lo, hi) in enumerate(((0, k1), (k1, len(idx)))):
+            if hi > lo:
+                k = lo + int(np.argmin(r[lo:hi]))
+                if r[k] <= band:
+                    snapped[side] = (self.node[idx[k:k + 1]], r[k:k + 1])
+        tangent = np.conj(d)[:, None] * self.neighbours[idx]
+        ok = tangent.imag.prod(axis=1) >= 0
+        m = np.flatnonzero(ok & self.maybe[idx])
+        if m.size:
+            xm, rm = x[m], r[m]
+            theta = np.angle(-d[m])
+            row = self.rows[np.searchsorted(self.keys, theta + self.key[idx[m]],
+                                            side="right") - 1]
+            distance = (np.conj(row[:, 1]) * xm).real - row[:, 2].real
+            near = rm * np.minimum(theta - row[:, 0].real, row[:, 0].imag - theta) <= band
+            inside = distance >= band
+            unsure = near | (~inside & (distance > -band))
+            ok[m] = inside & ~near
+            if unsure.any():
+                u = m[unsure]
+                p = np.c_[x[u].real, x[u].imag]
+                q = np.c_[self.z[idx[u]].real, self.z[idx[u]].imag]
+                ok[u] = self.space.segments_admissible(p, q)
+        keep = np.flatnonzero(ok)
+        split = int(np.searchsorted(keep, k1))
+        result = []
+        for side, part in enumerate((keep[:split], keep[split:])):
+            result.append(snapped[side] or (self.node[idx[part]], r[part]))
+        return result
+
+    def _span(self, z: complex) -> tuple[int, int]:
+        cell = self.graph.regions.cell((z.real, z.imag))
+        return int(self.indptr[cell]), int(self.indptr[cell + 1])
+
+    def admissible_fast(self, x: float, y: float) -> bool:
+        """True when (x, y) (local) lies in a cell wholly inside the free space (False
+        means: not known, ask the exact test)."""
+        ix = (x - self._lo[0]) // self._size
+        iy = (y - self._lo[1]) // self._size
+        if not (0 <= ix < self._shape[0] and 0 <= iy < self._shape[1]):
+            return False
+        return bool(self.free_cell[int(ix) * self._shape[1] + int(iy)])
