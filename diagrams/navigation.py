@@ -20,10 +20,23 @@ from drake_nav.planning import StraightLinePlanner, VeshpPlanner
 from drake_nav.scenario import Scenario
 from drake_nav.systems import GoalSequencer, PlannerSystem, PolarStabilizer, WaypointSelector
 
+#: VESHP paths keep this margin (m) beyond the robot radius from the modelled
+#: obstacles and the walls: the stabilizer does not follow the segments exactly (it
+#: curves as it turns at a waypoint), and with no margin veshp+pd grazed the inflated
+#: corners by ~1 mm on construction_site. A start or goal inside the margin (but
+#: clear of the robot radius) is joined to the free space by a short segment.
+VESHP_CLEARANCE = 0.05
+
+
+def _veshp_planner(scenario):
+    return VeshpPlanner.from_scenario(scenario, clearance=VESHP_CLEARANCE,
+                                      snap=VESHP_CLEARANCE)
+
+
 #: Planner factories: scenario -> object with ``plan(start_xy, goal_xy) -> Path``.
 PLANNERS = {
     "direct": lambda scenario: StraightLinePlanner(),
-    "veshp": VeshpPlanner.from_scenario,
+    "veshp": _veshp_planner,
 }
 CONTROL_PERIOD = 1 / 40  # s: the paper's 40 Hz governor; every discrete system runs at it
 
@@ -59,8 +72,13 @@ def MakeNavigationDiagram(
     *,
     hardware: bool = False,
     log_period: float = 0.01,
+    goal_request: bool = False,
 ) -> Diagram:
-    """The closed loop of ``method`` on ``scenario``; logs at 1/``log_period`` Hz."""
+    """The closed loop of ``method`` on ``scenario``; logs at 1/``log_period`` Hz.
+
+    With ``goal_request``, the planner's goal comes from the diagram's input port
+    ``goal_request`` [x, y] (world, m) instead of the scenario's goal sequence: the
+    planner plans whenever the value on that port changes."""
     planner_name, controller = parse_method(method)
     builder = DiagramBuilder()
     station = builder.AddNamedSystem("station", MakeRobotStation(scenario, hardware=hardware))
@@ -80,7 +98,10 @@ def MakeNavigationDiagram(
     )
     stabilizer = builder.AddNamedSystem("stabilizer", PolarStabilizer())
     builder.Connect(pose, goals.GetInputPort("pose"))
-    builder.Connect(goals.GetOutputPort("goal"), planner.GetInputPort("goal"))
+    if goal_request:
+        builder.ExportInput(planner.GetInputPort("goal"), "goal_request")
+    else:
+        builder.Connect(goals.GetOutputPort("goal"), planner.GetInputPort("goal"))
     builder.Connect(pose, planner.GetInputPort("pose"))
     builder.Connect(planner.GetOutputPort("path"), selector.GetInputPort("path"))
     builder.Connect(pose, stabilizer.GetInputPort("pose"))

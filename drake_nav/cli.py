@@ -28,6 +28,7 @@ def main(argv: list[str] | None = None) -> int:
     parser = _Parser(prog="drake-nav", description=__doc__.splitlines()[0])
     commands = parser.add_subparsers(dest="command", required=True, parser_class=_Parser)
     _add_simulate(commands)
+    _add_plan(commands)
     _add_bench(commands)
     try:
         args = parser.parse_args(argv)
@@ -84,6 +85,74 @@ def _simulate(args) -> int:
     return 1 if args.require_success and not success else 0
 
 
+def _add_plan(commands) -> None:
+    p = commands.add_parser("plan", help="shortest admissible paths with VESHP")
+    p.add_argument("scenario", help="a scenario name in models/ or a path to a YAML file")
+    p.add_argument("--start", type=float, nargs=2, metavar=("X", "Y"))
+    p.add_argument("--goal", type=float, nargs=2, metavar=("X", "Y"))
+    p.add_argument("--queries", type=Path, default=None,
+                   help='a JSON list of {"start": [x, y], "goal": [x, y]}')
+    p.add_argument("--clearance", type=float, default=0.0,
+                   help="margin (m) beyond the robot radius to keep from obstacles")
+    p.add_argument("--json", type=Path, default=None,
+                   help="write the answers here (default: print them)")
+    p.set_defaults(run=_plan)
+
+
+def _plan(args) -> int:
+    """One answer per query, in order: {"length_m", "waypoints"} or {"error"}. A
+    single --start/--goal query that fails exits 2; a queries file exits 0 and
+    reports each failure in its entry."""
+    from drake_nav.planning import PlanningError, VeshpPlanner
+    from drake_nav.scenario import load_scenario
+
+    single = args.start is not None or args.goal is not None
+    if single == (args.queries is not None) or (single and None in (args.start, args.goal)):
+        raise InputError("give either --start X Y --goal X Y, or --queries FILE",
+                         source="command line")
+    if not (args.clearance >= 0):
+        raise InputError(f"must not be negative, got {args.clearance}", field="--clearance")
+    queries = [(args.start, args.goal)] if single else _read_queries(args.queries)
+    planner = VeshpPlanner.from_scenario(load_scenario(args.scenario), args.clearance)
+    answers, first_error = [], None
+    for start, goal in queries:
+        try:
+            path = planner.plan(start, goal)
+            answers.append({"length_m": path.length, "waypoints": path.waypoints.tolist()})
+        except PlanningError as error:
+            answers.append({"error": str(error)})
+            first_error = first_error or error
+    _write_json(answers, args.json)
+    if single and first_error is not None:
+        raise first_error
+    return 0
+
+
+def _read_queries(path: Path) -> list:
+    try:
+        data = json.loads(path.read_text())
+    except (OSError, UnicodeDecodeError) as error:
+        raise InputError(f"cannot be read ({error})", source=str(path)) from None
+    except json.JSONDecodeError as error:
+        raise InputError(f"not valid JSON ({error})", source=str(path)) from None
+    if not isinstance(data, list):
+        raise InputError('expected a JSON list of {"start": [x, y], "goal": [x, y]}',
+                         source=str(path))
+    queries = []
+    for i, query in enumerate(data):
+        if not isinstance(query, dict) or set(query) != {"start", "goal"}:
+            raise InputError('expected {"start": [x, y], "goal": [x, y]}', source=str(path),
+                             field=f"[{i}]")
+        for key in ("start", "goal"):
+            value = query[key]
+            if not (isinstance(value, list) and len(value) == 2 and all(
+                    isinstance(v, (int, float)) and not isinstance(v, bool) for v in value)):
+                raise InputError(f"expected [x, y], got {value!r}"[:80], source=str(path),
+                                 field=f"[{i}].{key}")
+        queries.append((query["start"], query["goal"]))
+    return queries
+
+
 def _add_bench(commands) -> None:
     from drake_nav import bench
 
@@ -99,7 +168,7 @@ def _add_bench(commands) -> None:
                                                      args.json) or 0)
 
 
-def _write_json(data: dict, path: Path | None) -> None:
+def _write_json(data: dict | list, path: Path | None) -> None:
     text = json.dumps(data, indent=2)
     if path is None:
         print(text)

@@ -125,8 +125,9 @@ class FreeSpace:
 
     # -- queries --------------------------------------------------------------------
 
-    def to_local(self, point_world, name: str) -> np.ndarray:
-        """A query point in the local frame, after checking it is a finite [x, y]."""
+    def to_local(self, point_world, name: str) -> tuple[np.ndarray, np.ndarray]:
+        """(world, local): a query point as given and in the local frame, after
+        checking it is a finite [x, y]."""
         try:
             if isinstance(point_world, (str, bytes)):
                 raise TypeError
@@ -136,7 +137,7 @@ class FreeSpace:
                                     field=name) from None
         if not (math.isfinite(x) and math.isfinite(y)):
             raise InvalidQueryError(f"must be finite, got {[x, y]}", field=name)
-        return np.array((x - self._origin[0], y - self._origin[1]))
+        return np.array((x, y)), np.array((x - self._origin[0], y - self._origin[1]))
 
     def check_admissible(self, p: np.ndarray, name: str) -> None:
         """Raises OutsideWorkspaceError / InsideObstacleError unless the local point p
@@ -146,7 +147,7 @@ class FreeSpace:
         inside_box = (lo[0] - tau <= x <= hi[0] + tau) and (lo[1] - tau <= y <= hi[1] + tau)
         if inside_box and shapely.intersects_xy(self.tolerant, x, y):
             return
-        world = (p + self.origin).tolist()
+        world = [round(v, 9) for v in (p + self.origin).tolist()]
         if not inside_box:
             lo_w, hi_w = (lo + self.origin).tolist(), (hi + self.origin).tolist()
             raise OutsideWorkspaceError(

@@ -56,7 +56,7 @@ def inflate_obstacle(obstacle, radius: float, origin, index: int = 0,
             raise InvalidGeometryError(
                 f"cylinder radius must be positive and finite, got {cylinder_radius}",
                 field=label)
-        n = max(3, math.ceil(2 * math.pi / arc_step - 1e-9))
+        n = max(3, math.ceil(2 * math.pi / arc_step - 1e-6))
         circumradius = (cylinder_radius + radius) / math.cos(math.pi / n)
         angles = 2 * math.pi * np.arange(n) / n
         return shapely.Polygon(center + circumradius * np.c_[np.cos(angles), np.sin(angles)])
@@ -79,7 +79,7 @@ def offset_polygon(polygon: shapely.Polygon, radius: float, arc_step: float) -> 
     convex = turn > 0
     fans = []
     for i in np.flatnonzero(convex):
-        k = max(1, math.ceil(turn[i] / arc_step - 1e-9))
+        k = max(1, math.ceil(turn[i] / arc_step - 1e-6))  # robust to rounding
         angles = start[i] + (np.arange(k) + 0.5) * turn[i] / k
         corners = v[i] + radius / math.cos(turn[i] / (2 * k)) * np.c_[np.cos(angles),
                                                                      np.sin(angles)]

@@ -13,7 +13,7 @@ import numpy as np
 import shapely
 
 from drake_nav.planning.free_space import FreeSpace
-from drake_nav.planning.static_graph import StaticGraph
+from drake_nav.planning.static_graph import StaticGraph, tangent_sides
 
 
 class QueryTables:
@@ -54,8 +54,9 @@ class QueryTables:
         """((nodes seeing s, distances), (nodes seeing g, distances)) for local points
         given as complex numbers; only nodes whose line to the point is tangent at the
         node are kept (a shortest path turns around a corner, never into it). A point
-        on a node returns that node alone."""
-        regions, band = self.graph.regions, self.band
+        on a node is no special case: the node sees it at distance 0, the other nodes
+        are decided by the exact test (it lies on the boundary of their polygons)."""
+        band = self.band
         a1, b1, a2, b2 = self._span(s) + self._span(g)
         k1 = b1 - a1
         idx = np.concatenate((self.positions[a1:b1], self.positions[a2:b2]))
@@ -63,14 +64,8 @@ class QueryTables:
         x[:k1] = s
         d = self.z[idx] - x
         r = np.abs(d)
-        snapped = [None, None]
-        for side, (lo, hi) in enumerate(((0, k1), (k1, len(idx)))):
-            if hi > lo:
-                k = lo + int(np.argmin(r[lo:hi]))
-                if r[k] <= band:
-                    snapped[side] = (self.node[idx[k:k + 1]], r[k:k + 1])
-        tangent = np.conj(d)[:, None] * self.neighbours[idx]
-        ok = tangent.imag.prod(axis=1) >= 0
+        sides = (np.conj(d)[:, None] * self.neighbours[idx]).imag
+        ok = tangent_sides(sides[:, 0], sides[:, 1], r, band)
         m = np.flatnonzero(ok & self.maybe[idx])
         if m.size:
             xm, rm = x[m], r[m]
@@ -89,10 +84,7 @@ class QueryTables:
                 ok[u] = self.space.segments_admissible(p, q)
         keep = np.flatnonzero(ok)
         split = int(np.searchsorted(keep, k1))
-        result = []
-        for side, part in enumerate((keep[:split], keep[split:])):
-            result.append(snapped[side] or (self.node[idx[part]], r[part]))
-        return result
+        return [(self.node[idx[part]], r[part]) for part in (keep[:split], keep[split:])]
 
     def _span(self, z: complex) -> tuple[int, int]:
         cell = self.graph.regions.cell((z.real, z.imag))

@@ -32,14 +32,22 @@ def reflex_vertices(space: FreeSpace) -> np.ndarray:
     return np.flatnonzero(turn < 0)
 
 
-def tangent_at(node, neighbours_prev, neighbours_next, other) -> np.ndarray:
+def tangent_at(node, neighbours_prev, neighbours_next, other, band: float = 0.0) -> np.ndarray:
     """(K,) whether the line through ``node`` (K, 2) and ``other`` (K, 2) is tangent
-    to the boundary at ``node``: its two ring neighbours lie on one side of the line."""
+    to the boundary at ``node``: its two ring neighbours lie on one side of the line
+    (a neighbour within ``band`` of the line counts as on it)."""
     d = other - node
     p, n = neighbours_prev - node, neighbours_next - node
     side_p = d[:, 0] * p[:, 1] - d[:, 1] * p[:, 0]
     side_n = d[:, 0] * n[:, 1] - d[:, 1] * n[:, 0]
-    return side_p * side_n >= 0
+    return tangent_sides(side_p, side_n, np.hypot(d[:, 0], d[:, 1]), band)
+
+
+def tangent_sides(side_p, side_n, length, band: float) -> np.ndarray:
+    """Tangency from the two cross products (neighbour sides × ``length`` of the line
+    direction): not strictly on opposite sides, beyond ``band`` of the line."""
+    limit = band * length
+    return ~((side_p * side_n < 0) & (np.abs(side_p) > limit) & (np.abs(side_n) > limit))
 
 
 @dc.dataclass(eq=False)
@@ -99,8 +107,8 @@ def _visible_bitangent_pairs(space, node_vertices, nodes, prev, nxt, visibility,
     for start in range(0, len(i_all), chunk):
         i, j = i_all[start:start + chunk], j_all[start:start + chunk]
         keep = (component[i] == component[j])
-        keep &= tangent_at(nodes[i], prev[i], nxt[i], nodes[j])
-        keep &= tangent_at(nodes[j], prev[j], nxt[j], nodes[i])
+        keep &= tangent_at(nodes[i], prev[i], nxt[i], nodes[j], visibility.band)
+        keep &= tangent_at(nodes[j], prev[j], nxt[j], nodes[i], visibility.band)
         i, j = i[keep], j[keep]
         # The fast test rules out the clearly hidden pairs; the exact test decides.
         status = visibility.classify(nodes[j], i)

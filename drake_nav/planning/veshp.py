@@ -22,12 +22,15 @@ Dijkstra (``tests/test_planning_exactness.py`` checks it to 1e-9 relative).
 
 from __future__ import annotations
 
+import copy
 import hashlib
 import json
 
 import numpy as np
+import shapely
+import shapely.ops
 
-from drake_nav.planning.errors import NoPathError
+from drake_nav.planning.errors import InsideObstacleError, NoPathError, OutsideWorkspaceError
 from drake_nav.planning.free_space import FreeSpace
 from drake_nav.planning.inflation import DEFAULT_ARC_STEP
 from drake_nav.planning.path import Path
@@ -44,7 +47,9 @@ class VeshpPlanner:
     the local-frame :class:`~drake_nav.planning.free_space.FreeSpace`.
     """
 
-    def __init__(self, space: FreeSpace, graph: StaticGraph, fingerprint: str = ""):
+    def __init__(self, space: FreeSpace, graph: StaticGraph, fingerprint: str = "",
+                 snap: float = 0.0):
+        self.snap = float(snap)
         self.free_space = space
         self.graph = graph
         self.fingerprint = fingerprint
@@ -54,14 +59,26 @@ class VeshpPlanner:
     # -- construction -----------------------------------------------------------------
 
     @classmethod
-    def from_scenario(cls, scenario, clearance: float = 0.0, *,
+    def from_scenario(cls, scenario, clearance: float = 0.0, *, snap: float = 0.0,
                       arc_step: float = DEFAULT_ARC_STEP) -> "VeshpPlanner":
         """The planner of a scenario's modelled obstacles, inflated by the robot radius
         plus ``clearance`` (m), with the bounds shrunk by the same. Built once per
-        process for each distinct map (an in-memory cache keyed by the map)."""
+        process for each distinct map (an in-memory cache keyed by the map). ``snap``:
+        see :meth:`with_snap`."""
         radius = scenario.robot_model.radius + float(clearance)
-        return cls.from_obstacles(scenario.modelled_obstacles, scenario.bounds.min,
-                                  scenario.bounds.max, radius, arc_step=arc_step)
+        planner = cls.from_obstacles(scenario.modelled_obstacles, scenario.bounds.min,
+                                     scenario.bounds.max, radius, arc_step=arc_step)
+        return planner.with_snap(snap) if snap else planner
+
+    def with_snap(self, snap: float) -> "VeshpPlanner":
+        """This planner (sharing its static part) with a start or goal up to ``snap``
+        (m) inside an inflated obstacle or outside the shrunk bounds accepted: the path
+        then runs from it to the nearest free point first (or ends with the segment
+        from the nearest free point to the goal). Meant for a clearance margin: a point
+        the robot may occupy, but closer than the margin to an obstacle."""
+        view = copy.copy(self)
+        view.snap = float(snap)
+        return view
 
     @classmethod
     def from_obstacles(cls, obstacles, bounds_min, bounds_max, radius: float = 0.0, *,
@@ -133,12 +150,22 @@ class VeshpPlanner:
         InvalidQueryError, OutsideWorkspaceError, InsideObstacleError, NoPathError.
         """
         space, graph, query = self.free_space, self.graph, self._query
-        s = space.to_local(start_xy, "start")
-        g = space.to_local(goal_xy, "goal")
+        start_w, s = space.to_local(start_xy, "start")
+        goal_w, g = space.to_local(goal_xy, "goal")
+        ends = []
         for point, name in ((s, "start"), (g, "goal")):
-            if not query.admissible_fast(point[0], point[1]):
+            if query.admissible_fast(point[0], point[1]):
+                continue
+            try:
                 space.check_admissible(point, name)
-        start_w, goal_w = s + space.origin, g + space.origin
+            except (InsideObstacleError, OutsideWorkspaceError):
+                nearest = self._snapped(point)
+                if nearest is None:
+                    raise
+                ends.append((name, start_w if name == "start" else goal_w))
+                point[:] = nearest
+        if ends:
+            return self._with_ends(self.plan(s + space.origin, g + space.origin), ends)
         if space.segment_admissible(s, g):
             return Path(np.array([start_w, goal_w]))
         (from_s, ds), (to_g, dg) = query.dynamic_edges(complex(*s), complex(*g))
@@ -153,9 +180,29 @@ class VeshpPlanner:
                 return Path(np.concatenate(([start_w], chain, [goal_w])))
         raise NoPathError(self._no_path_reason(s, g), field="goal")
 
+    def _snapped(self, p: np.ndarray):
+        """The nearest point of the free space to the local point p, if within snap."""
+        if self.snap <= 0:
+            return None
+        point = shapely.Point(p)
+        if self.free_space.region.distance(point) > self.snap:
+            return None
+        nearest = shapely.ops.nearest_points(self.free_space.region, point)[0]
+        return np.array(nearest.coords[0])
+
+    def _with_ends(self, path: Path, ends) -> Path:
+        """``path`` with the original (snapped) start and/or goal (world) put back."""
+        waypoints = list(path.waypoints)
+        for name, world in ends:
+            if name == "start":
+                waypoints.insert(0, world)
+            else:
+                waypoints.append(world)
+        return Path(np.array(waypoints))
+
     def _no_path_reason(self, s: np.ndarray, g: np.ndarray) -> str:
         space = self.free_space
-        start, goal = (s + space.origin).tolist(), (g + space.origin).tolist()
+        start, goal = ([round(v, 9) for v in (p + space.origin).tolist()] for p in (s, g))
         part = space.component_of(g)
         around = ", ".join(space.labels_around(part)) if part >= 0 else ""
         enclosed = f"; obstacles {around} close off the goal's free region" if around else ""
