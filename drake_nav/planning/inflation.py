@@ -101,10 +101,10 @@ def validated_polygon(vertices: np.ndarray, label: str) -> shapely.Polygon:
     if len(distinct) < 3:
         raise InvalidGeometryError(
             f"a polygon needs at least 3 distinct vertices, got {len(distinct)}", field=label)
-    polygon = shapely.Polygon(vertices)
-    if not polygon.area > 0:
+    if not shapely.MultiPoint(vertices).convex_hull.area > 0:
         raise InvalidGeometryError("the polygon has no area (its vertices are collinear)",
                                    field=label)
+    polygon = shapely.Polygon(vertices)
     if not polygon.is_valid:
         reason = shapely.is_valid_reason(polygon)
         raise InvalidGeometryError(f"the polygon is not simple ({reason})", field=label)

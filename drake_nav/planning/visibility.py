@@ -68,7 +68,7 @@ class VisibilityPolygons:
         # bounding line n·x = h; a blocked interval gets n = 0, h = inf (rejects all).
         normals = np.vstack([self.normals, [0.0, 0.0]])[edges]
         offsets = np.r_[self.offsets, np.inf][edges]
-        upper = np.r_[padded[1:], np.inf]
+        upper = np.r_[padded[1:], np.inf][:len(padded)]
         self.intervals = np.c_[padded, upper, normals, offsets]
         self.key_offset = NODE_STRIDE * np.arange(len(count), dtype=float)
 
