@@ -141,6 +141,42 @@ class VisibilityPolygons:
         return np.stack(points, axis=1).reshape(-1, 2), exact
 
 
+def _nearest_hits(dx, dy, front, w, ex, ey, first: int = 48) -> np.ndarray:
+    """For rays from c with directions (dx, dy) (M,), the index (from ``front``) of
+    the first edge each hits (-1 for none); the edges start at c + w and run along
+    (ex, ey). Edges are tried nearest first, in growing batches, and a ray stops as
+    soon as its hit is closer than every edge not tried yet."""
+    length2 = ex * ex + ey * ey
+    along = np.clip(-(w[:, 0] * ex + w[:, 1] * ey) / length2, 0.0, 1.0)
+    reach = np.hypot(w[:, 0] + along * ex, w[:, 1] + along * ey)  # min distance from c
+    order = np.argsort(reach)
+    front, reach = front[order], reach[order]
+    wx, wy, ex, ey = w[order, 0], w[order, 1], ex[order], ey[order]
+    t_num = _cross(wx, wy, ex, ey)
+    best_t = np.full(len(dx), np.inf)
+    best = np.full(len(dx), -1)
+    rows = np.arange(len(dx))
+    start, size = 0, first
+    while rows.size and start < len(front):
+        stop = min(len(front), start + size)
+        rdx, rdy = dx[rows, None], dy[rows, None]
+        sl = slice(start, stop)
+        denom = _cross(rdx, rdy, ex[sl], ey[sl])  # > 0 when the ray enters the obstacle
+        s_num = _cross(wx[sl], wy[sl], rdx, rdy)
+        with np.errstate(divide="ignore", invalid="ignore"):
+            hit = (denom > 0) & (s_num >= 0) & (s_num <= denom)
+            t = np.where(hit, t_num[sl] / denom, np.inf)
+        k = np.argmin(t, axis=1)
+        t_k = t[np.arange(len(rows)), k]
+        better = t_k < best_t[rows]
+        best_t[rows[better]] = t_k[better]
+        best[rows[better]] = front[start + k[better]]
+        start, size = stop, 4 * size
+        if start < len(front):
+            rows = rows[best_t[rows] > reach[start]]
+    return best
+
+
 def _polar_visibility(space: FreeSpace, vi: int, a: np.ndarray, e: np.ndarray):
     """(break angles, edge ids) of VP(vertex vi); see the module docstring."""
     c = space.vertices[vi]
@@ -153,28 +189,18 @@ def _polar_visibility(space: FreeSpace, vi: int, a: np.ndarray, e: np.ndarray):
     if len(u) > 1 and u[-1] - u[0] > TWO_PI - MIN_INTERVAL:
         u = u[:-1]
     mids = 0.5 * (u + np.r_[u[1:], u[0] + TWO_PI])
-    dx, dy = np.cos(mids)[:, None], np.sin(mids)[:, None]
-    w = a[same] - c
-    ex, ey = e[same, 0], e[same, 1]
-    facing = _cross(ex, ey, -w[:, 0], -w[:, 1]) > 0  # c strictly on the free side
-    front = same[facing]
-    wx, wy, ex, ey = w[facing, 0], w[facing, 1], ex[facing], ey[facing]
-    denom = _cross(dx, dy, ex, ey)  # (M, F): > 0 when the ray enters the obstacle
-    s_num = _cross(wx, wy, dx, dy)
-    t_num = _cross(wx, wy, ex, ey)
-    with np.errstate(divide="ignore", invalid="ignore"):
-        hit = (denom > 0) & (s_num >= 0) & (s_num <= denom)
-        t = np.where(hit, t_num / denom, np.inf)
-    nearest = np.argmin(t, axis=1) if front.size else np.zeros(len(u), int)
-    ids = front[nearest] if front.size else np.full(len(u), -1)
-    if front.size:
-        ids = np.where(np.isfinite(t[np.arange(len(u)), nearest]), ids, -1)
+    dx, dy = np.cos(mids), np.sin(mids)
     # Rays into c's own obstacle: the convex cone from (next - c) clockwise to (prev - c).
     e1 = space.vertices[space.next[vi]] - c
     e2 = space.vertices[space.prev[vi]] - c
-    inside = (_cross(e1[0], e1[1], dx[:, 0], dy[:, 0]) < 0) & (
-        _cross(dx[:, 0], dy[:, 0], e2[0], e2[1]) < 0)
-    ids = np.where(inside, -1, ids)
+    inside = (_cross(e1[0], e1[1], dx, dy) < 0) & (_cross(dx, dy, e2[0], e2[1]) < 0)
+    ids = np.full(len(u), -1)
+    w = a[same] - c
+    ex, ey = e[same, 0], e[same, 1]
+    facing = _cross(ex, ey, -w[:, 0], -w[:, 1]) > 0  # c strictly on the free side
+    front, w, ex, ey = same[facing], w[facing], ex[facing], ey[facing]
+    if front.size:
+        ids[~inside] = _nearest_hits(dx[~inside], dy[~inside], front, w, ex, ey)
     change = ids != np.roll(ids, 1)
     if not change.any():
         change[0] = True
