@@ -102,6 +102,15 @@ def test_overlapping_obstacles_are_never_crossed():
         assert_clear_of(path, cross, [0, 0], [10, 10], 0.2)
 
 
+def test_shapely_polygons_are_accepted():
+    import shapely
+
+    square = [[4.0, 4.0], [6.0, 4.0], [6.0, 6.0], [4.0, 6.0]]
+    a = VeshpPlanner.build([shapely.Polygon(square)], [0, 0], [10, 10], 0.2)
+    b = VeshpPlanner.build([np.array(square)], [0, 0], [10, 10], 0.2)
+    assert a.plan([5, 2], [5, 8]) == b.plan([5, 2], [5, 8])
+
+
 def test_start_equal_to_goal():
     planner = VeshpPlanner.build([[[1, 1], [2, 1], [2, 2]]], [0, 0], [5, 5])
     path = planner.plan([3.0, 3.0], [3.0, 3.0])

@@ -83,8 +83,9 @@ class VeshpPlanner:
     @classmethod
     def from_obstacles(cls, obstacles, bounds_min, bounds_max, radius: float = 0.0, *,
                        arc_step: float = DEFAULT_ARC_STEP) -> "VeshpPlanner":
-        """The planner of ``obstacles``: :class:`drake_nav.scenario.Obstacle` objects or
-        plain polygons (each a (K, 2) sequence of vertices, world frame)."""
+        """The planner of ``obstacles``: :class:`drake_nav.scenario.Obstacle` objects,
+        plain polygons (each a (K, 2) sequence of vertices, world frame) or shapely
+        Polygons (their exterior), inflated by ``radius`` (m)."""
         obstacles = [_as_obstacle(o) for o in obstacles]
         key = map_fingerprint(obstacles, bounds_min, bounds_max, radius, arc_step)
         planner = _CACHE.get(key)
@@ -228,7 +229,12 @@ class _PolygonObstacle:
 def _as_obstacle(obstacle):
     if hasattr(obstacle, "polygon") or hasattr(obstacle, "cylinder"):
         return obstacle
-    return _PolygonObstacle(np.asarray(obstacle, dtype=float).tolist())
+    if isinstance(obstacle, shapely.Polygon):
+        return _PolygonObstacle(np.asarray(obstacle.exterior.coords)[:-1].tolist())
+    try:
+        return _PolygonObstacle(np.asarray(obstacle, dtype=float).tolist())
+    except (TypeError, ValueError):
+        return _PolygonObstacle(obstacle)  # the build reports what is wrong with it
 
 
 def map_fingerprint(obstacles, bounds_min, bounds_max, radius, arc_step) -> str:
