@@ -27,7 +27,7 @@ from diagrams.estimation import AddPoseEstimator
 from diagrams.station import MakeRobotStation
 from drake_nav.errors import InputError
 from drake_nav.geometry import ObstacleSet
-from drake_nav.planning import StraightLinePlanner
+from drake_nav.planning import StraightLinePlanner, VeshpPlanner
 from drake_nav.scenario import Scenario
 from drake_nav.systems import (
     ExplicitReferenceGovernor,
@@ -39,8 +39,24 @@ from drake_nav.systems import (
 )
 from drake_nav.visualization.meshcat_drawer import MeshcatNavigationDrawer
 
+#: VESHP paths keep this margin (m) beyond the robot radius from the modelled
+#: obstacles and the walls: the stabilizer does not follow the segments exactly (it
+#: curves as it turns at a waypoint), and with no margin veshp+pd grazed the inflated
+#: corners by ~1 mm on construction_site. A start or goal inside the margin (but
+#: clear of the robot radius) is joined to the free space by a short segment.
+VESHP_CLEARANCE = 0.05
+
+
+def _veshp_planner(scenario):
+    return VeshpPlanner.from_scenario(scenario, clearance=VESHP_CLEARANCE,
+                                      snap=VESHP_CLEARANCE)
+
+
 #: Planner factories: scenario -> object with ``plan(start_xy, goal_xy) -> Path``.
-PLANNERS = {"direct": lambda scenario: StraightLinePlanner()}
+PLANNERS = {
+    "direct": lambda scenario: StraightLinePlanner(),
+    "veshp": _veshp_planner,
+}
 CONTROL_PERIOD = 1 / 40  # s: the paper's 40 Hz governor; every discrete system runs at it
 
 
@@ -125,6 +141,7 @@ def MakeNavigationDiagram(
     log_period: float = 0.01,
     seed: int = 0,
     meshcat=None,
+    goal_request: bool = False,
 ) -> Diagram:
     """The closed loop of ``method`` on ``scenario`` with the station's ``plant`` model
     (``kinematic`` or ``realistic``); logs at 1/``log_period`` Hz; ``seed`` seeds the
@@ -132,7 +149,11 @@ def MakeNavigationDiagram(
     (see MakeRobotStation). With a ``meshcat`` (pydrake.geometry.Meshcat), a
     ``meshcat_drawer``
     (:class:`~drake_nav.visualization.meshcat_drawer.MeshcatNavigationDrawer`) shows
-    the run."""
+    the run.
+
+    With ``goal_request``, the planner's goal comes from the diagram's input port
+    ``goal_request`` [x, y] (world, m) instead of the scenario's goal sequence: the
+    planner plans whenever the value on that port changes."""
     planner_name, controller = parse_method(method)
     builder = DiagramBuilder()
     station = builder.AddNamedSystem("station", MakeRobotStation(
@@ -154,7 +175,10 @@ def MakeNavigationDiagram(
         "waypoint_selector", WaypointSelector(scenario.goal_tolerance, CONTROL_PERIOD)
     )
     builder.Connect(pose, goals.GetInputPort("pose"))
-    builder.Connect(goals.GetOutputPort("goal"), planner.GetInputPort("goal"))
+    if goal_request:
+        builder.ExportInput(planner.GetInputPort("goal"), "goal_request")
+    else:
+        builder.Connect(goals.GetOutputPort("goal"), planner.GetInputPort("goal"))
     builder.Connect(pose, planner.GetInputPort("pose"))
     builder.Connect(planner.GetOutputPort("path"), selector.GetInputPort("path"))
 

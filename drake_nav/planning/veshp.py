@@ -1,0 +1,262 @@
+"""VESHP: exact Euclidean shortest paths on a polygonal map (paper §3, SPEC §5).
+
+Offline (:meth:`VeshpPlanner.from_scenario`, once per map): inflate the modelled
+obstacles by the robot radius and shrink the bounds (:mod:`.free_space`), then build
+the static sub-graph over the reflex corners with bitangent pruning, a visibility
+polygon per node, all-pairs distances, and the sub-region grid (:mod:`.static_graph`).
+The static part is saved and loaded with :meth:`save`/:meth:`load` (:mod:`.storage`).
+
+Online (:meth:`plan`):
+
+1. check start and goal (typed errors name the point and the obstacle);
+2. if the goal is visible from the start, the path is the segment;
+3. else the dynamic sub-graph: the nodes that see the start (resp. goal) are found
+   among the candidates of its sub-region by point-in-visibility-polygon tests, and
+   only those whose line to the point is tangent at the node are kept;
+4. the shortest path is min over (i, j) of |s−i| + D[i, j] + |j−g|, one vectorised
+   reduction over the all-pairs table, and its nodes come from the predecessors.
+
+The result equals the shortest path of the full visibility graph searched with
+Dijkstra (``tests/test_planning_exactness.py`` checks it to 1e-9 relative).
+"""
+
+from __future__ import annotations
+
+import copy
+import hashlib
+import json
+
+import numpy as np
+import shapely
+import shapely.ops
+
+from drake_nav.planning.errors import InsideObstacleError, NoPathError, OutsideWorkspaceError
+from drake_nav.planning.free_space import FreeSpace
+from drake_nav.planning.inflation import DEFAULT_ARC_STEP
+from drake_nav.planning.path import Path
+from drake_nav.planning.query import QueryTables
+from drake_nav.planning.static_graph import StaticGraph
+
+
+class VeshpPlanner:
+    """Shortest admissible paths for a disk robot on one map (world frame, metres).
+
+    Build it with :meth:`from_scenario`, :meth:`from_obstacles` or :meth:`load`;
+    then ``plan(start_xy, goal_xy) -> Path``. ``obstacles`` are the merged, inflated
+    obstacles the planner avoids (shapely polygons, world frame); ``free_space`` is
+    the local-frame :class:`~drake_nav.planning.free_space.FreeSpace`.
+    """
+
+    def __init__(self, space: FreeSpace, graph: StaticGraph, fingerprint: str = "",
+                 snap: float = 0.0):
+        self.snap = float(snap)
+        self.free_space = space
+        self.graph = graph
+        self.fingerprint = fingerprint
+        self._nodes_world = graph.nodes + space.origin
+        self._query = QueryTables(space, graph)
+
+    # -- construction -----------------------------------------------------------------
+
+    @classmethod
+    def from_scenario(cls, scenario, clearance: float = 0.0, *, snap: float = 0.0,
+                      arc_step: float = DEFAULT_ARC_STEP) -> "VeshpPlanner":
+        """The planner of a scenario's modelled obstacles, inflated by the robot radius
+        plus ``clearance`` (m), with the bounds shrunk by the same. Built once per
+        process for each distinct map (an in-memory cache keyed by the map). ``snap``:
+        see :meth:`with_snap`."""
+        radius = scenario.robot_model.radius + float(clearance)
+        planner = cls.from_obstacles(scenario.modelled_obstacles, scenario.bounds.min,
+                                     scenario.bounds.max, radius, arc_step=arc_step)
+        return planner.with_snap(snap) if snap else planner
+
+    def with_snap(self, snap: float) -> "VeshpPlanner":
+        """This planner (sharing its static part) with a start or goal up to ``snap``
+        (m) inside an inflated obstacle or outside the shrunk bounds accepted: the path
+        then runs from it to the nearest free point first (or ends with the segment
+        from the nearest free point to the goal). Meant for a clearance margin: a point
+        the robot may occupy, but closer than the margin to an obstacle."""
+        view = copy.copy(self)
+        view.snap = float(snap)
+        return view
+
+    @classmethod
+    def from_obstacles(cls, obstacles, bounds_min, bounds_max, radius: float = 0.0, *,
+                       arc_step: float = DEFAULT_ARC_STEP) -> "VeshpPlanner":
+        """The planner of ``obstacles``: :class:`drake_nav.scenario.Obstacle` objects,
+        plain polygons (each a (K, 2) sequence of vertices, world frame) or shapely
+        Polygons (their exterior), inflated by ``radius`` (m)."""
+        obstacles = [_as_obstacle(o) for o in obstacles]
+        key = map_fingerprint(obstacles, bounds_min, bounds_max, radius, arc_step)
+        planner = _CACHE.get(key)
+        if planner is None:
+            planner = cls.build(obstacles, bounds_min, bounds_max, radius, arc_step=arc_step)
+            if len(_CACHE) >= _CACHE_SIZE:
+                _CACHE.pop(next(iter(_CACHE)))
+            _CACHE[key] = planner
+        return planner
+
+    @classmethod
+    def build(cls, obstacles, bounds_min, bounds_max, radius: float = 0.0, *,
+              arc_step: float = DEFAULT_ARC_STEP) -> "VeshpPlanner":
+        """Like :meth:`from_obstacles`, but always builds (no cache): the offline phase."""
+        obstacles = [_as_obstacle(o) for o in obstacles]
+        space = FreeSpace.build(obstacles, bounds_min, bounds_max, radius, arc_step)
+        key = map_fingerprint(obstacles, bounds_min, bounds_max, radius, arc_step)
+        return cls(space, StaticGraph.build(space), key)
+
+    @classmethod
+    def load(cls, path, scenario=None, clearance: float = 0.0) -> "VeshpPlanner":
+        """Loads a planner saved by :meth:`save`. With ``scenario`` (and the
+        ``clearance`` it was built with), checks that the file is for that map."""
+        from drake_nav.planning.storage import load_planner
+
+        expected = None
+        if scenario is not None:
+            expected = map_fingerprint(
+                [_as_obstacle(o) for o in scenario.modelled_obstacles], scenario.bounds.min,
+                scenario.bounds.max, scenario.robot_model.radius + clearance,
+                DEFAULT_ARC_STEP)
+        return load_planner(cls, path, expected)
+
+    def save(self, path) -> None:
+        """Writes the static part to ``path`` (a ``.npz`` of plain arrays; loading it
+        cannot run code)."""
+        from drake_nav.planning.storage import save_planner
+
+        save_planner(self, path)
+
+    # -- the map ----------------------------------------------------------------------
+
+    @property
+    def radius(self) -> float:
+        """The inflation radius (robot radius plus clearance, m)."""
+        return self.free_space.radius
+
+    @property
+    def obstacles(self) -> list:
+        return self.free_space.obstacles_world()
+
+    @property
+    def nodes(self) -> np.ndarray:
+        """(N, 2) the static graph's nodes (reflex corners), world frame."""
+        return self._nodes_world.copy()
+
+    # -- queries ------------------------------------------------------------------------
+
+    def plan(self, start_xy, goal_xy) -> Path:
+        """The shortest admissible path from ``start_xy`` to ``goal_xy`` (world, m).
+
+        Raises :class:`~drake_nav.planning.PlanningError` subclasses:
+        InvalidQueryError, OutsideWorkspaceError, InsideObstacleError, NoPathError.
+        """
+        space, graph, query = self.free_space, self.graph, self._query
+        start_w, s = space.to_local(start_xy, "start")
+        goal_w, g = space.to_local(goal_xy, "goal")
+        ends = []
+        for point, name in ((s, "start"), (g, "goal")):
+            if query.admissible_fast(point[0], point[1]):
+                continue
+            try:
+                space.check_admissible(point, name)
+            except (InsideObstacleError, OutsideWorkspaceError):
+                nearest = self._snapped(point)
+                if nearest is None:
+                    raise
+                ends.append((name, start_w if name == "start" else goal_w))
+                point[:] = nearest
+        if ends:
+            return self._with_ends(self.plan(s + space.origin, g + space.origin), ends)
+        if space.segment_admissible(s, g):
+            return Path(np.array([start_w, goal_w]))
+        (from_s, ds), (to_g, dg) = query.dynamic_edges(complex(*s), complex(*g))
+        if from_s.size and to_g.size:
+            total = graph.distances[from_s][:, to_g]
+            total += ds[:, None]
+            total += dg
+            best = int(np.argmin(total))
+            i, j = divmod(best, len(to_g))
+            if np.isfinite(total[i, j]):
+                chain = self._nodes_world[graph.node_path(int(from_s[i]), int(to_g[j]))]
+                return Path(np.concatenate(([start_w], chain, [goal_w])))
+        raise NoPathError(self._no_path_reason(s, g), field="goal")
+
+    def _snapped(self, p: np.ndarray):
+        """The nearest point of the free space to the local point p, if within snap."""
+        if self.snap <= 0:
+            return None
+        point = shapely.Point(p)
+        if self.free_space.region.distance(point) > self.snap:
+            return None
+        nearest = shapely.ops.nearest_points(self.free_space.region, point)[0]
+        return np.array(nearest.coords[0])
+
+    def _with_ends(self, path: Path, ends) -> Path:
+        """``path`` with the original (snapped) start and/or goal (world) put back."""
+        waypoints = list(path.waypoints)
+        for name, world in ends:
+            if name == "start":
+                waypoints.insert(0, world)
+            else:
+                waypoints.append(world)
+        return Path(np.array(waypoints))
+
+    def _no_path_reason(self, s: np.ndarray, g: np.ndarray) -> str:
+        space = self.free_space
+        start, goal = ([round(v, 9) for v in (p + space.origin).tolist()] for p in (s, g))
+        part = space.component_of(g)
+        around = ", ".join(space.labels_around(part)) if part >= 0 else ""
+        enclosed = f"; obstacles {around} close off the goal's free region" if around else ""
+        return (f"no admissible path from start {start} to goal {goal}: they lie in "
+                f"separate free regions{enclosed} (inflated by {space.radius} m)")
+
+
+#: Planners built in this process, by map fingerprint (oldest dropped first).
+_CACHE: dict[str, VeshpPlanner] = {}
+_CACHE_SIZE = 16
+
+
+class _PolygonObstacle:
+    """A plain polygon given to :meth:`VeshpPlanner.from_obstacles`."""
+
+    cylinder = None
+
+    def __init__(self, vertices, name=""):
+        self.polygon = vertices
+        self.name = name
+
+
+def _as_obstacle(obstacle):
+    if hasattr(obstacle, "polygon") or hasattr(obstacle, "cylinder"):
+        return obstacle
+    if isinstance(obstacle, shapely.Polygon):
+        return _PolygonObstacle(np.asarray(obstacle.exterior.coords)[:-1].tolist())
+    try:
+        return _PolygonObstacle(np.asarray(obstacle, dtype=float).tolist())
+    except (TypeError, ValueError):
+        return _PolygonObstacle(obstacle)  # the build reports what is wrong with it
+
+
+def map_fingerprint(obstacles, bounds_min, bounds_max, radius, arc_step) -> str:
+    """A hash of everything the static part depends on (saved with it)."""
+    from drake_nav.planning.storage import FORMAT_VERSION
+
+    def describe(o):
+        cylinder = getattr(o, "cylinder", None)
+        try:
+            if cylinder is not None:
+                shape = {"cylinder": [np.asarray(cylinder.center, float).tolist(),
+                                      float(cylinder.radius)]}
+            else:
+                shape = {"polygon": np.asarray(o.polygon, float).tolist()}
+        except (TypeError, ValueError):  # reported by the build, which validates
+            shape = {"raw": repr((getattr(o, "polygon", None), cylinder))}
+        return {**shape, "name": getattr(o, "name", "")}
+
+    text = json.dumps({
+        "version": FORMAT_VERSION,
+        "obstacles": [describe(o) for o in obstacles],
+        "bounds": [np.ravel(bounds_min).tolist(), np.ravel(bounds_max).tolist()],
+        "radius": float(radius), "arc_step": float(arc_step),
+    }, sort_keys=True)
+    return hashlib.sha256(text.encode()).hexdigest()

@@ -1,0 +1,207 @@
+"""Visibility polygons of the graph nodes, and the fast point-in-visibility-polygon test.
+
+The visibility polygon VP(c) of a node c is star-shaped about c, so it is stored in
+polar form: sorted *break angles* and, for the angular interval that starts at each
+break, the boundary edge of F whose line bounds VP(c) there (or -1: the interval
+points into c's own obstacle, VP is {c} there). It is computed by casting one ray
+per interval between consecutive vertex angles (the nearest edge cannot change
+inside such an interval) against the edges that face c, all in numpy, then merging
+neighbouring intervals with the same edge.
+
+A point x is then tested against VP(c) with one binary search on the angle of x and
+one signed distance to a line. Points within ``band`` (2τ) of the boundary of VP(c),
+or whose ray is within ``band`` of a break, are reported *uncertain*, and the caller
+decides them with the exact segment test (:meth:`FreeSpace.segments_admissible`): the
+fast test is an exact filter, never the last word on a degenerate case.
+"""
+
+from __future__ import annotations
+
+import dataclasses as dc
+
+import numpy as np
+
+from drake_nav.planning.free_space import FreeSpace
+
+TWO_PI = 2 * np.pi
+MIN_INTERVAL = 1e-12  # rad: vertex angles closer than this are one break
+NODE_STRIDE = 20.0  # > 6π: padded angles + 20·node form one sorted array
+
+
+def _cross(ax, ay, bx, by):
+    return ax * by - ay * bx
+
+
+@dc.dataclass(eq=False)
+class VisibilityPolygons:
+    """Polar visibility polygons of ``nodes`` (local coordinates (N, 2)).
+
+    Node k owns breaks ``starts[k]:starts[k+1]`` of ``angles`` (ascending, rad, in
+    (-π, π]) and ``edges`` (index of the edge of F bounding the interval that begins
+    there, -1 for blocked). ``normals``/``offsets`` give each edge's line as
+    n·x = h with n the unit normal pointing into the free space.
+    """
+
+    nodes: np.ndarray
+    starts: np.ndarray
+    angles: np.ndarray
+    edges: np.ndarray
+    normals: np.ndarray
+    offsets: np.ndarray
+    band: float
+
+    def __post_init__(self):
+        # Flat search arrays: each node's breaks padded with the last break − 2π in
+        # front and the first break + 2π behind, so that every angle in [-π, π] falls
+        # in an interval [lower, upper) of its own node without wrap-around logic.
+        count = np.diff(self.starts)
+        last = self.starts[1:] - 1
+        padded = np.insert(self.angles, self.starts[:-1], self.angles[last] - TWO_PI)
+        head = self.starts[:-1] + np.arange(len(count))  # positions of the front pads
+        padded = np.insert(padded, head + count + 1, self.angles[self.starts[:-1]] + TWO_PI)
+        edges = np.insert(self.edges, self.starts[:-1], self.edges[last])
+        edges = np.insert(edges, head + count + 1, -1)
+        owner = np.repeat(np.arange(len(count)), count + 2)
+        self._angles, self._edges = padded, edges
+        self._keys = padded + NODE_STRIDE * owner
+        # One row per padded interval: [lower angle, upper angle, n_x, n_y, h] of its
+        # bounding line n·x = h; a blocked interval gets n = 0, h = inf (rejects all).
+        normals = np.vstack([self.normals, [0.0, 0.0]])[edges]
+        offsets = np.r_[self.offsets, np.inf][edges]
+        upper = np.r_[padded[1:], np.inf][:len(padded)]
+        self.intervals = np.c_[padded, upper, normals, offsets]
+        self.key_offset = NODE_STRIDE * np.arange(len(count), dtype=float)
+
+    @classmethod
+    def compute(cls, space: FreeSpace, node_vertices: np.ndarray) -> "VisibilityPolygons":
+        """The visibility polygons of the given vertices of F (indices into
+        ``space.vertices``), which must be reflex vertices."""
+        v = space.vertices
+        a, b = v, v[space.next]
+        e = b - a
+        length = np.hypot(e[:, 0], e[:, 1])
+        normals = np.c_[-e[:, 1], e[:, 0]] / np.where(length > 0, length, 1.0)[:, None]
+        offsets = np.einsum("ij,ij->i", normals, a)
+        starts, angles, edges = [0], [], []
+        for vi in node_vertices:
+            u, ids = _polar_visibility(space, int(vi), a, e)
+            angles.append(u)
+            edges.append(ids)
+            starts.append(starts[-1] + len(u))
+        cat = (lambda xs, dtype: np.concatenate(xs).astype(dtype) if xs
+               else np.zeros(0, dtype))
+        return cls(v[node_vertices].copy(), np.array(starts, np.int64),
+                   cat(angles, float), cat(edges, np.int64), normals, offsets,
+                   2 * space.tau)
+
+    # -- the fast test -------------------------------------------------------------
+
+    def classify(self, x: np.ndarray, nodes: np.ndarray) -> np.ndarray:
+        """For points x (K, 2) or (2,) and node indices (K,): +1 if x is inside VP of
+        the node (by more than ``band``), -1 if outside, 0 if uncertain."""
+        x = np.asarray(x, float)
+        c = self.nodes[nodes]
+        return self.classify_from(x, c[:, 0] - x[..., 0], c[:, 1] - x[..., 1],
+                                  self.key_offset[nodes])
+
+    def classify_from(self, x, dx, dy, key_offset) -> np.ndarray:
+        """:meth:`classify` given the offsets (dx, dy) = node − x and the nodes'
+        ``key_offset``: the query's hot path, which has them precomputed."""
+        theta = np.arctan2(-dy, -dx)
+        j = np.searchsorted(self._keys, theta + key_offset, side="right") - 1
+        row = self.intervals[j]
+        distance = (row[:, 2:4] * x).sum(axis=1) - row[:, 4]
+        r = np.hypot(dx, dy)
+        near = (r * np.minimum(theta - row[:, 0], row[:, 1] - theta) <= self.band) | (
+            r <= self.band)
+        status = (distance >= self.band).astype(np.int8) - (distance <= -self.band)
+        status[near] = 0
+        return status
+
+    # -- as polygons (for the sub-region classification) ----------------------------
+
+    def ring(self, k: int) -> tuple[np.ndarray, bool]:
+        """The boundary of VP(node k) as an (M, 2) ring (local frame), and whether it
+        is exact (False if a break's ray runs parallel to its edge, a degenerate case
+        in which the ring is only an approximation)."""
+        c = self.nodes[k]
+        u = self.angles[self.starts[k]:self.starts[k + 1]]
+        ids = self.edges[self.starts[k]:self.starts[k + 1]]
+        d = np.c_[np.cos(u), np.sin(u)]
+        points, exact = [], True
+        for bounding in (np.roll(ids, 1), ids):
+            safe = np.where(bounding < 0, 0, bounding)
+            n = self.normals[safe]
+            along = np.einsum("ij,ij->i", n, d)
+            parallel = (bounding >= 0) & (along >= 0)
+            exact &= not parallel.any()
+            t = (self.offsets[safe] - n @ c) / np.where(along < 0, along, -1.0)
+            t = np.where(bounding < 0, 0.0, np.maximum(t, 0.0))
+            points.append(c + t[:, None] * d)
+        return np.stack(points, axis=1).reshape(-1, 2), exact
+
+
+def _nearest_hits(dx, dy, front, w, ex, ey, first: int = 48) -> np.ndarray:
+    """For rays from c with directions (dx, dy) (M,), the index (from ``front``) of
+    the first edge each hits (-1 for none); the edges start at c + w and run along
+    (ex, ey). Edges are tried nearest first, in growing batches, and a ray stops as
+    soon as its hit is closer than every edge not tried yet."""
+    length2 = ex * ex + ey * ey
+    along = np.clip(-(w[:, 0] * ex + w[:, 1] * ey) / length2, 0.0, 1.0)
+    reach = np.hypot(w[:, 0] + along * ex, w[:, 1] + along * ey)  # min distance from c
+    order = np.argsort(reach)
+    front, reach = front[order], reach[order]
+    wx, wy, ex, ey = w[order, 0], w[order, 1], ex[order], ey[order]
+    t_num = _cross(wx, wy, ex, ey)
+    best_t = np.full(len(dx), np.inf)
+    best = np.full(len(dx), -1)
+    rows = np.arange(len(dx))
+    start, size = 0, first
+    while rows.size and start < len(front):
+        stop = min(len(front), start + size)
+        rdx, rdy = dx[rows, None], dy[rows, None]
+        sl = slice(start, stop)
+        denom = _cross(rdx, rdy, ex[sl], ey[sl])  # > 0 when the ray enters the obstacle
+        s_num = _cross(wx[sl], wy[sl], rdx, rdy)
+        with np.errstate(divide="ignore", invalid="ignore"):
+            hit = (denom > 0) & (s_num >= 0) & (s_num <= denom)
+            t = np.where(hit, t_num[sl] / denom, np.inf)
+        k = np.argmin(t, axis=1)
+        t_k = t[np.arange(len(rows)), k]
+        better = t_k < best_t[rows]
+        best_t[rows[better]] = t_k[better]
+        best[rows[better]] = front[start + k[better]]
+        start, size = stop, 4 * size
+        if start < len(front):
+            rows = rows[best_t[rows] > reach[start]]
+    return best
+
+
+def _polar_visibility(space: FreeSpace, vi: int, a: np.ndarray, e: np.ndarray):
+    """(break angles, edge ids) of VP(vertex vi); see the module docstring."""
+    c = space.vertices[vi]
+    same = np.flatnonzero(space.component == space.component[vi])
+    others = same[np.any(space.vertices[same] != c, axis=1)]
+    rel = space.vertices[others] - c
+    u = np.arctan2(rel[:, 1], rel[:, 0])
+    u = np.unique(np.where(u == -np.pi, np.pi, u))  # breaks in (-π, π]
+    u = u[np.r_[True, np.diff(u) > MIN_INTERVAL]]
+    if len(u) > 1 and u[-1] - u[0] > TWO_PI - MIN_INTERVAL:
+        u = u[:-1]
+    mids = 0.5 * (u + np.r_[u[1:], u[0] + TWO_PI])
+    dx, dy = np.cos(mids), np.sin(mids)
+    # Rays into c's own obstacle: the convex cone from (next - c) clockwise to (prev - c).
+    e1 = space.vertices[space.next[vi]] - c
+    e2 = space.vertices[space.prev[vi]] - c
+    inside = (_cross(e1[0], e1[1], dx, dy) < 0) & (_cross(dx, dy, e2[0], e2[1]) < 0)
+    ids = np.full(len(u), -1)
+    w = a[same] - c
+    ex, ey = e[same, 0], e[same, 1]
+    facing = _cross(ex, ey, -w[:, 0], -w[:, 1]) > 0  # c strictly on the free side
+    front, w, ex, ey = same[facing], w[facing], ex[facing], ey[facing]
+    if front.size:
+        ids[~inside] = _nearest_hits(dx[~inside], dy[~inside], front, w, ex, ey)
+    change = ids != np.roll(ids, 1)
+    if not change.any():
+        change[0] = True
+    return u[change], ids[change]
