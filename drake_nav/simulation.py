@@ -10,10 +10,14 @@ from pydrake.systems.analysis import Simulator
 from pydrake.systems.framework import EventStatus
 
 from diagrams import MakeLcmLoopbackDiagram, MakeNavigationDiagram
+from drake_nav.geometry import ObstacleSet
 from drake_nav.metrics import score_run
 from drake_nav.planning import Path
 from drake_nav.scenario import Scenario
 from drake_nav.visualization.meshcat_view import recording
+
+
+REFEREE_LOGS = ("pose_log", "estimate_log", "command_log", "reference_log")
 
 
 @dc.dataclass
@@ -58,6 +62,8 @@ def simulate(
     seed: int = 0,
     meshcat=None,
     realtime_rate: float = 0.0,
+    stop_on_collision: bool = False,
+    stop_when_reached: bool = False,
 ) -> SimulationResult:
     """Simulates ``method`` on ``scenario`` until every goal is reached (as the robot
     believes) or ``time_limit`` (default: the scenario's) passes, and scores the run
@@ -70,7 +76,12 @@ def simulate(
 
     With a ``meshcat`` (pydrake.geometry.Meshcat) the run is drawn there and recorded:
     afterwards the browser can replay it and ``meshcat.StaticHtml()`` saves the replay.
-    ``realtime_rate`` 1 runs in real time (0: as fast as possible)."""
+    ``realtime_rate`` 1 runs in real time (0: as fast as possible).
+
+    Benchmark rules (BARN): ``stop_on_collision`` ends the run when the true robot
+    disk touches an obstacle, ``stop_when_reached`` as soon as the true position has
+    reached every goal in order within the scenario's ``goal_tolerance`` (rather than
+    when the robot believes it has)."""
     if not include_unmodelled:
         scenario = scenario.without_unmodelled()
     if via_lcm:
@@ -88,7 +99,26 @@ def simulate(
         "governor") else None
     governor_context = governor.GetMyContextFromRoot(context) if governor else None
 
+    # The truth: the station's pose in simulation, the fake Husky's over LCM.
+    station = diagram.GetSubsystemByName("fake_husky") if via_lcm else (
+        navigation.GetSubsystemByName("station"))
+    truth = station.GetOutputPort("true_pose" if via_lcm else "pose")
+    station_context = station.GetMyContextFromRoot(context)
+    obstacles = ObstacleSet(scenario.obstacles)
+    referee = {"next_goal": 0}
+
     def monitor(root_context):
+        if stop_on_collision or stop_when_reached:
+            position = truth.Eval(station_context)[:2]
+            if stop_on_collision and obstacles.clearance(
+                    [position], scenario.robot_model.radius)[0] <= 0:
+                return EventStatus.ReachedTermination(station, "collision")
+            k = referee["next_goal"]
+            if stop_when_reached and np.hypot(*(position - scenario.goals[k])) <= (
+                    scenario.goal_tolerance):
+                referee["next_goal"] = k = k + 1
+                if k == len(scenario.goals):
+                    return EventStatus.ReachedTermination(station, "every goal reached")
         if goals.mission_complete(goals_context):
             return EventStatus.ReachedTermination(goals, "every goal reached")
         if governor is not None and governor.memory(governor_context).stuck:
@@ -103,6 +133,12 @@ def simulate(
         simulator.Initialize()
         simulator.AdvanceTo(scenario.time_limit if time_limit is None else time_limit)
         wall_time = time.perf_counter() - started
+    # The referee's logs record the final state too (a run may stop between samples).
+    referee_logs = [navigation.GetSubsystemByName(name) for name in REFEREE_LOGS]
+    if via_lcm:
+        referee_logs.append(diagram.GetSubsystemByName("true_pose_log"))
+    for sink in referee_logs:
+        sink.ForcedPublish(sink.GetMyContextFromRoot(context))
 
     def log(name, owner=navigation):
         return owner.GetSubsystemByName(name).FindLog(context)

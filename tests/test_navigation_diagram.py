@@ -46,3 +46,13 @@ def test_pd_construction_site_matches_table1_time():
     summary = simulate(load_scenario("construction_site"), "pd").summary
     assert summary["path_length_m"] == pytest.approx(15.529, abs=0.1)
     assert summary["time_s"] == pytest.approx(18.0, abs=1.5)  # paper: 18 s
+
+
+def test_benchmark_rules_stop_on_collision_and_when_the_truth_arrives():
+    scenario = load_scenario("lab_single_cube")
+    crash = simulate(scenario, "pd", stop_on_collision=True).summary
+    assert crash["collision"] and not crash["reached_goal"]
+    assert crash["min_clearance_m"] > -0.05  # stopped at the first touch (100 Hz logs)
+    mission = simulate(scenario, "pd").summary
+    early = simulate(scenario, "pd", stop_when_reached=True).summary
+    assert early["reached_goal"] and early["time_s"] < mission["time_s"]

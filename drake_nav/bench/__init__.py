@@ -9,7 +9,9 @@ report ratios as well as times, since the machine may be shared.
 import importlib
 
 #: subject name -> module name in this package.
-SUBJECTS: dict[str, str] = {"erg": "erg", "nmpc": "nmpc", "planner": "planner", "viz": "viz"}
+SUBJECTS: dict[str, str] = {
+    "barn": "barn", "erg": "erg", "nmpc": "nmpc", "planner": "planner", "viz": "viz",
+}
 
 
 def load(subject: str):

@@ -1,0 +1,74 @@
+"""BARN: the navigation benchmark's static worlds (SPEC §11), run in parallel.
+
+Each world is a :class:`~drake_nav.barn.BarnWorld` (the Jackal, the cylinders exact for
+the governor and as polygonal outer approximations for the planner). A run ends when
+the true position is within the success radius of the goal (success), when the robot
+touches a cylinder (collision) or at the timeout. This is a kinematic simulation: the
+worlds and the rules are the challenge's, the physics (Gazebo's) are not.
+"""
+
+import os
+from concurrent.futures import ProcessPoolExecutor, as_completed
+from multiprocessing import get_context
+
+import numpy as np
+from tqdm import tqdm
+
+from drake_nav.barn import barn_metric, load_barn_worlds
+from drake_nav.errors import InputError
+
+
+def add_arguments(parser) -> None:
+    parser.add_argument("--worlds", required=True, help="a BARN worlds file (SPEC §11)")
+    parser.add_argument("--method", default="veshp+erg")
+    parser.add_argument("--jobs", type=int, default=os.cpu_count() or 1,
+                        help="worlds simulated at once (default: one per core)")
+    parser.add_argument("--limit", type=int, default=None, help="only the first N worlds")
+
+
+def run(args) -> dict:
+    from diagrams import METHODS
+
+    if args.method not in METHODS:
+        raise InputError(f"unknown method {args.method!r} (choose from {', '.join(METHODS)})",
+                         field="--method")
+    if args.jobs < 1 or (args.limit is not None and args.limit < 1):
+        raise InputError("must be at least 1", field="--jobs" if args.jobs < 1 else "--limit")
+    _, worlds = load_barn_worlds(args.worlds)
+    worlds = worlds[:args.limit]
+    rows = []
+    with ProcessPoolExecutor(args.jobs, mp_context=get_context("spawn")) as pool:
+        futures = [pool.submit(run_world, world, args.method) for world in worlds]
+        for future in tqdm(as_completed(futures), total=len(futures), desc="barn",
+                           disable=None):
+            rows.append(future.result())
+    rows.sort(key=lambda row: row["index"])
+    return {"method": args.method, **summarise(rows), "worlds": rows}
+
+
+def run_world(world, method: str) -> dict:
+    """One world under the challenge's rules: a row of the JSON."""
+    from drake_nav.simulation import simulate
+
+    result = simulate(world.scenario, method, stop_on_collision=True, stop_when_reached=True)
+    summary = result.summary
+    success = summary["reached_goal"] and not summary["collision"]
+    return {
+        "index": world.index,
+        "success": success,
+        "collision": summary["collision"],
+        "timeout": not success and not summary["collision"],
+        "time_s": summary["time_s"],
+        "metric": barn_metric(success, summary["time_s"], world.reference_path_length),
+        "path_length_m": summary["path_length_m"],
+        "min_clearance_m": summary["min_clearance_m"],
+        "wall_time_s": summary["wall_time_s"],
+    }
+
+
+def summarise(rows) -> dict:
+    """The rates and the mean metric over the worlds."""
+    def mean(key):
+        return float(np.mean([row[key] for row in rows])) if rows else 0.0
+    return {"success_rate": mean("success"), "collision_rate": mean("collision"),
+            "timeout_rate": mean("timeout"), "mean_metric": mean("metric")}
