@@ -10,7 +10,8 @@ import importlib
 
 #: subject name -> module name in this package.
 SUBJECTS: dict[str, str] = {
-    "barn": "barn", "erg": "erg", "nmpc": "nmpc", "planner": "planner", "viz": "viz",
+    "barn": "barn", "erg": "erg", "nmpc": "nmpc", "planner": "planner",
+    "table1": "table1", "viz": "viz",
 }
 
 
