@@ -26,6 +26,7 @@ from pydrake.systems.primitives import ConstantValueSource, LogVectorOutput
 from diagrams.estimation import AddPoseEstimator
 from diagrams.station import MakeRobotStation
 from drake_nav.errors import InputError
+from drake_nav.estimation import scenario_sensor
 from drake_nav.geometry import ObstacleSet
 from drake_nav.planning import StraightLinePlanner
 from drake_nav.scenario import Scenario
@@ -35,6 +36,7 @@ from drake_nav.systems import (
     NmpcController,
     PlannerSystem,
     PolarStabilizer,
+    StabilizerGains,
     WaypointSelector,
 )
 from drake_nav.visualization.meshcat_drawer import MeshcatNavigationDrawer
@@ -42,6 +44,12 @@ from drake_nav.visualization.meshcat_drawer import MeshcatNavigationDrawer
 #: Planner factories: scenario -> object with ``plan(start_xy, goal_xy) -> Path``.
 PLANNERS = {"direct": lambda scenario: StraightLinePlanner()}
 CONTROL_PERIOD = 1 / 40  # s: the paper's 40 Hz governor; every discrete system runs at it
+
+
+def stabilizer_gains(scenario: Scenario) -> StabilizerGains:
+    """The stabilizer's gains, its terminal zone sized to the scenario's pose sensor;
+    the governor predicts the same law."""
+    return StabilizerGains.for_sensor(scenario_sensor(scenario).noise_xy_m)
 
 
 def _wire_pd(builder, scenario, pose, selector):
@@ -59,7 +67,7 @@ def _wire_erg(builder, scenario, pose, selector):
     Returns q_v's port."""
     governor = builder.AddNamedSystem("governor", ExplicitReferenceGovernor(
         scenario.robot_model, scenario.bounds.min, scenario.bounds.max,
-        period=CONTROL_PERIOD))
+        period=CONTROL_PERIOD, gains=stabilizer_gains(scenario)))
     obstacles = builder.AddNamedSystem("obstacles", ConstantValueSource(
         AbstractValue.Make(ObstacleSet(scenario.obstacles))))
     builder.Connect(obstacles.get_output_port(), governor.GetInputPort("obstacles"))
@@ -163,7 +171,8 @@ def MakeNavigationDiagram(
         command, reference = wired
     else:
         reference = wired
-        stabilizer = builder.AddNamedSystem("stabilizer", PolarStabilizer())
+        stabilizer = builder.AddNamedSystem("stabilizer",
+                                            PolarStabilizer(stabilizer_gains(scenario)))
         builder.Connect(pose, stabilizer.GetInputPort("pose"))
         builder.Connect(reference, stabilizer.GetInputPort("reference"))
         command = stabilizer.GetOutputPort("command")

@@ -17,6 +17,7 @@ from collections.abc import Sequence
 
 import numpy as np
 import shapely
+from scipy.spatial import cKDTree
 
 
 class ObstacleSet:
@@ -64,11 +65,39 @@ class ObstacleSet:
                                  self._a.tobytes(), self._valid.tobytes(),
                                  self._order.tobytes()))
 
-    def gaps(self) -> np.ndarray:
-        """(N, N) distances between the obstacles' shapes (m; 0 if they touch or
-        overlap), in obstacle order (shapely, cylinders as fine polygons)."""
-        shapes = np.array([o.shape() for o in self.obstacles], dtype=object)
-        return shapely.distance(shapes[:, None], shapes[None, :])
+    def close_pairs(self, max_gap: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """The pairs of obstacles whose shapes are less than ``max_gap`` (m) apart:
+        arrays (i, j, gap) with i < j in obstacle order, gap ≥ 0 the exact distance
+        between the two shapes (0 where they touch or overlap). Cylinder pairs from a
+        k-d tree of the centres, pairs with a polygon from shapely's STRtree of the
+        polygons (a cylinder as its centre at ``max_gap`` + its radius), then exact."""
+        cylinders = np.flatnonzero(self._is_cylinder)
+        polygons = np.flatnonzero(~self._is_cylinder)
+        found = [np.zeros((0, 3))]
+        if len(cylinders) > 1:
+            reach = max_gap + 2.0 * float(self.radii.max())
+            ab = cKDTree(self.centers).query_pairs(reach, output_type="ndarray").reshape(-1, 2)
+            gap = (np.linalg.norm(self.centers[ab[:, 0]] - self.centers[ab[:, 1]], axis=1)
+                   - self.radii[ab[:, 0]] - self.radii[ab[:, 1]])
+            found.append(np.c_[cylinders[ab], np.maximum(gap, 0.0)])
+        if len(polygons):
+            shapes = np.array([shapely.Polygon(self.obstacles[i].polygon) for i in polygons])
+            points = shapely.points(self.centers)
+            tree = shapely.STRtree(shapes)
+            # Polygon-polygon pairs (each once), then cylinder-polygon pairs.
+            query, hit = tree.query(shapes, predicate="dwithin", distance=max_gap)
+            keep = query < hit
+            gap = shapely.distance(shapes[query[keep]], shapes[hit[keep]])
+            found.append(np.c_[polygons[query[keep]], polygons[hit[keep]], gap])
+            if len(cylinders):
+                query, hit = tree.query(points, predicate="dwithin",
+                                        distance=max_gap + self.radii)
+                gap = shapely.distance(points[query], shapes[hit]) - self.radii[query]
+                found.append(np.c_[cylinders[query], polygons[hit], np.maximum(gap, 0.0)])
+        pairs = np.concatenate(found)
+        pairs = pairs[pairs[:, 2] < max_gap]
+        i, j = pairs[:, 0].astype(int), pairs[:, 1].astype(int)
+        return np.minimum(i, j), np.maximum(i, j), pairs[:, 2]
 
     def _split_components(self) -> None:
         """x and y components of the polygon edges, for the fast distance."""

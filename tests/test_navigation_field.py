@@ -93,10 +93,69 @@ def test_walls_push_back_a_goal_outside_the_bounds():
     assert fx <= 1e-9
 
 
-def test_clusters_are_obstacles_the_robot_cannot_pass_between():
+def test_blocked_pairs_are_gaps_the_field_cannot_take_p_v_through():
+    """A pair is blocked when its gap is below 2 r + δ_m,i + δ_m,j (= 1.5 m): the
+    field keeps p_v δ_m from each. A 1.44 m gap (construction_site's rebar stack and
+    pallets) is blocked although the prediction's 2 (r + δ) = 1.3 m would pass it."""
     a = Obstacle(polygon=[[0, 0], [1, 0], [1, 1], [0, 1]])
-    b = Obstacle(polygon=[[2.2, 0], [3, 0], [3, 1], [2.2, 1]])  # 1.2 m gap < 1.3 m
-    c = Obstacle(polygon=[[5, 0], [6, 0], [6, 1], [5, 1]])  # 2 m gap
+    b = Obstacle(polygon=[[2.44, 0], [3, 0], [3, 1], [2.44, 1]])  # 1.44 m from a
+    c = Obstacle(polygon=[[4.55, 0], [6, 0], [6, 1], [4.55, 1]])  # 1.55 m from b
     field, obstacles = _field([a, b, c])
-    labels = field.clusters(obstacles)
-    assert labels[0] == labels[1] != labels[2]
+    field._prepare_goal((9.0, 9.0), obstacles)
+    assert field.blocked(0, 1) and field.blocked(1, 0)
+    assert not field.blocked(1, 2) and not field.blocked(0, 2)
+    # A poorer estimate (0.05 m taken off every clearance) closes the 1.55 m gap.
+    assert field.blocked(1, 2, extra=0.05)
+
+
+def _follow(field, obstacles, start, goal, heading, steps=3000, step=0.02):
+    """p_v integrated along the field (as the governor moves it, at unit speed)."""
+    p, latches = np.array(start, float), {}
+    trail = [p]
+    for _ in range(steps):
+        (fx, fy), latches = field.evaluate(p, goal, obstacles, latches, heading=heading)
+        if math.hypot(fx, fy) < 1e-9 or np.linalg.norm(p - goal) < 0.03:
+            break
+        heading = math.atan2(fy, fx)
+        p = p + step * np.array([fx, fy])
+        trail.append(p)
+    return np.array(trail)
+
+
+def test_a_passable_gap_is_passed_even_with_a_sideways_pull():
+    """A 1.58 m gap (8 cm more than 2 r + 2 δ_m) crossed at an angle: the steep
+    profile below δ_m holds p_v off the nearer side against the attraction's pull,
+    and it goes through to the goal, never closer than δ to either side."""
+    north = Obstacle(polygon=[[-0.15, 0.79], [0.15, 0.79], [0.15, 4.0], [-0.15, 4.0]])
+    south = Obstacle(polygon=[[-0.15, -4.0], [0.15, -4.0], [0.15, -0.79], [-0.15, -0.79]])
+    field, obstacles = _field([north, south])
+    trail = _follow(field, obstacles, (-2.5, -1.2), np.array([2.5, 1.0]), 0.4)
+    assert np.linalg.norm(trail[-1] - [2.5, 1.0]) < 0.03
+    clearance = obstacles.clearance(trail, RADIUS)
+    assert clearance.min() > PARAMS.obstacle_margin
+
+
+def test_a_doorway_is_passed_although_its_sides_are_joined_by_walls():
+    """Two partitions joined only through the room's walls are not neighbours: p_v
+    goes through the 2.2 m doorway (clockwise round one partition, counter-clockwise
+    round the other), as in models/two_rooms.yaml."""
+    walls = [Obstacle(polygon=[[-6, 3.5], [6, 3.5], [6, 3.7], [-6, 3.7]]),
+             Obstacle(polygon=[[-6, -3.7], [6, -3.7], [6, -3.5], [-6, -3.5]]),
+             Obstacle(polygon=[[-0.1, 1.1], [0.1, 1.1], [0.1, 3.5], [-0.1, 3.5]]),
+             Obstacle(polygon=[[-0.1, -3.5], [0.1, -3.5], [0.1, -1.1], [-0.1, -1.1]])]
+    field, obstacles = _field(walls)
+    field._prepare_goal((4.0, 1.5), obstacles)
+    assert field.blocked(0, 2) and field.blocked(1, 3) and not field.blocked(2, 3)
+    trail = _follow(field, obstacles, (-4.0, -1.5), np.array([4.0, 1.5]), 0.0)
+    assert np.linalg.norm(trail[-1] - [4.0, 1.5]) < 0.03
+
+
+def test_no_zero_in_the_pocket_of_a_blocked_pair():
+    """The goal pulls p_v into the pocket between two blocked neighbours: the latched
+    vortex of one drives p_v into the other, whose vortex then takes over in the same
+    direction (chained), so the field never vanishes there."""
+    rebar = Obstacle(polygon=[[0.5, 0.0], [2.5, 0.0], [2.5, 0.8], [0.5, 0.8]])
+    pallets = Obstacle(polygon=[[-1.5, 2.0], [-0.3, 2.0], [-0.3, 3.0], [-1.5, 3.0]])
+    field, obstacles = _field([rebar, pallets])
+    trail = _follow(field, obstacles, (1.13, 2.3), np.array([1.5, -3.0]), -1.0, steps=1500)
+    assert np.linalg.norm(trail[-1] - [1.5, -3.0]) < 0.03

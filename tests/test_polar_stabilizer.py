@@ -46,11 +46,28 @@ def test_at_the_set_point_it_is_at_rest():
 
 
 @pytest.mark.parametrize("rho", [0.0, 1e-12, 1e-6, 0.5 * GAINS.rho_stop])
-def test_inside_rho_stop_it_turns_in_place_to_the_set_point_heading(rho):
+def test_inside_rho_stop_it_turns_to_the_set_point_heading(rho):
+    """In the terminal zone: v = k1 (p_v − p)·h (here p_v is behind-left of the
+    robot's heading 0.2), ω = k2 (θ_v − θ) whatever the line of sight."""
     v, omega = _command([rho, 0.0, 0.2], [0.0, 0.0, 1.0])
-    assert v == 0.0
+    assert v == pytest.approx(0.8 * (-rho * math.cos(0.2)), abs=1e-15)
     assert omega == pytest.approx(2.5 * 0.8)
     assert np.isfinite(omega)
+
+
+def test_the_terminal_zone_ignores_position_noise():
+    """A robot at rest on p_v, its estimate jumping by up to 4 cm (the two-room
+    sensor's estimate, 2 cm noise): in the zone sized for that sensor (10 cm) the
+    command stays within the limits and the turn does not depend on the noise."""
+    gains = StabilizerGains.for_sensor(0.02)
+    rng = np.random.default_rng(3)
+    for _ in range(2000):
+        dx, dy = rng.uniform(-0.04, 0.04, 2)
+        v, omega = polar_control(dx, dy, 0.01, 0.0, 0.0, 0.0, gains)
+        assert abs(v) <= 0.8 * math.hypot(dx, dy) + 1e-12
+        assert omega == pytest.approx(2.5 * -0.01)
+    # Sized to the noise, never below 2 cm.
+    assert StabilizerGains.for_sensor(0.0).rho_stop == 0.02
 
 
 def test_just_outside_rho_stop_the_command_is_bounded():
@@ -104,10 +121,11 @@ def test_lyapunov_decreases_and_robot_converges_from_200_random_poses():
         # V never increases while the polar law acts (RK4 at 10 ms: 1e-9 slack).
         steps = np.flatnonzero(polar[:-1] & polar[1:])
         assert np.all(np.diff(V)[steps] <= 1e-9 * (1 + V[steps])), f"trial {trial}"
-        # Inside rho_stop: no translation, and the heading error never grows.
+        # Inside rho_stop (the terminal zone): ρ and the heading error never grow.
         inside = np.flatnonzero(~polar)
         assert inside.size, f"trial {trial}: never reached rho_stop"
         assert np.all(~polar[inside[0]:]), f"trial {trial}: left rho_stop"
+        assert np.all(np.diff(rho[inside[0]:]) <= 1e-12)
         heading_error = np.abs([wrap_angle(q_v[2] - s[2]) for s in states[inside]])
         assert np.all(np.diff(heading_error) <= 1e-12)
         assert heading_error[-1] < 1e-4, f"trial {trial}: did not settle"

@@ -12,7 +12,7 @@ from pydrake.systems.primitives import ConstantVectorSource, LogVectorOutput
 from drake_nav.geometry import ObstacleSet
 from drake_nav.governor import GovernorParameters, SafetyMargin
 from drake_nav.scenario import Cylinder, Obstacle, load_robot_model
-from drake_nav.systems import PolarStabilizer, UnicyclePlant
+from drake_nav.systems import PolarStabilizer, StabilizerGains, UnicyclePlant
 
 HUSKY = load_robot_model("husky_a200")
 PARAMS = GovernorParameters()
@@ -94,8 +94,26 @@ def test_terminal_check_catches_what_the_horizon_misses():
     prediction = safety.predict([0.0, 0.0, 0.0], [1.0, 0.0, 0.0], ObstacleSet([]))
     radius = prediction.terminal_radius
     assert radius == pytest.approx((1 - 0.8 * 0.05) ** 10)
-    # |ω| after T is bounded by √((k1 + k2)² + k1² k3) R_T, the binding input bound.
-    assert prediction.margins.input == pytest.approx(1.8 - math.hypot(3.3, 0.8 * math.sqrt(3)) * radius)
+    # |ω| after T is bounded by max(√((k1 + k2)² + k1² k3), k2 (1 + 1/√k3)) R_T (the
+    # polar law, the terminal zone's turn): 3.94 R_T, the binding input bound.
+    bound = max(math.hypot(3.3, 0.8 * math.sqrt(3)), 2.5 * (1 + 1 / math.sqrt(3)))
+    assert bound == pytest.approx(3.943, abs=1e-3)
+    assert prediction.margins.input == pytest.approx(1.8 - bound * radius)
+    assert prediction.terminal_inputs == pytest.approx((0.8 * radius, bound * radius))
+
+
+def test_the_prediction_stops_in_the_terminal_zone_with_its_bounds():
+    """Robot 5 cm behind p_v, 0.3 rad off θ_v, terminal zone of 10 cm: the prediction
+    is the zone's terminal set at once — the disk of ρ around p_v, |v| ≤ k1 ρ and
+    |ω| ≤ k2 |θ_v − θ| (the law in the zone turns without using the line of sight)."""
+    gains = StabilizerGains.for_sensor(0.02)
+    assert gains.rho_stop == pytest.approx(0.1)
+    safety = SafetyMargin(HUSKY, (-10, -10), (10, 10), PARAMS, gains)
+    prediction = safety.predict([0.0, 0.0, 0.3], [0.05, 0.0, 0.0], ObstacleSet([]))
+    assert len(prediction.positions) == 1
+    assert prediction.terminal_radius == pytest.approx(0.05)
+    assert prediction.terminal_inputs == pytest.approx((0.8 * 0.05, 2.5 * 0.3))
+    assert prediction.margins.input == pytest.approx(min(0.9 - 0.04, 1.8 - 0.75))
 
 
 @pytest.mark.parametrize("q0, q_v", [([0, 0, 0], [1.0, 0.5, 0.3]), ([0, 0, 1.0], [0.8, 0.2, -0.5]),

@@ -22,7 +22,7 @@ deviations of the estimate; for a wall, the distance to the tightened bound.
   (a·n_i from +0.2 to −0.2), and faded out when the goal is nearer to p_v than
   the obstacle (‖r − p_v‖ < d_i + 0.3: then it cannot be in the way). So where the obstacle blocks the way to the goal, p_v
   follows its boundary in the chosen direction even against the attraction's
-  tangential part (as round a cluster, below), and it leaves the boundary as soon
+  tangential part (as round a blocked pair, below), and it leaves the boundary as soon
   as the goal lies away from it. Walls repel but have no vortex (a straight wall
   cannot be gone round).
 
@@ -44,11 +44,16 @@ How the five defects of the printed field (SPEC §4) are avoided:
    F = (b − 1) n + s b t, never zero (‖F‖ ≥ 1/√2); at δ_m, F = (a·n + 1) n + s ‖a‖ t.
 3. No chattering: the direction s_i is chosen once, when p_v enters the vortex zone
    with the attraction pointing into the obstacle, and kept (latched) until p_v
-   leaves the influence zone or the goal changes. Obstacles closer together than
-   the robot can pass (2 (r + δ)) form a cluster that is gone round as one: an
-   obstacle of a cluster with a latched member takes its direction, so p_v follows
-   the cluster's boundary keeping it on the same hand (as a bug algorithm does)
-   instead of turning back into the pocket between two of them. It is chosen *globally*: the
+   leaves the influence zone or the goal changes. Two obstacles closer together
+   than the field lets p_v pass — 2 (r + extra) + δ_m,i + δ_m,j, the field keeping
+   p_v δ_m,i from each (:meth:`NavigationField.blocked`) — are *blocked*
+   neighbours: an obstacle entering the vortex zone next to a latched blocked
+   neighbour takes its direction, so p_v follows a chain of them keeping it on the
+   same hand (as a bug algorithm follows one boundary) instead of turning back into
+   the pocket between two of them. The relation is direct, not transitive: two
+   partitions of a doorway, joined only through the walls, are not neighbours, and
+   p_v goes through the doorway (clockwise round one, counter-clockwise round the
+   other), which one shared direction would forbid. It is chosen *globally*: the
    field itself is rolled out from p_v for both directions (``lookahead_length``
    metres, plain scalar steps, other obstacles choosing by the local rule below) and
    the direction whose roll-out reaches the goal, or ends nearer to it, wins; a roll-
@@ -77,9 +82,6 @@ from __future__ import annotations
 
 import math
 
-import numpy as np
-from scipy.sparse import csr_matrix
-from scipy.sparse.csgraph import connected_components
 
 from drake_nav.geometry import ObstacleSet
 from drake_nav.governor.parameters import GovernorParameters
@@ -88,11 +90,14 @@ from drake_nav.governor.parameters import GovernorParameters
 SIDE_THRESHOLD = 0.05
 #: The rotational field fades in as a·n goes from +INWARD_BAND to −INWARD_BAND.
 INWARD_BAND = 0.2
-#: Width (m) over which the rotational field fades in inside the vortex boundary.
-VORTEX_RAMP = 0.1
 #: A goal nearer to p_v than the obstacle's clearance cannot be blocked by it: the
 #: rotational field fades out as ‖r − p_v‖ − d falls from GOAL_RAMP (m) to 0.
 GOAL_RAMP = 0.3
+#: Growth of the radial magnitude below the cancellation clearance, per
+#: DEFAULT_CANCELLATION (m) of clearance: at δ_m − δ_m/8 it is 2, enough to hold the
+#: attraction (1) off; each further obstacle pushing p_v closer costs another 1/8 δ_m.
+STIFFNESS = 8.0
+DEFAULT_CANCELLATION = GovernorParameters().cancellation
 #: Roll-outs whose costs differ by less than this (m) are a tie.
 TIE_TOLERANCE = 0.3
 
@@ -114,34 +119,50 @@ class NavigationField:
         self._goal_key = None
         self._goal_clearance = None  # per obstacle: signed distance − radius at r
         self._goal_walls = None
-        self._clusters_key = None
-        self._clusters = None  # per obstacle: the label of its cluster
+        self._pairs_key = None
+        self._close = None  # per obstacle: {neighbour: gap (m)} of the close pairs
 
     # -- per goal ---------------------------------------------------------------
 
-    def clusters(self, obstacles: ObstacleSet) -> np.ndarray:
-        """Cluster label of each obstacle: obstacles closer than 2 (radius + δ) to
-        each other, directly or through others, are one cluster, which the robot
-        cannot pass between and goes round as one (they share a vortex direction)."""
-        if self._clusters_key != obstacles.fingerprint:
-            self._clusters_key = obstacles.fingerprint
-            if len(obstacles) == 0:
-                self._clusters = np.zeros(0, int)
-            else:
-                closed = obstacles.gaps() < 2.0 * (self.radius + self.params.obstacle_margin)
-                self._clusters = connected_components(csr_matrix(closed), directed=False)[1]
-        return self._clusters
+    def prepare(self, obstacles: ObstacleSet) -> None:
+        """Finds the close pairs of obstacles (once per obstacle set: the gaps that
+        can matter, below 2 (radius + ε), vectorised in
+        :meth:`~drake_nav.geometry.ObstacleSet.close_pairs`)."""
+        if self._pairs_key == obstacles.fingerprint:
+            return
+        self._pairs_key = obstacles.fingerprint
+        self._close = [{} for _ in range(len(obstacles))]
+        if len(obstacles) > 1:
+            for i, j, gap in zip(*obstacles.close_pairs(
+                    2.0 * (self.radius + self.params.influence))):
+                self._close[int(i)][int(j)] = self._close[int(j)][int(i)] = float(gap)
+
+    def blocked(self, i: int, j: int, extra: float = 0.0) -> bool:
+        """Whether p_v cannot pass between obstacles ``i`` and ``j`` for the current
+        goal: the field keeps it δ_m,i from one and δ_m,j from the other (its
+        cancellation clearances, the radial part's full strength), so the gap must
+        be at least 2 (radius + ``extra``) + δ_m,i + δ_m,j — what the field allows,
+        not what the prediction's smaller margin δ would. Such neighbours share a
+        vortex direction; a passable gap (a doorway) is gone through."""
+        gap = self._close[i].get(j)
+        if gap is None:
+            return False
+        need = 2.0 * (self.radius + extra) + self._dm(i, extra) + self._dm(j, extra)
+        return gap < need
+
+    def _dm(self, i: int, extra: float) -> float:
+        return self.cancellation(self._goal_clearance[i] - extra, self.params.obstacle_margin)
 
     def _prepare_goal(self, goal, obstacles: ObstacleSet) -> None:
         key = (float(goal[0]), float(goal[1]), obstacles.fingerprint)
         if key == self._goal_key:
             return
         self._goal_key = key
-        self.clusters(obstacles)
+        self.prepare(obstacles)
         gx, gy = key[0], key[1]
-        self._goal_clearance = [
-            obstacles.distance_and_normal_at(gx, gy, i)[0] - self.radius
-            for i in range(len(obstacles))]
+        self._goal_clearance = (
+            (obstacles.signed_distance([[gx, gy]])[0] - self.radius).tolist()
+            if len(obstacles) else [])
         self._goal_walls = self._walls(gx, gy)
 
     def _walls(self, x, y):
@@ -205,27 +226,27 @@ class NavigationField:
                 continue
             seen.add(i)
             lowest = min(lowest, d - p.obstacle_margin)
-            dm = self.cancellation(self._goal_clearance[i] - extra, p.obstacle_margin)
-            b = _profile(d, eps, dm)
+            b = _profile(d, eps, self._dm(i, extra))
             fx, fy = fx + b * nx, fy + b * ny
             inward = -(ax * nx + ay * ny)
-            if d < eps_v and inward > -INWARD_BAND:
+            # A blocked neighbour of a latched obstacle is followed in its direction
+            # whatever the attraction: the neighbour's vortex drives p_v into it.
+            chained = ((d < eps_v or i in latches) and
+                       next((s for j, s in latches.items() if j != i
+                             and self.blocked(i, j, extra)), None))
+            if chained or ((d < eps_v or i in latches) and inward > -INWARD_BAND):
                 tx, ty = -ny, nx
-                side = latches.get(i)
-                if side is None:  # the cluster's direction, else a new choice
-                    cluster = self._clusters[i]
-                    side = next((s for j, s in latches.items() if self._clusters[j] == cluster),
-                                None)
-                if side is None:
+                side = latches.get(i) or chained
+                if not side:
                     sides = (ax * tx + ay * ty, hx * tx + hy * ty)
                     side = (self._local_rule(*sides) if decide is None
                             else decide(i, x, y, latches, hx, hy, context, sides))
                 latches[i] = side
                 # Replace the attraction's tangential part by |a| along the chosen
                 # direction, as far as the radial part holds p_v off (b / (−a·n)),
-                # faded in across the vortex boundary and as a turns inwards.
-                weight = (min(1.0, (eps_v - d) / VORTEX_RAMP)
-                          * min(1.0, (inward + INWARD_BAND) / (2 * INWARD_BAND))
+                # faded in as a turns inwards (unless chained) and out near the goal.
+                weight = ((1.0 if chained else
+                           min(1.0, (inward + INWARD_BAND) / (2 * INWARD_BAND)))
                           * min(1.0, b / max(inward, INWARD_BAND))
                           * max(0.0, min(1.0, (to_goal - d) / GOAL_RAMP)))
                 along = weight * (side * attraction - (ax * tx + ay * ty))
@@ -289,11 +310,13 @@ class NavigationField:
 
 
 def _profile(d: float, outer: float, inner: float) -> float:
-    """0 at clearance ``outer``, 1 at ``inner`` and below: 1 − s², s = (d − inner) /
-    (outer − inner), so the field is felt early and flattens out at ``inner``."""
+    """0 at clearance ``outer``, 1 at ``inner``: 1 − s², s = (d − inner) / (outer −
+    inner), so the field is felt early and flattens out at ``inner``; below ``inner``
+    it grows steeply (by ``STIFFNESS`` per δ_m of clearance lost), so that the
+    attraction and the other obstacles' terms together cannot push p_v far past it."""
     if d >= outer:
         return 0.0
     if d <= inner:
-        return 1.0
+        return 1.0 + STIFFNESS * (inner - d) / DEFAULT_CANCELLATION
     s = (d - inner) / (outer - inner)
     return 1.0 - s * s

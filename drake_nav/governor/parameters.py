@@ -48,9 +48,9 @@ class GovernorParameters:
     * ``margin_cap``: margins above it are reported as the cap (they cannot set
       Δ_T, which κ_u Δu ≤ κ_u (1 − δ_u) v_max bounds anyway).
 
-    Status: ``stuck_time``: the governor reports ``stuck`` when q_v has moved less
-    than ``stuck_distance`` (and turned less than 0.2 rad) for this long (s) away from
-    the goal.
+    Status: the governor reports ``stuck`` away from the goal when p_v has stayed
+    within ``stuck_distance`` (m) of one point for ``stuck_time`` (s), or has come no
+    closer to the goal by ``stuck_distance`` for ``progress_time`` (s).
     """
 
     eta: float = 0.005
@@ -75,6 +75,7 @@ class GovernorParameters:
     margin_cap: float = 2.0
     stuck_time: float = 5.0
     stuck_distance: float = 0.1
+    progress_time: float = 30.0
 
     def __post_init__(self):
         for field in dc.fields(self):

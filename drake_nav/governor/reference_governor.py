@@ -43,11 +43,13 @@ the robot's position: the command does not change (it does not depend on p_v the
 but the robot then leaves along its heading instead of from a point up to ρ_stop
 beside it, which the polar law could only reach with a sharp turn.
 
-Stuck (a goal unreachable without a planner). If q_v has moved less than
-``stuck_distance`` and turned less than 0.2 rad for ``stuck_time`` while away from
-the goal, the governor reports ``stuck``: a local minimum of the field (a U-shaped
-trap), a goal inside an obstacle or outside the tightened bounds. It keeps the
-robot where it is, safe.
+Stuck (a goal unreachable without a planner). If p_v has stayed within
+``stuck_distance`` of one point for ``stuck_time`` (turning θ_v on the spot, or
+jittering with the estimate, does not count as moving), or has come no closer to
+the goal by ``stuck_distance`` for ``progress_time`` (circling in a trap), while
+away from the goal, the governor reports ``stuck``: a local minimum of the field
+(a U-shaped trap), a goal inside an obstacle or outside the tightened bounds. It
+keeps the robot where it is, safe.
 """
 
 from __future__ import annotations
@@ -62,8 +64,6 @@ from drake_nav.governor.parameters import GovernorParameters
 from drake_nav.governor.safety_margin import Margins, SafetyMargin
 from drake_nav.systems.polar_stabilizer import StabilizerGains, wrap_angle
 
-#: Turning of θ_v (rad) that counts as movement for the stuck test.
-STUCK_TURN = 0.2
 #: The smallest fraction of a step tried after refusals.
 MIN_STEP_SCALE = 1.0 / 16.0
 
@@ -75,7 +75,9 @@ class GovernorState:
     ``q_v`` the applied reference; ``margins`` and ``dsm`` Δ_T of it, measured from
     the estimate at the last update; ``latches`` the field's chosen directions
     ((obstacle index, ±1) pairs); ``goal`` the local goal they belong to; ``anchor``
-    (x, y, θ, t) where and when q_v last moved, for the stuck test; ``step_scale``
+    (x, y, θ, t) where and when q_v last moved, and ``progress`` (distance, t) how
+    close q_v has come to the goal and when it last came closer, for the stuck test;
+    ``step_scale``
     the fraction of the step tried; ``braked`` whether the last update had to stop
     the robot; ``resting`` whether p_v stayed put in the last update."""
 
@@ -86,6 +88,7 @@ class GovernorState:
     goal: tuple | None = None
     anchor: tuple = (0.0, 0.0, 0.0, 0.0)
     stuck: bool = False
+    progress: tuple = (math.inf, 0.0)
     step_scale: float = 1.0
     braked: bool = False
     resting: bool = True
@@ -104,11 +107,13 @@ class ReferenceGovernor:
 
     def initial_state(self, pose, obstacles: ObstacleSet, position_std: float = 0.0,
                       time: float = 0.0) -> GovernorState:
-        """q_v at the robot's pose, with its margins."""
+        """q_v at the robot's pose, with its margins; finds the obstacles' close pairs
+        for the field once, here rather than in the first update."""
         q_v = tuple(float(c) for c in pose)
+        self.field.prepare(obstacles)
         margins = self.safety.margins(pose, q_v, obstacles, position_std)
         return GovernorState(q_v, margins, margins.dsm(self.params),
-                             anchor=(*q_v, float(time)))
+                             anchor=(*q_v, float(time)), progress=(math.inf, float(time)))
 
     def update(self, state: GovernorState, pose, goal, obstacles: ObstacleSet,
                position_std: float = 0.0, time: float = 0.0) -> GovernorState:
@@ -118,7 +123,7 @@ class ReferenceGovernor:
         goal = (float(goal[0]), float(goal[1]))
         if goal != state.goal:  # a new goal: forget the directions and the stuck test
             state = dc.replace(state, latches=(), goal=goal, stuck=False,
-                               anchor=(*state.q_v, float(time)))
+                               anchor=(*state.q_v, float(time)), progress=(math.inf, time))
         x_v, y_v, theta_v = state.q_v
         if (state.resting and (x_v, y_v) != goal
                 and math.hypot(pose[0] - x_v, pose[1] - y_v) < self.gains.rho_stop):
@@ -149,9 +154,9 @@ class ReferenceGovernor:
                 # margin): stop the robot where it is.
                 q_v, braked = tuple(float(c) for c in pose), True
                 margins = self.safety.margins(pose, q_v, obstacles, position_std)
-        anchor, stuck = self._stuck_test(state, q_v, goal, time)
+        anchor, progress, stuck = self._stuck_test(state, q_v, goal, time)
         return GovernorState(q_v, margins, margins.dsm(p), tuple(sorted(latches.items())),
-                             goal, anchor, stuck, step_scale, braked,
+                             goal, anchor, stuck, progress, step_scale, braked,
                              q_v[:2] == state.q_v[:2])
 
     def _candidate(self, state, goal, obstacles, position_std):
@@ -178,9 +183,20 @@ class ReferenceGovernor:
         return (x, y, theta + ds * turn), latches
 
     def _stuck_test(self, state, q_v, goal, time):
+        """(anchor, progress, stuck): stuck when p_v has stayed within
+        ``stuck_distance`` of the anchor for ``stuck_time`` (held, jittering or
+        turning on the spot), or has come no closer to the goal by ``stuck_distance``
+        for ``progress_time`` (circling), away from the goal."""
+        p = self.params
         ax, ay, atheta, atime = state.anchor
-        moved = math.hypot(q_v[0] - ax, q_v[1] - ay) > self.params.stuck_distance
-        if moved or abs(q_v[2] - atheta) > STUCK_TURN:
-            return (*q_v, float(time)), False
-        away = math.hypot(goal[0] - q_v[0], goal[1] - q_v[1]) > 1e-6
-        return state.anchor, away and time - atime >= self.params.stuck_time
+        anchor = state.anchor
+        if math.hypot(q_v[0] - ax, q_v[1] - ay) > p.stuck_distance:
+            anchor = (*q_v, float(time))
+        to_goal = math.hypot(goal[0] - q_v[0], goal[1] - q_v[1])
+        progress = state.progress
+        if to_goal < progress[0] - p.stuck_distance:
+            progress = (to_goal, float(time))
+        away = to_goal > 1e-6
+        stuck = away and (time - anchor[3] >= p.stuck_time
+                          or time - progress[1] >= p.progress_time)
+        return anchor, progress, stuck

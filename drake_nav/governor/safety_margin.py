@@ -20,17 +20,20 @@ the estimate's position, so a poor estimate makes the robot slower, not unsafe.
 reported as the cap; obstacles whose bounding box is farther than that from the
 prediction are not looked at.
 
-Why "Δ_T > 0" means safe for all future time (the terminal check). Without input
-saturation, V = ½(ρ² + α² + k3 β²) never increases along the closed loop (SPEC §3),
-and the prediction keeps the inputs inside the tightened limits, below the plant's.
-So after the horizon, ρ(t) ≤ R_T = √(2 V(T)): the robot stays in the disk of radius
-R_T around p_v, |v| ≤ k1 R_T and |ω| ≤ c_ω R_T with
-c_ω = √((k1 + k2)² + k1² k3) (Cauchy–Schwarz on |ω| ≤ (k1 + k2)|α| + k1 k3 |β|;
-the terminal turn-in-place, ω = k2 (θ_v − θ), obeys a smaller bound). The margins
-include that disk and those inputs, so every margin positive over [0, T] *and* at
-the terminal set means every constraint holds for all t ≥ 0 while q_v is held. If
-the prediction reaches the turn-in-place zone, the position no longer changes and
-|ω| only decreases: the prediction stops there. T = 4 s is 3.2 time constants of ρ
+Why "Δ_T > 0" means safe for all future time (the terminal check). Outside the
+stabilizer's terminal zone (ρ ≥ ρ_stop) and without input saturation,
+V = ½(ρ² + α² + k3 β²) never increases (SPEC §3); inside it, ρ never increases and
+|θ_v − θ| decays (``polar_stabilizer``: the zone is a terminal set), and the
+prediction keeps the inputs inside the tightened limits, below the plant's. So after
+the horizon, ρ(t) ≤ R_T = √(2 V(T)): the robot stays in the disk of radius R_T around
+p_v, |v| ≤ k1 R_T, and |ω| ≤ c_ω R_T with c_ω = √((k1 + k2)² + k1² k3) outside the
+zone (Cauchy–Schwarz on |ω| ≤ (k1 + k2)|α| + k1 k3 |β|), |ω| = k2 |α − β| ≤
+k2 (1 + 1/√k3) R_T inside it (|α| ≤ R_T, |β| ≤ R_T/√k3 when it is entered). The
+margins include that disk and those inputs, so every margin positive over [0, T]
+*and* at the terminal set means every constraint holds for all t ≥ 0 while q_v is
+held. If the prediction enters the terminal zone, it stops there: the robot stays in
+the disk of the current ρ around p_v with |v| ≤ k1 ρ and |ω| ≤ k2 |θ_v − θ| for
+good. T = 4 s is 3.2 time constants of ρ
 (k1 = 0.8 /s) and 10 of the heading (k2 = 2.5 /s): from the largest lag the input
 margin allows (k1 ρ ≤ 0.9 m/s, ρ ≤ 1.1 m) R_T is a few centimetres, so the terminal
 check costs little. Δt = 0.05 s keeps the fastest closed-loop mode
@@ -79,9 +82,11 @@ class Margins:
 @dc.dataclass(frozen=True)
 class Prediction:
     """A predicted closed-loop motion with q_v held: ``positions`` (K, 2) at
-    t = 0, Δt, ..., the largest |v| and |ω| commanded, the terminal radius R_T (m),
-    the margins, and whether it breaks the constraints themselves (the untightened
-    bounds and limits, zero clearance) rather than only the margins."""
+    t = 0, Δt, ..., the largest |v| and |ω| commanded along it, the terminal radius
+    R_T (m: every later position is within R_T of p_v), the margins, whether it breaks
+    the constraints themselves (the untightened bounds and limits, zero clearance)
+    rather than only the margins, and ``terminal_inputs`` the bounds (m/s, rad/s) on
+    |v| and |ω| for every later time."""
 
     positions: np.ndarray
     max_abs_v: float
@@ -89,6 +94,7 @@ class Prediction:
     terminal_radius: float
     margins: Margins
     violates_hard_limits: bool
+    terminal_inputs: tuple = (0.0, 0.0)
 
 
 class SafetyMargin:
@@ -111,75 +117,64 @@ class SafetyMargin:
         self.upper = hi - params.delta_p * half
         self.tightening = float(np.min(params.delta_p * half))
         self.steps = max(1, round(params.horizon / params.step))
-        self.omega_bound = math.hypot(gains.k1 + gains.k2, gains.k1 * math.sqrt(gains.k3))
+        # |ω| ≤ omega_bound · R_T after the horizon: outside the terminal zone and in it.
+        self.omega_bound = max(math.hypot(gains.k1 + gains.k2, gains.k1 * math.sqrt(gains.k3)),
+                               gains.k2 * (1.0 + 1.0 / math.sqrt(gains.k3)))
 
     def predict(self, q, q_v, obstacles: ObstacleSet, position_std: float = 0.0) -> Prediction:
         """The prediction from the pose estimate ``q`` with ``q_v`` held (both
         [x, y, θ], world frame)."""
-        xs, ys, max_v, max_w, radius = self._simulate(q, q_v)
-        margins = self._margins(xs, ys, max_v, max_w, radius, q_v, obstacles, position_std)
+        xs, ys, max_v, max_w, radius, terminal = self._simulate(q, q_v)
+        margins = self._margins(xs, ys, max(max_v, terminal[0]), max(max_w, terminal[1]),
+                                radius, q_v, obstacles, position_std)
         p = self.params
-        hard = (max(max_v, self.gains.k1 * radius) > self.v_limit / (1 - p.delta_u)
-                or max(max_w, self.omega_bound * radius) > self.omega_limit / (1 - p.delta_u)
+        hard = (max(max_v, terminal[0]) > self.v_limit / (1 - p.delta_u)
+                or max(max_w, terminal[1]) > self.omega_limit / (1 - p.delta_u)
                 or margins.position + self.tightening <= 0.0
                 or margins.obstacle + p.obstacle_margin <= 0.0)
-        return Prediction(np.c_[xs, ys], max_v, max_w, radius, margins, hard)
+        return Prediction(np.c_[xs, ys], max_v, max_w, radius, margins, hard, terminal)
 
     def margins(self, q, q_v, obstacles: ObstacleSet, position_std: float = 0.0) -> Margins:
         return self.predict(q, q_v, obstacles, position_std).margins
 
     def _simulate(self, q, q_v):
         """Explicit steps of the closed loop in scalar ``math`` (numpy is slow on
-        scalars); the law is :func:`polar_control`, inlined."""
+        scalars); the law is :func:`polar_control`, inlined. Returns the predicted
+        x and y, the largest |v| and |ω| along them, the terminal radius R_T (m) and
+        the bounds (v, ω) on the inputs after the prediction."""
         k1, k2, k3, rho_stop = self.gains.k1, self.gains.k2, self.gains.k3, self.gains.rho_stop
         dt = self.params.step
         x, y, th = float(q[0]), float(q[1]), float(q[2])
         xv, yv, tv = float(q_v[0]), float(q_v[1]), float(q_v[2])
         xs, ys = [x], [y]
         max_v = max_w = 0.0
-        turning = False
         for _ in range(self.steps):
             dx, dy = xv - x, yv - y
             rho = math.hypot(dx, dy)
             if rho < rho_stop:
-                turning = True
-                e = math.remainder(tv - th, TAU)
-                if e == -math.pi:
-                    e = math.pi
-                if abs(e) < 1e-6:
-                    break  # at rest for good
-                v, w = 0.0, k2 * e
-            else:
-                psi = math.atan2(dy, dx)
-                a = math.remainder(psi - th, TAU)
-                if a == -math.pi:
-                    a = math.pi
-                b = math.remainder(psi - tv, TAU)
-                if b == -math.pi:
-                    b = math.pi
-                ca = math.cos(a)
-                sinc = math.sin(a) / a if abs(a) > 1e-8 else 1.0 - a * a / 6.0
-                v = k1 * rho * ca
-                w = k2 * a + k1 * sinc * ca * (a + k3 * b)
+                # The terminal zone, a terminal set: ρ, |v| ≤ k1 ρ and |ω| = k2 |θ_v − θ|
+                # never grow again.
+                return xs, ys, max_v, max_w, rho, (k1 * rho, k2 * abs(_wrap(tv - th)))
+            psi = math.atan2(dy, dx)
+            a = _wrap(psi - th)
+            b = _wrap(psi - tv)
+            ca = math.cos(a)
+            sinc = math.sin(a) / a if abs(a) > 1e-8 else 1.0 - a * a / 6.0
+            v = k1 * rho * ca
+            w = k2 * a + k1 * sinc * ca * (a + k3 * b)
             if abs(v) > max_v:
                 max_v = abs(v)
             if abs(w) > max_w:
                 max_w = abs(w)
-            if turning:
-                th += w * dt  # no translation: nothing to record
-                continue
             heading = th + 0.5 * w * dt
             x += v * dt * math.cos(heading)
             y += v * dt * math.sin(heading)
             th += w * dt
             xs.append(x)
             ys.append(y)
-        else:
-            if not turning and math.hypot(xv - x, yv - y) >= rho_stop:
-                _, a, b = _polar(x, y, th, xv, yv, tv)
-                return xs, ys, max_v, max_w, math.sqrt(
-                    math.hypot(xv - x, yv - y) ** 2 + a * a + k3 * b * b)
-        return xs, ys, max_v, max_w, 0.0
+        _, a, b = _polar(x, y, th, xv, yv, tv)
+        radius = math.sqrt(math.hypot(xv - x, yv - y) ** 2 + a * a + k3 * b * b)
+        return xs, ys, max_v, max_w, radius, (k1 * radius, self.omega_bound * radius)
 
     def _margins(self, xs, ys, max_v, max_w, radius, q_v, obstacles, std) -> Margins:
         p = self.params
@@ -187,9 +182,7 @@ class SafetyMargin:
         cap = p.margin_cap
         xv, yv = float(q_v[0]), float(q_v[1])
         # Inputs, along the prediction and after it.
-        input_margin = min(self.v_limit - max_v, self.omega_limit - max_w,
-                           self.v_limit - self.gains.k1 * radius,
-                           self.omega_limit - self.omega_bound * radius)
+        input_margin = min(self.v_limit - max_v, self.omega_limit - max_w)
         # Position: the prediction's extremes and the terminal disk.
         x_lo, x_hi = min(min(xs), xv - radius), max(max(xs), xv + radius)
         y_lo, y_hi = min(min(ys), yv - radius), max(max(ys), yv + radius)
@@ -212,6 +205,12 @@ class SafetyMargin:
                 own = obstacles.subset(inside).signed_distance(points[:1]).min()
                 obstacle_margin = min(obstacle_margin, float(own) - reach)
         return Margins(min(cap, position_margin), min(cap, input_margin), obstacle_margin)
+
+
+def _wrap(angle):
+    """The angle in (−π, π] (inlined ``wrap_angle``)."""
+    wrapped = math.remainder(angle, TAU)
+    return math.pi if wrapped == -math.pi else wrapped
 
 
 def _polar(x, y, th, xv, yv, tv):
