@@ -1,6 +1,7 @@
 """The ExplicitReferenceGovernor system alone: ports, initialisation, the optional
 position_std input, and a reference that runs ahead of a robot that does not move."""
 
+import dataclasses
 import math
 
 import numpy as np
@@ -79,3 +80,34 @@ def test_theta_v_turns_first_when_the_goal_is_behind():
     simulator.AdvanceTo(0.25)
     q_v = governor.GetOutputPort("reference").Eval(context)
     assert abs(q_v[0]) < 1e-9 and 0 < abs(q_v[2]) < math.pi / 2
+
+
+def test_stuck_is_not_hidden_by_jitter_turning_or_circling():
+    """The stuck test: p_v jittering by 5 cm while θ_v spins is stuck after
+    ``stuck_time``; p_v circling on a 0.8 m circle after ``loop_time``; p_v moving on is
+    not stuck."""
+    from drake_nav.governor import GovernorParameters, GovernorState, ReferenceGovernor
+    from drake_nav.scenario import load_robot_model
+
+    params = GovernorParameters()
+    governor = ReferenceGovernor(load_robot_model("husky_a200"), (-10, -10), (10, 10),
+                                 params=params)
+    goal = (9.0, 0.0)
+
+    def run(path, duration):
+        state = GovernorState((0.0, 0.0, 0.0), None, 0.0, goal=goal)
+        times = np.arange(0.0, duration, 0.025)
+        for t in times:
+            q_v = path(t)
+            anchor, loop, stuck = governor._stuck_test(state, q_v, goal, t)
+            if stuck:
+                return t
+            state = dataclasses.replace(state, q_v=q_v, anchor=anchor, loop_anchor=loop)
+        return None
+
+    rng = np.random.default_rng(0)
+    jitter = run(lambda t: (*rng.uniform(-0.025, 0.025, 2), 3.0 * t), 60.0)
+    assert jitter == pytest.approx(params.stuck_time, abs=0.05)
+    circling = run(lambda t: (0.8 * math.cos(0.5 * t), 0.8 * math.sin(0.5 * t), 0.5 * t), 60.0)
+    assert circling == pytest.approx(params.loop_time, abs=0.05)
+    assert run(lambda t: (0.2 * t, 0.0, 0.0), 45.0) is None

@@ -49,8 +49,8 @@ class GovernorParameters:
       Δ_T, which κ_u Δu ≤ κ_u (1 − δ_u) v_max bounds anyway).
 
     Status: the governor reports ``stuck`` away from the goal when p_v has stayed
-    within ``stuck_distance`` (m) of one point for ``stuck_time`` (s), or has come no
-    closer to the goal by ``stuck_distance`` for ``progress_time`` (s).
+    within ``stuck_distance`` (m) of one point for ``stuck_time`` (s), or within
+    ``loop_radius`` (m) of one point for ``loop_time`` (s).
     """
 
     eta: float = 0.005
@@ -73,9 +73,10 @@ class GovernorParameters:
     kappa_o: float = 1.0
     std_factor: float = 3.0
     margin_cap: float = 2.0
-    stuck_time: float = 5.0
+    stuck_time: float = 10.0
     stuck_distance: float = 0.1
-    progress_time: float = 30.0
+    loop_radius: float = 2.0
+    loop_time: float = 30.0
 
     def __post_init__(self):
         for field in dc.fields(self):

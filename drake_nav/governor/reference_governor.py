@@ -45,8 +45,8 @@ beside it, which the polar law could only reach with a sharp turn.
 
 Stuck (a goal unreachable without a planner). If p_v has stayed within
 ``stuck_distance`` of one point for ``stuck_time`` (turning θ_v on the spot, or
-jittering with the estimate, does not count as moving), or has come no closer to
-the goal by ``stuck_distance`` for ``progress_time`` (circling in a trap), while
+jittering with the estimate, does not count as moving), or within ``loop_radius``
+of one point for ``loop_time`` (circling in a trap), while
 away from the goal, the governor reports ``stuck``: a local minimum of the field
 (a U-shaped trap), a goal inside an obstacle or outside the tightened bounds. It
 keeps the robot where it is, safe.
@@ -75,8 +75,8 @@ class GovernorState:
     ``q_v`` the applied reference; ``margins`` and ``dsm`` Δ_T of it, measured from
     the estimate at the last update; ``latches`` the field's chosen directions
     ((obstacle index, ±1) pairs); ``goal`` the local goal they belong to; ``anchor``
-    (x, y, θ, t) where and when q_v last moved, and ``progress`` (distance, t) how
-    close q_v has come to the goal and when it last came closer, for the stuck test;
+    (x, y, θ, t) where and when q_v last moved, and ``loop_anchor`` (x, y, t) where
+    and when it last left a disk of ``loop_radius``, for the stuck test;
     ``step_scale``
     the fraction of the step tried; ``braked`` whether the last update had to stop
     the robot; ``resting`` whether p_v stayed put in the last update."""
@@ -88,7 +88,7 @@ class GovernorState:
     goal: tuple | None = None
     anchor: tuple = (0.0, 0.0, 0.0, 0.0)
     stuck: bool = False
-    progress: tuple = (math.inf, 0.0)
+    loop_anchor: tuple = (0.0, 0.0, 0.0)
     step_scale: float = 1.0
     braked: bool = False
     resting: bool = True
@@ -113,7 +113,8 @@ class ReferenceGovernor:
         self.field.prepare(obstacles)
         margins = self.safety.margins(pose, q_v, obstacles, position_std)
         return GovernorState(q_v, margins, margins.dsm(self.params),
-                             anchor=(*q_v, float(time)), progress=(math.inf, float(time)))
+                             anchor=(*q_v, float(time)),
+                             loop_anchor=(*q_v[:2], float(time)))
 
     def update(self, state: GovernorState, pose, goal, obstacles: ObstacleSet,
                position_std: float = 0.0, time: float = 0.0) -> GovernorState:
@@ -123,7 +124,8 @@ class ReferenceGovernor:
         goal = (float(goal[0]), float(goal[1]))
         if goal != state.goal:  # a new goal: forget the directions and the stuck test
             state = dc.replace(state, latches=(), goal=goal, stuck=False,
-                               anchor=(*state.q_v, float(time)), progress=(math.inf, time))
+                               anchor=(*state.q_v, float(time)),
+                               loop_anchor=(*state.q_v[:2], float(time)))
         x_v, y_v, theta_v = state.q_v
         if (state.resting and (x_v, y_v) != goal
                 and math.hypot(pose[0] - x_v, pose[1] - y_v) < self.gains.rho_stop):
@@ -154,9 +156,9 @@ class ReferenceGovernor:
                 # margin): stop the robot where it is.
                 q_v, braked = tuple(float(c) for c in pose), True
                 margins = self.safety.margins(pose, q_v, obstacles, position_std)
-        anchor, progress, stuck = self._stuck_test(state, q_v, goal, time)
+        anchor, loop_anchor, stuck = self._stuck_test(state, q_v, goal, time)
         return GovernorState(q_v, margins, margins.dsm(p), tuple(sorted(latches.items())),
-                             goal, anchor, stuck, progress, step_scale, braked,
+                             goal, anchor, stuck, loop_anchor, step_scale, braked,
                              q_v[:2] == state.q_v[:2])
 
     def _candidate(self, state, goal, obstacles, position_std):
@@ -183,20 +185,16 @@ class ReferenceGovernor:
         return (x, y, theta + ds * turn), latches
 
     def _stuck_test(self, state, q_v, goal, time):
-        """(anchor, progress, stuck): stuck when p_v has stayed within
-        ``stuck_distance`` of the anchor for ``stuck_time`` (held, jittering or
-        turning on the spot), or has come no closer to the goal by ``stuck_distance``
-        for ``progress_time`` (circling), away from the goal."""
+        """(anchor, loop anchor, stuck): stuck when, away from the goal, p_v has
+        stayed within ``stuck_distance`` of a point for ``stuck_time`` (held,
+        jittering with the estimate or turning on the spot), or within
+        ``loop_radius`` of a point for ``loop_time`` (circling in a trap)."""
         p = self.params
-        ax, ay, atheta, atime = state.anchor
-        anchor = state.anchor
-        if math.hypot(q_v[0] - ax, q_v[1] - ay) > p.stuck_distance:
+        anchor, loop = state.anchor, state.loop_anchor
+        if math.hypot(q_v[0] - anchor[0], q_v[1] - anchor[1]) > p.stuck_distance:
             anchor = (*q_v, float(time))
-        to_goal = math.hypot(goal[0] - q_v[0], goal[1] - q_v[1])
-        progress = state.progress
-        if to_goal < progress[0] - p.stuck_distance:
-            progress = (to_goal, float(time))
-        away = to_goal > 1e-6
-        stuck = away and (time - anchor[3] >= p.stuck_time
-                          or time - progress[1] >= p.progress_time)
-        return anchor, progress, stuck
+        if math.hypot(q_v[0] - loop[0], q_v[1] - loop[1]) > p.loop_radius:
+            loop = (*q_v[:2], float(time))
+        away = math.hypot(goal[0] - q_v[0], goal[1] - q_v[1]) > 1e-6
+        stuck = away and (time - anchor[3] >= p.stuck_time or time - loop[2] >= p.loop_time)
+        return anchor, loop, stuck
