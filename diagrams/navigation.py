@@ -28,6 +28,7 @@ from diagrams.station import MakeRobotStation
 from drake_nav.errors import InputError
 from drake_nav.estimation import scenario_sensor
 from drake_nav.geometry import ObstacleSet
+from drake_nav.governor.parameters import governor_parameters
 from drake_nav.planning import StraightLinePlanner
 from drake_nav.scenario import Scenario
 from drake_nav.systems import (
@@ -67,7 +68,8 @@ def _wire_erg(builder, scenario, pose, selector):
     Returns q_v's port."""
     governor = builder.AddNamedSystem("governor", ExplicitReferenceGovernor(
         scenario.robot_model, scenario.bounds.min, scenario.bounds.max,
-        period=CONTROL_PERIOD, gains=stabilizer_gains(scenario)))
+        period=CONTROL_PERIOD, params=governor_parameters(scenario.robot_model),
+        gains=stabilizer_gains(scenario)))
     obstacles = builder.AddNamedSystem("obstacles", ConstantValueSource(
         AbstractValue.Make(ObstacleSet(scenario.obstacles))))
     builder.Connect(obstacles.get_output_port(), governor.GetInputPort("obstacles"))

@@ -34,7 +34,7 @@ import yaml
 from pydrake.common.yaml import yaml_load_typed
 
 from drake_nav import MODELS_DIR
-from drake_nav.errors import ScenarioError
+from drake_nav.errors import InputError, ScenarioError
 from drake_nav.geometry import ObstacleSet
 
 ROBOTS_DIR = MODELS_DIR / "robots"
@@ -49,7 +49,9 @@ class RobotModel:
     every collision check; ``footprint`` is length × width (m). The realistic plant
     (:class:`~drake_nav.systems.LaggedUnicyclePlant`) also uses the acceleration limits
     ``accel_max`` (m/s²), ``alpha_max`` (rad/s²) and the time constant ``velocity_lag``
-    (s) of the base's first-order velocity response.
+    (s) of the base's first-order velocity response. ``governor`` optionally
+    overrides fields of :class:`~drake_nav.governor.GovernorParameters` for this robot
+    (see :func:`~drake_nav.governor.parameters.governor_parameters`).
     """
 
     name: str = ""
@@ -63,6 +65,7 @@ class RobotModel:
     accel_max: float = 3.0
     alpha_max: float = 6.0
     velocity_lag: float = 0.1
+    governor: dict[str, float] | None = None
 
     @property
     def input_limits(self) -> np.ndarray:
@@ -218,6 +221,13 @@ def load_robot_model(name: str) -> RobotModel:
                 "accel_max", "alpha_max", "velocity_lag"):
         _check_positive(getattr(model, key), str(path), key)
     _check_point(model.footprint, str(path), "footprint")
+    if model.governor is not None:
+        from drake_nav.governor.parameters import governor_parameters
+        try:
+            governor_parameters(model)
+        except InputError as error:
+            raise ScenarioError(error.reason, source=str(path),
+                                field=f"governor.{error.field}") from None
     return model
 
 
@@ -277,6 +287,13 @@ def _check_structure(node, schema, field: str, source: str) -> None:
             if key not in node:
                 raise ScenarioError("required field is missing", source=source,
                                     field=_join(field, key))
+        return
+    if origin is dict:
+        if not isinstance(node, dict):
+            raise ScenarioError(f"expected a mapping, got {_kind(node)}", source=source,
+                                field=field)
+        for key, value in node.items():
+            _check_structure(value, args[1], _join(field, str(key)), source)
         return
     if origin is list:
         if not isinstance(node, list):

@@ -1,12 +1,13 @@
 """Scenario files: the shipped ones load; every kind of bad input is a ScenarioError
 naming the file, the field and the reason (SPEC §9)."""
 
+import dataclasses as dc
 import math
 
 import pytest
 import shapely
 
-from drake_nav.errors import ScenarioError
+from drake_nav.errors import InputError, ScenarioError
 from drake_nav.geometry import ObstacleSet
 from drake_nav.scenario import (
     available_scenarios,
@@ -151,3 +152,30 @@ def test_shipped_starts_and_goals_leave_room_for_the_robot():
         points = [scenario.start[:2], *scenario.goals]
         clearance = ObstacleSet(scenario.obstacles).clearance(points, scenario.robot_model.radius)
         assert (clearance > 0).all(), name
+
+
+def test_robot_model_governor_mapping_sets_the_parameters(tmp_path):
+    """models/robots/jackal.yaml overrides some governor parameters; the Husky keeps the
+    paper's; an unknown name or a bad value is a typed error naming the field."""
+    from drake_nav.governor import GovernorParameters
+    from drake_nav.governor.parameters import governor_parameters
+    from drake_nav.scenario import ROBOTS_DIR, RobotModel, _load_typed
+
+    def load(line):
+        text = (ROBOTS_DIR / "husky_a200.yaml").read_text() + line
+        return _load_typed(None, RobotModel, text=text, source="r.yaml")
+
+    husky, jackal = load_robot_model("husky_a200"), load_robot_model("jackal")
+    assert governor_parameters(husky) == GovernorParameters()
+    params = governor_parameters(jackal)
+    assert (params.obstacle_margin, params.cancellation, params.kappa_u) == (0.01, 0.025, 2.0)
+    assert params.kappa_p == GovernorParameters().kappa_p
+    for text, field in (("governor: {kappa_x: 1.0}", "kappa_x"),
+                        ("governor: {kappa_u: -1.0}", "kappa_u"),
+                        ("governor: {cancellation: 0.01}", "influence")):
+        model = dc.replace(husky, governor=load("\n" + text).governor)
+        with pytest.raises(InputError) as error:
+            governor_parameters(model)
+        assert error.value.field == field
+    with pytest.raises(InputError, match="expected a number"):
+        load("\ngovernor: {kappa_u: fast}")

@@ -1,6 +1,8 @@
-"""Governor update time: median and 95th percentile with 10 and 50 obstacles.
+"""Governor update time: median and 95th percentile with 10, 50 and 300 obstacles.
 
-Random 20 × 20 m scenes of cylinders and convex polygons; in each, the governor
+Random 20 × 20 m scenes of cylinders and convex polygons for the Husky (10 and 50
+obstacles), and BARN-like scenes of 300 cylinders of radius 0.075 m for the Jackal
+(BARN's obstacles and robot, spread over the same area); in each, the governor
 drives a simulated robot (RK4 unicycle) towards a random goal for ``--steps``
 updates, and every :meth:`~drake_nav.governor.ReferenceGovernor.update` is timed
 (field, look-ahead, prediction and margins; not Drake's event dispatch). Peers are
@@ -8,7 +10,9 @@ in :data:`CONTROLLERS` (name -> factory(robot, lo, hi) returning an object with
 ``initial_state`` and ``update``), timed side by side in the same run: an NMPC
 baseline is added there. JSON (SPEC §10): ``{NAME}_step_ms_median`` (50 obstacles),
 ``{NAME}_step_ms_p95``, ``{NAME}_step_ms_median_10``, ``{NAME}_step_ms_p95_10``,
-``{NAME}_step_ms_max``, ``steps``, ``scenes``.
+``{NAME}_step_ms_median_300``, ``{NAME}_step_ms_p95_300``, ``{NAME}_step_ms_max``,
+``{NAME}_first_update_ms_max`` (the first update of a scene, pairs found at
+initialisation), ``steps``, ``scenes``.
 """
 
 from __future__ import annotations
@@ -21,11 +25,13 @@ import shapely
 
 from drake_nav.geometry import ObstacleSet
 from drake_nav.governor import ReferenceGovernor
+from drake_nav.governor.parameters import governor_parameters
 from drake_nav.scenario import Cylinder, Obstacle, load_robot_model
 from drake_nav.systems.polar_stabilizer import polar_control
 
 #: Controllers timed side by side: name -> factory(robot, bounds_min, bounds_max).
-CONTROLLERS = {"erg": lambda robot, lo, hi: ReferenceGovernor(robot, lo, hi)}
+CONTROLLERS = {"erg": lambda robot, lo, hi: ReferenceGovernor(
+    robot, lo, hi, params=governor_parameters(robot))}
 BOUNDS = ((-10.0, -10.0), (10.0, 10.0))
 PERIOD = 1 / 40
 
@@ -37,9 +43,17 @@ def add_arguments(parser) -> None:
     parser.add_argument("--quick", action="store_true", help="2 scenes of 40 updates")
 
 
+#: Obstacle counts timed; the largest is BARN-like (cylinders of 0.075 m, the Jackal).
+COUNTS = (10, 50, 300)
+BARN_LIKE = 300
+
+
 def random_scene(rng, count: int, robot):
     """``count`` obstacles, a start clear of them and a goal."""
     obstacles = []
+    if count >= BARN_LIKE:
+        centers = rng.uniform(-9, 9, (count, 2))
+        obstacles = [Obstacle(cylinder=Cylinder(c.tolist(), 0.075)) for c in centers]
     while len(obstacles) < count:
         center = rng.uniform(-9, 9, 2)
         if rng.random() < 0.4:
@@ -74,20 +88,21 @@ def _advance(q, q_v, robot, substeps=4):
 
 
 def time_updates(name, count, scenes, steps, seed) -> np.ndarray:
-    """Update times (ms) of controller ``name`` over the scenes with ``count`` obstacles."""
-    robot = load_robot_model("husky_a200")
+    """Update times (ms) of controller ``name`` over the scenes with ``count``
+    obstacles, (scenes, steps): column 0 is each scene's first update."""
+    robot = load_robot_model("jackal" if count >= BARN_LIKE else "husky_a200")
     rng = np.random.default_rng(seed + count)
-    times = []
-    for _ in range(scenes):
+    times = np.zeros((scenes, steps))
+    for scene in range(scenes):
         obstacles, q, goal = random_scene(rng, count, robot)
         controller = CONTROLLERS[name](robot, *BOUNDS)
         state = controller.initial_state(q, obstacles)
         for k in range(steps):
             started = time.perf_counter()
             state = controller.update(state, q, goal, obstacles, 0.0, k * PERIOD)
-            times.append(1e3 * (time.perf_counter() - started))
+            times[scene, k] = 1e3 * (time.perf_counter() - started)
             q = _advance(q, state.q_v, robot)
-    return np.array(times)
+    return times
 
 
 def run(args) -> dict:
@@ -98,7 +113,7 @@ def run(args) -> dict:
     except ImportError:  # pragma: no cover
         def tqdm(iterable, **_):
             return iterable
-    jobs = [(name, count) for name in CONTROLLERS for count in (10, 50)]
+    jobs = [(name, count) for name in CONTROLLERS for count in COUNTS]
     for name, count in tqdm(jobs, desc="bench erg", disable=None):
         times = time_updates(name, count, scenes, steps, args.seed)
         suffix = "" if count == 50 else f"_{count}"
@@ -106,4 +121,5 @@ def run(args) -> dict:
         result[f"{name}_step_ms_p95{suffix}"] = float(np.percentile(times, 95))
         if count == 50:
             result[f"{name}_step_ms_max"] = float(np.max(times))
+            result[f"{name}_first_update_ms_max"] = float(np.max(times[:, 0]))
     return result

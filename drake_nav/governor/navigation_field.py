@@ -93,11 +93,10 @@ INWARD_BAND = 0.2
 #: A goal nearer to p_v than the obstacle's clearance cannot be blocked by it: the
 #: rotational field fades out as ‖r − p_v‖ − d falls from GOAL_RAMP (m) to 0.
 GOAL_RAMP = 0.3
-#: Growth of the radial magnitude below the cancellation clearance, per
-#: DEFAULT_CANCELLATION (m) of clearance: at δ_m − δ_m/8 it is 2, enough to hold the
-#: attraction (1) off; each further obstacle pushing p_v closer costs another 1/8 δ_m.
+#: Growth of the radial magnitude below the cancellation clearance δ_m, per δ_m − δ
+#: of clearance: 1/8 of the way from δ_m to δ it is 2, enough to hold the attraction
+#: (1) off; each further obstacle pushing p_v closer costs another 1/8.
 STIFFNESS = 8.0
-DEFAULT_CANCELLATION = GovernorParameters().cancellation
 #: Roll-outs whose costs differ by less than this (m) are a tie.
 TIE_TOLERANCE = 0.3
 
@@ -200,6 +199,7 @@ class NavigationField:
         gx, gy, obstacles, extra, candidates = context
         p = self.params
         eps, eps_v = p.influence, p.vortex
+        steep = p.cancellation - p.obstacle_margin
         ax, ay = gx - x, gy - y
         to_goal = math.hypot(ax, ay)
         scale = 1.0 / max(to_goal, p.eta)
@@ -211,7 +211,7 @@ class NavigationField:
             d -= extra
             lowest = min(lowest, d)
             if d < eps:
-                b = _profile(d, eps, self.cancellation(d_goal - extra, 0.0))
+                b = _profile(d, eps, self.cancellation(d_goal - extra, 0.0), steep)
                 fx, fy = fx + b * nx, fy + b * ny
         seen = set()
         boxes = obstacles.boxes if len(obstacles) else None
@@ -226,7 +226,7 @@ class NavigationField:
                 continue
             seen.add(i)
             lowest = min(lowest, d - p.obstacle_margin)
-            b = _profile(d, eps, self._dm(i, extra))
+            b = _profile(d, eps, self._dm(i, extra), steep)
             fx, fy = fx + b * nx, fy + b * ny
             inward = -(ax * nx + ay * ny)
             # A blocked neighbour of a latched obstacle is followed in its direction
@@ -309,14 +309,14 @@ class NavigationField:
         return p.lookahead_length + math.hypot(gx - x, gy - y)
 
 
-def _profile(d: float, outer: float, inner: float) -> float:
+def _profile(d: float, outer: float, inner: float, steep: float) -> float:
     """0 at clearance ``outer``, 1 at ``inner``: 1 − s², s = (d − inner) / (outer −
     inner), so the field is felt early and flattens out at ``inner``; below ``inner``
-    it grows steeply (by ``STIFFNESS`` per δ_m of clearance lost), so that the
+    it grows by ``STIFFNESS`` per ``steep`` (m, δ_m − δ) of clearance lost, so that the
     attraction and the other obstacles' terms together cannot push p_v far past it."""
     if d >= outer:
         return 0.0
     if d <= inner:
-        return 1.0 + STIFFNESS * (inner - d) / DEFAULT_CANCELLATION
+        return 1.0 + STIFFNESS * (inner - d) / steep
     s = (d - inner) / (outer - inner)
     return 1.0 - s * s

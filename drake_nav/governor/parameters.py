@@ -5,7 +5,6 @@ Every length is in metres, every angle in radians. Distances to obstacles are
 to the exact obstacle, so the same numbers hold for any robot size.
 """
 
-from __future__ import annotations
 
 import dataclasses as dc
 import math
@@ -94,3 +93,18 @@ class GovernorParameters:
             raise InputError("must be below π", field="alignment_cone")
         if self.step > self.horizon:
             raise InputError("the prediction step exceeds the horizon", field="step")
+
+
+def governor_parameters(robot) -> GovernorParameters:
+    """The parameters for a robot (:class:`~drake_nav.scenario.RobotModel`): the
+    defaults with the robot model file's ``governor:`` mapping applied, e.g.
+    ``governor: {kappa_u: 2.0, obstacle_margin: 0.01}``. Raises
+    :class:`~drake_nav.errors.InputError` naming the field for an unknown name or a
+    value the parameters reject."""
+    overrides = dict(getattr(robot, "governor", None) or {})
+    known = {field.name for field in dc.fields(GovernorParameters)}
+    for key in overrides:
+        if key not in known:
+            raise InputError(f"unknown governor parameter (known: {', '.join(sorted(known))})",
+                             field=key)
+    return dc.replace(GovernorParameters(), **{k: float(v) for k, v in overrides.items()})

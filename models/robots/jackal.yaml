@@ -13,3 +13,15 @@ command_timeout: 0.25      # (s)
 accel_max: 4.0             # (m/s^2), assumed; the realistic plant only
 alpha_max: 8.0             # (rad/s^2), assumed; the realistic plant only
 velocity_lag: 0.1          # (s), assumed
+# Governor parameters for the Jackal in BARN (drake_nav.governor.GovernorParameters;
+# the rest are the paper's defaults, as for the Husky). BARN's passages leave only
+# 3-5 cm per side of the 0.333 m disk, so the safety margin and the field's margins
+# are scaled down (delta < delta_m < eps* < eps still holds), and kappa_u = 2 raises the
+# steady speed to (1 - 0.1) * 2 * 2/3 = 1.2 m/s for BARN's metric.
+governor:
+  obstacle_margin: 0.01   # delta (m), the prediction's clearance (paper's Husky: 0.05)
+  cancellation: 0.025     # delta_m (m): a gap passes with 2.5 cm per side
+  vortex: 0.35            # eps* (m)
+  influence: 0.5          # eps (m): BARN's cylinders are ~0.5 m apart
+  kappa_u: 2.0
+  kappa_o: 3.0            # speed near obstacles: 3 m/s per metre of clearance margin
