@@ -15,7 +15,7 @@ import shapely
 from drake_nav.geometry import ObstacleSet
 from drake_nav.governor import ReferenceGovernor
 from drake_nav.scenario import Cylinder, Obstacle, load_robot_model
-from drake_nav.systems.polar_stabilizer import polar_control
+from drake_nav.systems.polar_stabilizer import StabilizerGains, polar_control
 
 HUSKY = load_robot_model("husky_a200")
 LO, HI = (-6.0, -6.0), (6.0, 6.0)
@@ -50,10 +50,11 @@ def _scene(rng):
     return obstacles, [*start, rng.uniform(-math.pi, math.pi)], goal
 
 
-def _step(q, q_v):
-    """One governor period of the plant: RK4 with the saturated polar law."""
+def _step(q, q_v, error=np.zeros(3), gains=StabilizerGains()):
+    """One governor period of the plant: RK4 with the saturated polar law, acting on
+    the estimate q + ``error``."""
     def f(s):
-        v, w = polar_control(*s, *q_v)
+        v, w = polar_control(*(s + error), *q_v, gains)
         v = min(max(v, -HUSKY.v_max), HUSKY.v_max)
         w = min(max(w, -HUSKY.omega_max), HUSKY.omega_max)
         return np.array([v * math.cos(s[2]), v * math.sin(s[2]), w])
@@ -61,7 +62,7 @@ def _step(q, q_v):
     dt = PERIOD / SUBSTEPS
     commands = []
     for _ in range(SUBSTEPS):
-        commands.append(polar_control(*q, *q_v))
+        commands.append(polar_control(*(q + error), *q_v, gains))
         k1 = f(q)
         k2 = f(q + 0.5 * dt * k1)
         k3 = f(q + 0.5 * dt * k2)
@@ -88,6 +89,44 @@ def test_no_constraint_is_ever_violated(seed):
             assert margins.dsm(governor.params) > 0.0
             assert state.dsm == pytest.approx(margins.dsm(governor.params))
         q, step_commands = _step(q, state.q_v)
+        positions.append(q[:2])
+        commands.extend(step_commands)
+    positions, commands = np.array(positions), np.array(commands)
+    assert np.all(obstacles.clearance(positions, HUSKY.radius) > 0.0)
+    assert np.all(np.abs(commands) <= HUSKY.input_limits + 1e-9)
+    assert np.all((positions >= LO) & (positions <= HI))
+
+
+#: The noisy estimate: 2 cm / 0.02 rad sensor noise, the EKF's error (σ) about 1.5 cm,
+#: a correction (a jump of the error) in a fifth of the periods.
+NOISE_STD, HEADING_STD, JUMP_PROBABILITY = 0.015, 0.015, 0.2
+
+
+@pytest.mark.parametrize("seed", range(30))
+def test_no_constraint_is_violated_on_noisy_estimates(seed):
+    """The same scenes and adversarial goals, with governor and stabilizer acting on a
+    noisy estimate whose error jumps at random (as the intermittent EKF's does at its
+    corrections) and the terminal zone sized to that sensor: the true motion still
+    violates nothing, and q_v only moves where the prediction from the estimate is
+    safe."""
+    rng = np.random.default_rng(seed)
+    obstacles, start, goal = _scene(rng)
+    gains = StabilizerGains.for_sensor(0.02)
+    governor = ReferenceGovernor(HUSKY, LO, HI, gains=gains)
+    noise = np.random.default_rng(1000 + seed)
+    q, error = np.array(start, float), np.zeros(3)
+    state = governor.initial_state(q, obstacles, NOISE_STD)
+    positions, commands = [], []
+    for k in range(600):  # 15 s: most scenes end at rest, where the noise matters most
+        if noise.random() < JUMP_PROBABILITY:
+            error = noise.normal(0.0, [NOISE_STD, NOISE_STD, HEADING_STD])
+        estimate = q + error
+        previous = state
+        state = governor.update(state, estimate, goal, obstacles, NOISE_STD, k * PERIOD)
+        if state.q_v[:2] != previous.q_v[:2] and not state.braked:
+            margins = governor.safety.margins(estimate, state.q_v, obstacles, NOISE_STD)
+            assert margins.dsm(governor.params) > 0.0
+        q, step_commands = _step(q, state.q_v, error, gains)
         positions.append(q[:2])
         commands.extend(step_commands)
     positions, commands = np.array(positions), np.array(commands)

@@ -166,7 +166,7 @@ def test_robot_model_governor_mapping_sets_the_parameters(tmp_path):
         return _load_typed(None, RobotModel, text=text, source="r.yaml")
 
     husky, jackal = load_robot_model("husky_a200"), load_robot_model("jackal")
-    assert governor_parameters(husky) == GovernorParameters()
+    assert governor_parameters(husky) == GovernorParameters(model_margin=0.03)
     params = governor_parameters(jackal)
     assert (params.obstacle_margin, params.cancellation, params.kappa_u) == (0.01, 0.025, 2.0)
     assert params.kappa_p == GovernorParameters().kappa_p

@@ -44,6 +44,10 @@ class GovernorParameters:
     * ``kappa_p``, ``kappa_u``, ``kappa_o``: scaling of the margins in Δ_T (33).
     * ``std_factor``: the obstacle and position margins grow by this many standard
       deviations of the estimate's position.
+    * ``model_margin`` (m, ≥ 0): and by this robustness margin, for a base whose
+      velocity lags the command (not in the paper; 0 by default; see
+      :mod:`~drake_nav.governor.safety_margin` for the bound); δ + it must stay
+      below δ_m, so that a resting reference keeps a positive margin.
     * ``margin_cap``: margins above it are reported as the cap (they cannot set
       Δ_T, which κ_u Δu ≤ κ_u (1 − δ_u) v_max bounds anyway).
 
@@ -71,6 +75,7 @@ class GovernorParameters:
     kappa_u: float = 1.0
     kappa_o: float = 1.0
     std_factor: float = 3.0
+    model_margin: float = 0.0
     margin_cap: float = 2.0
     stuck_time: float = 10.0
     stuck_distance: float = 0.1
@@ -80,6 +85,8 @@ class GovernorParameters:
     def __post_init__(self):
         for field in dc.fields(self):
             value = getattr(self, field.name)
+            if field.name == "model_margin" and value == 0.0:
+                continue
             if not (math.isfinite(value) and value > 0):
                 raise InputError(f"must be a positive number, got {value}", field=field.name)
         if not self.obstacle_margin < self.cancellation < self.vortex < self.influence:
@@ -87,6 +94,9 @@ class GovernorParameters:
                 "need obstacle_margin < cancellation < vortex < influence (δ < δ_m < ε* < ε), "
                 f"got {self.obstacle_margin}, {self.cancellation}, {self.vortex}, "
                 f"{self.influence}", field="influence")
+        if not self.obstacle_margin + self.model_margin < self.cancellation:
+            raise InputError("need obstacle_margin + model_margin < cancellation",
+                             field="model_margin")
         if not (self.delta_p < 1 and self.delta_u < 1):
             raise InputError("delta_p and delta_u must be below 1", field="delta_p")
         if not self.alignment_cone < math.pi:

@@ -129,9 +129,11 @@ class ReferenceGovernor:
         x_v, y_v, theta_v = state.q_v
         if (state.resting and (x_v, y_v) != goal
                 and math.hypot(pose[0] - x_v, pose[1] - y_v) < self.gains.rho_stop):
-            # The robot turns in place, whatever p_v within ρ_stop: leave from where
-            # it is, not from a point beside it.
-            state = dc.replace(state, q_v=(float(pose[0]), float(pose[1]), theta_v))
+            # The robot is in the terminal zone, whatever p_v within ρ_stop: leave from
+            # where it is, not from a point beside it (if that is safe too).
+            snapped = (float(pose[0]), float(pose[1]), theta_v)
+            if self.safety.margins(pose, snapped, obstacles, position_std).dsm(p) > 0.0:
+                state = dc.replace(state, q_v=snapped)
         candidate, latches = self._candidate(state, goal, obstacles, position_std)
         step_scale, braked = state.step_scale, False
         # The full step, else the turn alone (the robot may not yet face the way

@@ -15,7 +15,17 @@ the prediction to its boundary:
   margin δ.
 
 The position and obstacle margins shrink by ``std_factor`` standard deviations of
-the estimate's position, so a poor estimate makes the robot slower, not unsafe.
+the estimate's position, so a poor estimate makes the robot slower, not unsafe, and
+by ``model_margin``, the robustness margin for a base whose velocity lags the
+command (the realistic plant, the real Husky): the prediction assumes v = u. With a
+first-order lag τ the velocity error e = u − v obeys ė = u̇ − e/τ, so |e| ≤ τ J for
+commands changing at most at J (m/s²; the polar law's u = k1 ρ cos α changes at
+|u̇| ≤ k1 |ρ̇| ≤ k1 · 2 v_lim while q_v moves at most at v_lim, and the acceleration
+limit is not reached while τ J ≤ τ a_max), and the position drifts from the
+prediction by ∫ e dt ≤ 2 τ |e|_max ≤ 2 τ² k1 · 2 v_lim: 2.9 cm for the Husky
+(τ = 0.1 s, v_lim = 0.9 m/s), within its ``model_margin`` of 0.03 m. The governor
+also re-predicts every period from the estimate of the lagged motion, so the drift
+never accumulates over more than one prediction.
 Δ_T = max(0, min(κ_p Δp, κ_u Δu, κ_o Δo)). Margins above ``margin_cap`` are
 reported as the cap; obstacles whose bounding box is farther than that from the
 prediction are not looked at.
@@ -178,7 +188,7 @@ class SafetyMargin:
 
     def _margins(self, xs, ys, max_v, max_w, radius, q_v, obstacles, std) -> Margins:
         p = self.params
-        extra = p.std_factor * std
+        extra = p.std_factor * std + p.model_margin
         cap = p.margin_cap
         xv, yv = float(q_v[0]), float(q_v[1])
         # Inputs, along the prediction and after it.

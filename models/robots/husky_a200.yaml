@@ -10,3 +10,7 @@ command_timeout: 0.25      # the Husky driver drops commands older than this (s)
 accel_max: 3.0             # (m/s^2), the realistic plant only
 alpha_max: 6.0             # (rad/s^2), the realistic plant only
 velocity_lag: 0.1          # time constant of the base's velocity response (s), assumed
+# The governor keeps the paper's parameters, plus a robustness margin for the base's
+# velocity lag (2 tau^2 k1 2 v_lim = 2.9 cm, drake_nav/governor/safety_margin.py).
+governor:
+  model_margin: 0.03       # (m)
