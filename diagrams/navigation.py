@@ -26,7 +26,9 @@ from pydrake.systems.primitives import ConstantValueSource, LogVectorOutput
 from diagrams.estimation import AddPoseEstimator
 from diagrams.station import MakeRobotStation
 from drake_nav.errors import InputError
+from drake_nav.estimation import scenario_sensor
 from drake_nav.geometry import ObstacleSet
+from drake_nav.governor.parameters import governor_parameters
 from drake_nav.planning import StraightLinePlanner, VeshpPlanner
 from drake_nav.scenario import Scenario
 from drake_nav.systems import (
@@ -35,6 +37,7 @@ from drake_nav.systems import (
     NmpcController,
     PlannerSystem,
     PolarStabilizer,
+    StabilizerGains,
     WaypointSelector,
 )
 from drake_nav.visualization.meshcat_drawer import MeshcatNavigationDrawer
@@ -60,6 +63,12 @@ PLANNERS = {
 CONTROL_PERIOD = 1 / 40  # s: the paper's 40 Hz governor; every discrete system runs at it
 
 
+def stabilizer_gains(scenario: Scenario) -> StabilizerGains:
+    """The stabilizer's gains, its terminal zone sized to the scenario's pose sensor;
+    the governor predicts the same law."""
+    return StabilizerGains.for_sensor(scenario_sensor(scenario).noise_xy_m)
+
+
 def _wire_pd(builder, scenario, pose, selector):
     """pd: the stabilizer tracks the waypoint itself, and the robot must reach it.
     Returns the port of the reference the stabilizer tracks."""
@@ -75,7 +84,8 @@ def _wire_erg(builder, scenario, pose, selector):
     Returns q_v's port."""
     governor = builder.AddNamedSystem("governor", ExplicitReferenceGovernor(
         scenario.robot_model, scenario.bounds.min, scenario.bounds.max,
-        period=CONTROL_PERIOD))
+        period=CONTROL_PERIOD, params=governor_parameters(scenario.robot_model),
+        gains=stabilizer_gains(scenario)))
     obstacles = builder.AddNamedSystem("obstacles", ConstantValueSource(
         AbstractValue.Make(ObstacleSet(scenario.obstacles))))
     builder.Connect(obstacles.get_output_port(), governor.GetInputPort("obstacles"))
@@ -187,7 +197,8 @@ def MakeNavigationDiagram(
         command, reference = wired
     else:
         reference = wired
-        stabilizer = builder.AddNamedSystem("stabilizer", PolarStabilizer())
+        stabilizer = builder.AddNamedSystem("stabilizer",
+                                            PolarStabilizer(stabilizer_gains(scenario)))
         builder.Connect(pose, stabilizer.GetInputPort("pose"))
         builder.Connect(reference, stabilizer.GetInputPort("reference"))
         command = stabilizer.GetOutputPort("command")

@@ -5,7 +5,6 @@ Every length is in metres, every angle in radians. Distances to obstacles are
 to the exact obstacle, so the same numbers hold for any robot size.
 """
 
-from __future__ import annotations
 
 import dataclasses as dc
 import math
@@ -45,12 +44,16 @@ class GovernorParameters:
     * ``kappa_p``, ``kappa_u``, ``kappa_o``: scaling of the margins in Δ_T (33).
     * ``std_factor``: the obstacle and position margins grow by this many standard
       deviations of the estimate's position.
+    * ``model_margin`` (m, ≥ 0): and by this robustness margin, for a base whose
+      velocity lags the command (not in the paper; 0 by default; see
+      :mod:`~drake_nav.governor.safety_margin` for the bound); δ + it must stay
+      below δ_m, so that a resting reference keeps a positive margin.
     * ``margin_cap``: margins above it are reported as the cap (they cannot set
       Δ_T, which κ_u Δu ≤ κ_u (1 − δ_u) v_max bounds anyway).
 
-    Status: ``stuck_time``: the governor reports ``stuck`` when q_v has moved less
-    than ``stuck_distance`` (and turned less than 0.2 rad) for this long (s) away from
-    the goal.
+    Status: the governor reports ``stuck`` away from the goal when p_v has stayed
+    within ``stuck_distance`` (m) of one point for ``stuck_time`` (s), or within
+    ``loop_radius`` (m) of one point for ``loop_time`` (s).
     """
 
     eta: float = 0.005
@@ -72,13 +75,18 @@ class GovernorParameters:
     kappa_u: float = 1.0
     kappa_o: float = 1.0
     std_factor: float = 3.0
+    model_margin: float = 0.0
     margin_cap: float = 2.0
-    stuck_time: float = 5.0
+    stuck_time: float = 10.0
     stuck_distance: float = 0.1
+    loop_radius: float = 2.0
+    loop_time: float = 30.0
 
     def __post_init__(self):
         for field in dc.fields(self):
             value = getattr(self, field.name)
+            if field.name == "model_margin" and value == 0.0:
+                continue
             if not (math.isfinite(value) and value > 0):
                 raise InputError(f"must be a positive number, got {value}", field=field.name)
         if not self.obstacle_margin < self.cancellation < self.vortex < self.influence:
@@ -86,9 +94,27 @@ class GovernorParameters:
                 "need obstacle_margin < cancellation < vortex < influence (δ < δ_m < ε* < ε), "
                 f"got {self.obstacle_margin}, {self.cancellation}, {self.vortex}, "
                 f"{self.influence}", field="influence")
+        if not self.obstacle_margin + self.model_margin < self.cancellation:
+            raise InputError("need obstacle_margin + model_margin < cancellation",
+                             field="model_margin")
         if not (self.delta_p < 1 and self.delta_u < 1):
             raise InputError("delta_p and delta_u must be below 1", field="delta_p")
         if not self.alignment_cone < math.pi:
             raise InputError("must be below π", field="alignment_cone")
         if self.step > self.horizon:
             raise InputError("the prediction step exceeds the horizon", field="step")
+
+
+def governor_parameters(robot) -> GovernorParameters:
+    """The parameters for a robot (:class:`~drake_nav.scenario.RobotModel`): the
+    defaults with the robot model file's ``governor:`` mapping applied, e.g.
+    ``governor: {kappa_u: 2.0, obstacle_margin: 0.01}``. Raises
+    :class:`~drake_nav.errors.InputError` naming the field for an unknown name or a
+    value the parameters reject."""
+    overrides = dict(getattr(robot, "governor", None) or {})
+    known = {field.name for field in dc.fields(GovernorParameters)}
+    for key in overrides:
+        if key not in known:
+            raise InputError(f"unknown governor parameter (known: {', '.join(sorted(known))})",
+                             field=key)
+    return dc.replace(GovernorParameters(), **{k: float(v) for k, v in overrides.items()})
