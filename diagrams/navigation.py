@@ -42,24 +42,36 @@ from drake_nav.systems import (
 )
 from drake_nav.visualization.meshcat_drawer import MeshcatNavigationDrawer
 
-#: VESHP paths keep this margin (m) beyond the robot radius from the modelled
-#: obstacles and the walls: the stabilizer does not follow the segments exactly (it
-#: curves as it turns at a waypoint), and with no margin veshp+pd grazed the inflated
-#: corners by ~1 mm on construction_site. A start or goal inside the margin (but
-#: clear of the robot radius) is joined to the free space by a short segment.
-VESHP_CLEARANCE = 0.05
-
-
-def _veshp_planner(scenario):
-    return VeshpPlanner.from_scenario(scenario, clearance=VESHP_CLEARANCE,
-                                      snap=VESHP_CLEARANCE)
-
-
-#: Planner factories: scenario -> object with ``plan(start_xy, goal_xy) -> Path``.
+#: Planner factories: (scenario, clearance) -> an object with
+#: ``plan(start_xy, goal_xy) -> Path``. ``clearance`` (m) is kept beyond the robot
+#: radius from the modelled obstacles and the walls (:func:`waypoint_clearance`); a
+#: start or goal inside that margin (but clear of the robot radius) is joined to the
+#: free space by a short segment.
 PLANNERS = {
-    "direct": lambda scenario: StraightLinePlanner(),
-    "veshp": _veshp_planner,
+    "direct": lambda scenario, clearance: StraightLinePlanner(),
+    "veshp": lambda scenario, clearance: VeshpPlanner.from_scenario(
+        scenario, clearance=clearance, snap=clearance),
 }
+#: pd: the stabilizer does not follow the segments exactly (it curves as it turns at a
+#: waypoint); with no margin veshp+pd grazed the inflated corners of construction_site
+#: by ~1 mm, with 5 cm it keeps 5 cm.
+PD_CLEARANCE = 0.05
+#: nmpc keeps R + 2 cm + 4.5 cm from every obstacle (drake_nav.nmpc).
+NMPC_CLEARANCE = 0.07
+
+
+def waypoint_clearance(scenario: Scenario, controller: str) -> float:
+    """How close (m, beyond the robot radius) the controller can bring the robot (or,
+    for erg, the applied reference q_v) to an obstacle: the planner keeps its waypoints
+    that far, so the waypoint selector can reach every waypoint. The governor's field
+    keeps q_v at least its cancellation clearance δ_m (plus its robustness margin)
+    from every obstacle; a waypoint closer than that would never be reached."""
+    if controller == "erg":
+        parameters = governor_parameters(scenario.robot_model)
+        return parameters.cancellation + 0.01
+    return {"pd": PD_CLEARANCE, "nmpc": NMPC_CLEARANCE}[controller]
+
+
 CONTROL_PERIOD = 1 / 40  # s: the paper's 40 Hz governor; every discrete system runs at it
 
 
@@ -179,7 +191,9 @@ def MakeNavigationDiagram(
         GoalSequencer(scenario.goals, 0.5 * scenario.goal_tolerance, CONTROL_PERIOD),
     )
     planner = builder.AddNamedSystem(
-        "planner", PlannerSystem(PLANNERS[planner_name](scenario), CONTROL_PERIOD)
+        "planner", PlannerSystem(
+            PLANNERS[planner_name](scenario, waypoint_clearance(scenario, controller)),
+            CONTROL_PERIOD)
     )
     selector = builder.AddNamedSystem(
         "waypoint_selector", WaypointSelector(scenario.goal_tolerance, CONTROL_PERIOD)

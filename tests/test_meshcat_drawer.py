@@ -63,7 +63,7 @@ def test_inflated_outlines_grow_by_the_robot_radius(site, meshcat):
     scenario, _, _ = site
     radius = scenario.robot_model.radius
     bucket = mesh_vertices(meshcat, f"{P}/inflated/unmodelled/0/outline_0")
-    distance = np.linalg.norm(bucket[:, :2] - [-1.75, 0.9], axis=1)
+    distance = np.linalg.norm(bucket[:, :2] - [-1.5, 0.8], axis=1)
     assert distance.min() >= 0.3 + radius - 1e-5  # outside the exact grown circle
     assert distance.max() <= (0.3 + radius) * 1.01
     assert color(meshcat, f"{P}/inflated/unmodelled/0/fill") == rgb_bytes(style.UNMODELLED)

@@ -65,7 +65,7 @@ class _Detour:
 
 
 def test_nmpc_reaches_every_goal_along_a_planned_path(monkeypatch):
-    monkeypatch.setitem(navigation.PLANNERS, "detour", lambda scenario: _Detour())
+    monkeypatch.setitem(navigation.PLANNERS, "detour", lambda scenario, clearance: _Detour())
     monkeypatch.setattr(navigation, "METHODS", (*navigation.METHODS, "detour+nmpc"))
     result = simulate(load_scenario("lab_single_cube"), "detour+nmpc", time_limit=20.0)
     _assert_safe_and_within_limits(result)

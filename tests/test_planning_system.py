@@ -6,7 +6,7 @@ import pytest
 from pydrake.systems.analysis import Simulator
 
 from diagrams import METHODS, MakeNavigationDiagram
-from diagrams.navigation import VESHP_CLEARANCE
+from diagrams.navigation import PD_CLEARANCE
 from drake_nav.planning import VeshpPlanner
 from drake_nav.scenario import load_scenario
 from drake_nav.simulation import simulate
@@ -52,11 +52,11 @@ def test_goal_request_port_replaces_the_goal_sequence():
 
 def test_veshp_pd_on_the_construction_site_is_collision_free():
     """The paper's Table 1 pattern without the unmodelled obstacle: the planned path
-    keeps VESHP_CLEARANCE, and the PD robot stays within a few mm of it."""
+    keeps PD_CLEARANCE, and the PD robot stays within a few mm of it."""
     summary = simulate(load_scenario("construction_site"), "veshp+pd",
                        include_unmodelled=False).summary
     assert summary["reached_goal"] and not summary["collision"]
-    assert summary["min_clearance_m"] > VESHP_CLEARANCE - 0.01
+    assert summary["min_clearance_m"] > PD_CLEARANCE - 0.01
     assert 21.5 < summary["planned_length_m"] < 22.2
     assert summary["path_length_m"] == pytest.approx(summary["planned_length_m"], rel=0.02)
 
