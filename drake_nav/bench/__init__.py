@@ -9,10 +9,8 @@ report ratios as well as times, since the machine may be shared.
 import importlib
 
 #: subject name -> module name in this package.
-SUBJECTS: dict[str, str] = {
-    "barn": "barn", "erg": "erg", "nmpc": "nmpc", "planner": "planner",
-    "table1": "table1", "viz": "viz",
-}
+SUBJECTS: dict[str, str] = {name: name for name in (
+    "barn", "erg", "montecarlo", "nmpc", "planner", "table1", "viz")}
 
 
 def load(subject: str):

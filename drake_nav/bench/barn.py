@@ -7,21 +7,17 @@ touches a cylinder (collision) or at the timeout. This is a kinematic simulation
 worlds and the rules are the challenge's, the physics (Gazebo's) are not.
 """
 
-import os
-from concurrent.futures import ProcessPoolExecutor, as_completed
-from multiprocessing import get_context
-
 import numpy as np
-from tqdm import tqdm
 
 from drake_nav.barn import barn_metric, load_barn_worlds
+from drake_nav.bench.parallel import check_jobs, default_jobs, map_parallel
 from drake_nav.errors import InputError
 
 
 def add_arguments(parser) -> None:
     parser.add_argument("--worlds", required=True, help="a BARN worlds file (SPEC §11)")
     parser.add_argument("--method", default="veshp+erg")
-    parser.add_argument("--jobs", type=int, default=os.cpu_count() or 1,
+    parser.add_argument("--jobs", type=int, default=default_jobs(),
                         help="worlds simulated at once (default: one per core)")
     parser.add_argument("--limit", type=int, default=None, help="only the first N worlds")
 
@@ -32,17 +28,12 @@ def run(args) -> dict:
     if args.method not in METHODS:
         raise InputError(f"unknown method {args.method!r} (choose from {', '.join(METHODS)})",
                          field="--method")
-    if args.jobs < 1 or (args.limit is not None and args.limit < 1):
-        raise InputError("must be at least 1", field="--jobs" if args.jobs < 1 else "--limit")
+    check_jobs(args.jobs)
+    if args.limit is not None and args.limit < 1:
+        raise InputError(f"must be at least 1, got {args.limit}", field="--limit")
     _, worlds = load_barn_worlds(args.worlds)
-    worlds = worlds[:args.limit]
-    rows = []
-    with ProcessPoolExecutor(args.jobs, mp_context=get_context("spawn")) as pool:
-        futures = [pool.submit(run_world, world, args.method) for world in worlds]
-        for future in tqdm(as_completed(futures), total=len(futures), desc="barn",
-                           disable=None):
-            rows.append(future.result())
-    rows.sort(key=lambda row: row["index"])
+    rows = map_parallel(run_world, [(w, args.method) for w in worlds[:args.limit]],
+                        args.jobs, "barn")
     return {"method": args.method, **summarise(rows), "worlds": rows}
 
 

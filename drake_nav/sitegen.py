@@ -1,0 +1,150 @@
+"""Random construction sites for Monte Carlo campaigns (issue 9), seeded.
+
+A site is a 20 × 20 m yard with the clutter of a building site: long walls (some with
+a doorway), shipping containers, pallets and columns, all modelled; a start and a goal
+at least 8 m apart with an admissible path between them; and one unmodelled cylinder (a
+concrete bucket) dropped onto that path, placed so that the goal stays reachable around
+it. The same seed gives the same site.
+"""
+
+import dataclasses as dc
+import math
+
+import numpy as np
+import shapely
+
+from drake_nav.errors import DrakeNavError
+from drake_nav.geometry import ObstacleSet
+from drake_nav.planning import PlanningError, VeshpPlanner
+from drake_nav.scenario import (
+    Bounds,
+    Cylinder,
+    Obstacle,
+    RobotChoice,
+    Scenario,
+    SensorConfig,
+    validate_scenario,
+)
+
+HALF_SIZE = 10.0  # m: the yard is [-10, 10]²
+CONTAINER = (6.06, 2.44)  # m: a 20 ft container
+PALLET = (1.2, 1.0)  # m
+MIN_START_GOAL = 8.0  # m
+#: Sparse, noisy poses: half of the 60 Hz camera's samples are lost.
+SENSOR = SensorConfig(rate_hz=60.0, arrival_probability=0.5, noise_xy_m=0.02,
+                      noise_theta_rad=0.02)
+
+
+class SiteGenerationError(DrakeNavError):
+    """No admissible site was found for a seed within the allowed attempts."""
+
+
+def random_construction_site(seed: int, *, robot: str = "husky_a200",
+                             clearance: float = 0.2, attempts: int = 200) -> Scenario:
+    """A random site (see the module docstring). ``clearance`` (m, beyond the robot's
+    radius) is kept by the start, the goal and the bucket from everything else, and by
+    the path that proves the goal reachable."""
+    rng = np.random.default_rng(seed)
+    for _ in range(attempts):
+        scenario = _attempt(rng, seed, robot, clearance)
+        if scenario is not None:
+            validate_scenario(scenario, source=f"random site {seed}")
+            return scenario
+    raise SiteGenerationError(f"no admissible site for seed {seed} in {attempts} attempts")
+
+
+def _attempt(rng, seed, robot_name, clearance):
+    obstacles = _clutter(rng)
+    base = Scenario(name=f"site_{seed}", robot=RobotChoice(model=robot_name),
+                    bounds=Bounds([-HALF_SIZE] * 2, [HALF_SIZE] * 2), start=[0.0, 0.0, 0.0],
+                    goals=[[0.0, 0.0]], obstacles=obstacles, sensor=dc.replace(SENSOR),
+                    time_limit=240.0)
+    radius = base.robot_model.radius
+    keep = radius + clearance
+    start, goal = _free_point(rng, obstacles, keep), _free_point(rng, obstacles, keep)
+    if start is None or goal is None or math.dist(start, goal) < MIN_START_GOAL:
+        return None
+    try:
+        path = VeshpPlanner.from_scenario(base, clearance).plan(start, goal)
+    except PlanningError:
+        return None
+    bucket = _bucket_on(rng, path, obstacles, start, goal, keep)
+    if bucket is None:
+        return None
+    scenario = dc.replace(base, start=[*start, float(rng.uniform(-math.pi, math.pi))],
+                          goals=[list(goal)], obstacles=obstacles + [bucket])
+    # The goal must stay reachable with the bucket in the way.
+    try:
+        VeshpPlanner.from_obstacles(scenario.obstacles, base.bounds.min, base.bounds.max,
+                                    radius + clearance).plan(start, goal)
+    except PlanningError:
+        return None
+    return scenario
+
+
+def _clutter(rng) -> list:
+    obstacles = []
+    for k in range(rng.integers(1, 4)):
+        obstacles += _wall(rng, k)
+    for k in range(rng.integers(1, 4)):
+        obstacles.append(_box(rng, CONTAINER, f"container_{k}"))
+    for k in range(rng.integers(3, 9)):
+        obstacles.append(_box(rng, PALLET, f"pallets_{k}"))
+    for k in range(rng.integers(0, 4)):
+        center = rng.uniform(-8.5, 8.5, 2)
+        obstacles.append(Obstacle(cylinder=Cylinder(center.tolist(), float(rng.uniform(0.2, 0.4))),
+                                  name=f"column_{k}"))
+    return obstacles
+
+
+def _wall(rng, k) -> list:
+    """A 0.2-0.3 m thick wall, 5-12 m long, axis-aligned, maybe with a 1.8-2.5 m door."""
+    length, thickness = rng.uniform(5.0, 12.0), rng.uniform(0.2, 0.3)
+    center = rng.uniform(-6.0, 6.0, 2)
+    along = np.array([1.0, 0.0]) if rng.random() < 0.5 else np.array([0.0, 1.0])
+    pieces = [(-length / 2, length / 2)]
+    if rng.random() < 0.5:
+        door = rng.uniform(-length / 4, length / 4)
+        width = rng.uniform(1.8, 2.5)
+        pieces = [(-length / 2, door - width / 2), (door + width / 2, length / 2)]
+    walls = []
+    for j, (a, b) in enumerate(pieces):
+        mid = center + along * (a + b) / 2
+        size = (b - a, thickness) if along[0] else (thickness, b - a)
+        walls.append(_rectangle(mid, size, 0.0, f"wall_{k}_{j}"))
+    return walls
+
+
+def _box(rng, size, name) -> Obstacle:
+    return _rectangle(rng.uniform(-8.5, 8.5, 2), size, rng.uniform(0, math.pi), name)
+
+
+def _rectangle(center, size, angle, name) -> Obstacle:
+    half = np.array(size) / 2
+    corners = np.array([[-1, -1], [1, -1], [1, 1], [-1, 1]]) * half
+    c, s = math.cos(angle), math.sin(angle)
+    vertices = corners @ np.array([[c, s], [-s, c]]) + center
+    return Obstacle(polygon=np.round(vertices, 4).tolist(), name=name)
+
+
+def _free_point(rng, obstacles, keep, tries=200):
+    """A point at least ``keep`` from every obstacle and 1.5 m inside the yard."""
+    obstacle_set = ObstacleSet(obstacles)
+    points = rng.uniform(-HALF_SIZE + 1.5, HALF_SIZE - 1.5, (tries, 2))
+    free = np.flatnonzero(obstacle_set.clearance(points, keep) > 0)
+    return points[free[0]].tolist() if free.size else None
+
+
+def _bucket_on(rng, path, obstacles, start, goal, keep):
+    """The unmodelled bucket, centred on the path between 30 % and 70 % of its length,
+    clear of the start, the goal and the modelled obstacles."""
+    line = shapely.LineString(path.waypoints)
+    radius = float(rng.uniform(0.25, 0.4))
+    for _ in range(20):
+        center = np.array(line.interpolate(rng.uniform(0.3, 0.7), normalized=True).coords[0])
+        far_from_ends = min(math.dist(center, start), math.dist(center, goal)) > keep + radius
+        clear = ObstacleSet(obstacles).clearance([center], radius + 0.05)[0] > 0
+        if far_from_ends and clear:
+            return Obstacle(cylinder=Cylinder(center.tolist(), radius), modelled=False,
+                            name="bucket")
+    return None

@@ -1,0 +1,52 @@
+"""Random construction sites: seeded, valid, and solvable around the bucket."""
+
+import math
+
+import numpy as np
+import pytest
+import shapely
+
+from drake_nav.geometry import ObstacleSet
+from drake_nav.planning import VeshpPlanner
+from drake_nav.sitegen import MIN_START_GOAL, random_construction_site
+
+
+@pytest.fixture(scope="module")
+def sites():
+    return [random_construction_site(seed) for seed in range(6)]
+
+
+def test_the_same_seed_gives_the_same_site(sites):
+    assert random_construction_site(3) == sites[3]
+    assert sites[0] != sites[1]
+
+
+def test_sites_are_cluttered_and_have_one_unmodelled_bucket(sites):
+    for site in sites:
+        unmodelled = [o for o in site.obstacles if not o.modelled]
+        assert len(unmodelled) == 1 and unmodelled[0].cylinder is not None
+        names = {o.name.split("_")[0] for o in site.modelled_obstacles}
+        assert {"wall", "container", "pallets"} <= names
+        assert site.sensor.arrival_probability == 0.5
+
+
+def test_start_and_goal_are_apart_clear_and_connected(sites):
+    for site in sites:
+        start, goal = site.start[:2], site.goals[0]
+        assert math.dist(start, goal) >= MIN_START_GOAL
+        radius = site.robot_model.radius
+        assert (ObstacleSet(site.obstacles).clearance([start, goal], radius) > 0).all()
+        # Reachable around the bucket too (as if it were known).
+        path = VeshpPlanner.from_obstacles(site.obstacles, site.bounds.min, site.bounds.max,
+                                           radius).plan(start, goal)
+        assert path.length >= math.dist(start, goal) - 1e-9
+
+
+def test_the_bucket_blocks_the_planners_path(sites):
+    for site in sites:
+        (bucket,) = [o for o in site.obstacles if not o.modelled]
+        path = VeshpPlanner.from_scenario(site, 0.2).plan(site.start[:2], site.goals[0])
+        distance = shapely.LineString(path.waypoints).distance(
+            shapely.Point(bucket.cylinder.center))
+        assert distance < 1e-6  # centred on the path: the planner drives into it
+        assert np.all(np.isfinite(path.waypoints))
