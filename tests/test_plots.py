@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 
 from drake_nav.scenario import load_scenario
-from drake_nav.simulation import SimulationResult, simulate
+from drake_nav.simulation import simulate
 from drake_nav.visualization import style
 from drake_nav.visualization.plots import (
     MARGIN_LABELS, margins_figure, position_figure, trajectory_figure, write_plots)
