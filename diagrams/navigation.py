@@ -28,7 +28,8 @@ from diagrams.station import MakeRobotStation
 from drake_nav.errors import InputError
 from drake_nav.geometry import ObstacleSet
 from drake_nav.planning import StraightLinePlanner
-from drake_nav.scenario import Scenario
+from drake_nav.options import check_nonnegative
+from drake_nav.scenario import Scenario, validate_scenario
 from drake_nav.systems import (
     ExplicitReferenceGovernor,
     GoalSequencer,
@@ -132,7 +133,9 @@ def MakeNavigationDiagram(
     (see MakeRobotStation). With a ``meshcat`` (pydrake.geometry.Meshcat), a
     ``meshcat_drawer``
     (:class:`~drake_nav.visualization.meshcat_drawer.MeshcatNavigationDrawer`) shows
-    the run."""
+    the run. The scenario and the options are checked first (typed InputErrors)."""
+    validate_scenario(scenario, source=getattr(scenario, "name", "") or "<scenario>")
+    check_nonnegative(log_period, "log_period")
     planner_name, controller = parse_method(method)
     builder = DiagramBuilder()
     station = builder.AddNamedSystem("station", MakeRobotStation(

@@ -24,6 +24,7 @@ from pydrake.systems.framework import Diagram, DiagramBuilder
 
 from drake_nav.estimation import PoseSensor, scenario_sensor
 from drake_nav.hardware import HuskyLcmBridge
+from drake_nav.options import check_choice
 from drake_nav.scenario import Scenario
 from drake_nav.systems import LaggedUnicyclePlant, UnicyclePlant
 
@@ -43,6 +44,7 @@ def MakeRobotStation(
     """The simulated robot (``hardware=False``, with the ``plant`` model of PLANTS and a
     pose sensor seeded by ``seed``) or the robot over LCM (``hardware=True``, on
     ``lcm``, a ``DrakeLcmInterface``; default: a ``DrakeLcm`` on LCM's default URL)."""
+    check_choice(plant, PLANTS, "plant")
     if hardware:
         return HuskyLcmBridge(scenario.robot_model, lcm if lcm is not None else DrakeLcm(),
                               initial_pose=scenario.start)

@@ -10,13 +10,16 @@ LCM's default ttl=0 never leaves the machine):
     rosrun <your_pkg> husky_lcm_relay.py _lcm_url:='udpm://239.255.76.67:7667?ttl=1'
 
 HUSKY_COMMAND (husky_command_t) -> geometry_msgs/Twist on ~cmd_vel_topic (linear.x = v,
-angular.z = omega); commands older than 0.25 s are dropped, and the Husky's velocity
-controller stops the robot by itself when commands stop (its cmd_vel_timeout, 0.25 s).
+angular.z = omega); commands older than 0.25 s and undecodable bytes are dropped, and the
+Husky's velocity controller stops the robot by itself when commands stop (its
+cmd_vel_timeout, 0.25 s); a command with a NaN or infinite velocity stops the robot at once.
 ~pose_topic (nav_msgs/Odometry, e.g. robot_localization's /odometry/filtered) ->
 HUSKY_POSE (husky_pose_t): x, y, yaw, the [x, y, yaw] block of the 6x6 covariance, the
 header stamp as utime (Unix µs: keep both clocks synchronised, e.g. with chrony).
 """
 
+import math
+import struct
 import threading
 
 import lcm
@@ -37,7 +40,13 @@ def main():
                                 queue_size=1)
 
     def on_command(channel, data):
-        command = husky_command_t.decode(data)
+        try:
+            command = husky_command_t.decode(data)
+        except (ValueError, struct.error):
+            return  # not a command: ignore it (an exception would end the LCM thread)
+        if not (math.isfinite(command.v) and math.isfinite(command.omega)):
+            twist_out.publish(Twist())  # a broken command: stop now
+            return
         if abs(rospy.Time.now().to_sec() - command.utime * 1e-6) > COMMAND_TIMEOUT:
             return  # stale (or clocks apart): let the controller's timeout stop the robot
         twist = Twist()

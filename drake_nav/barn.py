@@ -47,20 +47,32 @@ def load_barn_worlds(path) -> tuple[BarnRules, list[BarnWorld]]:
     """Reads a BARN worlds file; every problem is an InputError naming the field."""
     path = Path(path)
     source = str(path)
+    if path.is_dir():
+        raise InputError("is a directory, not a file", source=source)
     try:
-        data = json.loads(path.read_text())
+        data = json.loads(path.read_bytes())
     except FileNotFoundError:
         raise InputError("file not found", source=source) from None
-    except (OSError, UnicodeDecodeError, json.JSONDecodeError) as error:
-        raise InputError(f"not a JSON file ({error})", source=source) from None
+    except OSError as error:
+        raise InputError(f"cannot be read ({error.strerror})", source=source) from None
+    except (UnicodeDecodeError, json.JSONDecodeError, RecursionError) as error:
+        raise InputError(f"not a JSON file ({error})"[:200], source=source) from None
     if not isinstance(data, dict) or not isinstance(data.get("worlds"), list):
         raise InputError("expected an object with a 'worlds' list", source=source)
+    if not data["worlds"]:
+        raise InputError("the list is empty", source=source, field="worlds")
     rules = BarnRules(
         success_radius=_positive(data, "success_radius_m", source, ""),
         timeout=_positive(data, "timeout_s", source, ""),
     )
-    worlds = [_world(entry, rules, source, f"worlds[{i}]")
-              for i, entry in enumerate(data["worlds"])]
+    worlds, seen = [], {}
+    for i, entry in enumerate(data["worlds"]):
+        world = _world(entry, rules, source, f"worlds[{i}]")
+        if world.index in seen:
+            raise InputError(f"index {world.index} repeats worlds[{seen[world.index]}]",
+                             source=source, field=f"worlds[{i}].index")
+        seen[world.index] = i
+        worlds.append(world)
     return rules, worlds
 
 
@@ -80,7 +92,7 @@ def _world(entry, rules: BarnRules, source: str, field: str) -> BarnWorld:
     start = _numbers(entry, "start", 3, source, field)
     goal = _numbers(entry, "goal", 2, source, field)
     index = entry.get("index")
-    if not isinstance(index, int):
+    if isinstance(index, bool) or not isinstance(index, int):
         raise InputError("expected an integer", source=source, field=f"{field}.index")
     scenario = Scenario(
         name=f"barn_{index}",
@@ -98,19 +110,20 @@ def _world(entry, rules: BarnRules, source: str, field: str) -> BarnWorld:
 
 def _positive(entry: dict, key: str, source: str, field: str) -> float:
     value = entry.get(key)
-    if isinstance(value, bool) or not isinstance(value, (int, float)) or not (
-            math.isfinite(value) and value > 0):
+    if not (_is_number(value) and value > 0):
         raise InputError(f"must be a positive number, got {value!r}", source=source,
                          field=f"{field}.{key}" if field else key)
     return float(value)
 
 
+def _is_number(value) -> bool:
+    return (isinstance(value, (int, float)) and not isinstance(value, bool)
+            and math.isfinite(value))
+
+
 def _numbers(entry: dict, key: str, size: int, source: str, field: str) -> list[float]:
     value = entry.get(key)
-    ok = isinstance(value, list) and len(value) == size and all(
-        isinstance(v, (int, float)) and not isinstance(v, bool) and math.isfinite(v)
-        for v in value)
-    if not ok:
+    if not (isinstance(value, list) and len(value) == size and all(map(_is_number, value))):
         raise InputError(f"expected {size} finite numbers, got {value!r}"[:120], source=source,
                          field=f"{field}.{key}")
     return [float(v) for v in value]
@@ -118,11 +131,8 @@ def _numbers(entry: dict, key: str, size: int, source: str, field: str) -> list[
 
 def _points(entry: dict, key: str, source: str, field: str) -> np.ndarray:
     value = entry.get(key)
-    try:
-        points = np.array(value, dtype=float)
-    except (TypeError, ValueError):
-        points = np.empty(0)
-    if points.ndim != 2 or points.shape[1] != 2 or not np.isfinite(points).all():
+    if not (isinstance(value, list) and all(
+            isinstance(p, list) and len(p) == 2 and all(map(_is_number, p)) for p in value)):
         raise InputError("expected a list of finite [x, y] pairs", source=source,
                          field=f"{field}.{key}")
-    return points
+    return np.array(value, dtype=float).reshape(-1, 2)

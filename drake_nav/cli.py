@@ -14,6 +14,7 @@ import sys
 import traceback
 from pathlib import Path
 
+from drake_nav import options
 from drake_nav.errors import InputError
 
 #: The URL schemes LCM understands (a bad one only prints an error inside LCM).
@@ -60,18 +61,19 @@ def _add_simulate(commands) -> None:
     p.add_argument("--plant", default="kinematic", choices=("kinematic", "realistic"),
                    help="the simulated base: eq. (7), or with velocity lag and "
                         "acceleration limits")
-    p.add_argument("--seed", type=int, default=0,
+    p.add_argument("--seed", type=options.argument(options.check_seed, int), default=0,
                    help="seed of the simulated pose sensor's noise and drops (default 0)")
-    p.add_argument("--time-limit", type=float, default=None,
+    p.add_argument("--time-limit", type=options.argument(options.check_seconds), default=None,
                    help="simulated seconds before giving up (default: the scenario's)")
     p.add_argument("--via-lcm", action="store_true",
                    help="run the hardware diagram against the fake Husky over LCM memq://")
     p.add_argument("--meshcat", action="store_true",
                    help="show the run live in Meshcat, in real time (prints the URL)")
-    p.add_argument("--html", type=Path, default=None,
+    p.add_argument("--html", type=_output_file("--html"), default=None,
                    help="write a replay of the run here (one HTML file, no server needed)")
-    p.add_argument("--plots", type=Path, default=None, help="write the paper's figures here")
-    p.add_argument("--json", type=Path, default=None,
+    p.add_argument("--plots", type=options.argument(options.check_output_dir, Path),
+                   default=None, help="write the paper's figures here")
+    p.add_argument("--json", type=_output_file("--json"), default=None,
                    help="write the result here (default: print it)")
     p.add_argument("--require-success", action="store_true",
                    help="exit 1 unless every goal is reached with no violated constraint")
@@ -84,9 +86,6 @@ def _simulate(args) -> int:
     from drake_nav.visualization import meshcat_view
 
     scenario = load_scenario(args.scenario)
-    _check_positive(args.time_limit, "--time-limit")
-    if args.seed < 0:
-        raise InputError(f"must not be negative, got {args.seed}", field="--seed")
     meshcat = None
     if args.meshcat or args.html is not None:
         meshcat = meshcat_view.open_view(interactive=args.meshcat)
@@ -110,9 +109,8 @@ def _simulate(args) -> int:
     return 1 if args.require_success and not success else 0
 
 
-def _check_positive(value: float | None, option: str) -> None:
-    if value is not None and not value > 0:
-        raise InputError(f"must be positive, got {value}", field=option)
+def _output_file(option: str):
+    return options.argument(lambda path: options.check_output_file(path, option), Path)
 
 
 def _add_hardware(commands) -> None:
@@ -124,32 +122,28 @@ def _add_hardware(commands) -> None:
     p.add_argument("--lcm-url", default="",
                    help="LCM URL shared with the robot (default: LCM's default URL, or "
                         "$LCM_DEFAULT_URL)")
-    p.add_argument("--time-limit", type=float, default=None,
+    p.add_argument("--time-limit", type=options.argument(options.check_seconds), default=None,
                    help="seconds before stopping (default: the scenario's)")
-    p.add_argument("--first-pose-timeout", type=float, default=10.0,
-                   help="seconds to wait for the robot's first pose")
+    p.add_argument("--first-pose-timeout", type=options.argument(options.check_seconds),
+                   default=10.0, help="seconds to wait for the robot's first pose")
     p.add_argument("--fake-husky", action="store_true",
                    help="drive the fake Husky in this process instead of a robot (a dry run)")
-    p.add_argument("--json", type=Path, default=None,
+    p.add_argument("--json", type=_output_file("--json"), default=None,
                    help="write the summary here (default: print it)")
     p.set_defaults(run=_hardware)
 
 
 def _hardware(args) -> int:
-    from pydrake.lcm import DrakeLcm
-
-    from drake_nav.hardware.runner import run_hardware
+    from drake_nav.hardware.runner import open_lcm, run_hardware
     from drake_nav.scenario import load_scenario
 
     scenario = load_scenario(args.scenario)
-    _check_positive(args.time_limit, "--time-limit")
-    _check_positive(args.first_pose_timeout, "--first-pose-timeout")
     provider = args.lcm_url.partition("://")[0]
     if args.lcm_url and provider not in LCM_PROVIDERS:
         raise InputError(f"unknown LCM provider {provider!r} in {args.lcm_url!r} (expected "
                          f"{', '.join(p + '://...' for p in LCM_PROVIDERS)})", field="--lcm-url")
     summary = run_hardware(
-        scenario, args.method, lcm=DrakeLcm(args.lcm_url), fake_husky=args.fake_husky,
+        scenario, args.method, lcm=open_lcm(args.lcm_url), fake_husky=args.fake_husky,
         time_limit=args.time_limit, first_pose_timeout=args.first_pose_timeout,
     )
     _write_json(summary, args.json)
@@ -166,7 +160,8 @@ def _add_bench(commands) -> None:
     for name in bench.SUBJECTS:
         sub = subjects.add_parser(name, help=bench.load(name).__doc__.splitlines()[0])
         bench.load(name).add_arguments(sub)
-        sub.add_argument("--json", type=Path, default=None, help="write the result here")
+        sub.add_argument("--json", type=_output_file("--json"), default=None,
+                         help="write the result here")
         sub.set_defaults(run=lambda args: _write_json(bench.load(args.subject).run(args),
                                                      args.json) or 0)
 
@@ -176,8 +171,7 @@ def _write_json(data: dict, path: Path | None) -> None:
     if path is None:
         print(text)
         return
-    path.parent.mkdir(parents=True, exist_ok=True)
-    path.write_text(text + "\n")
+    options.write_text_atomically(path, text + "\n")
     print(f"wrote {path}")
 
 

@@ -15,14 +15,30 @@ Decisions where SPEC §9 is silent:
   reached, and ``time_limit`` (s, default 120) ends a simulation that has not
   finished; both are optional.
 * The start and every goal must leave room for the robot: a point inside an
-  obstacle, or one where the robot's disk would overlap an obstacle, is rejected
-  (a run could not start there without a collision, or end there without one).
+  obstacle, or one where the robot's disk would overlap an obstacle or cross the
+  bounds, is rejected (a run could not start there without a collision, or end there
+  without one).
+* Every goal must be reachable from the start on the map, as the planner sees it:
+  start and goals lie in one connected component of the free space of the modelled
+  obstacles inflated by the robot's radius (touching or overlapping obstacles merge,
+  so obstacles that touch around a goal enclose it). Unmodelled obstacles are left
+  out: they are surprises, and one that blocks the way is the governor's to stop at.
+* Numbers: YAML 1.2 floats (``1e3`` is a number, as for Drake's own parser); every
+  number finite and at most :data:`MAX_MAGNITUDE` in magnitude (1e8 m is beyond any
+  site on Earth, UTM coordinates included); ``time_limit`` at most
+  :data:`MAX_TIME_LIMIT` (a simulated day) and ``sensor.rate_hz`` at most
+  :data:`MAX_RATE_HZ`, so that no file can make a run last forever. A polygon lists
+  each vertex once (the ring closes by itself).
+* Robot-model files: every value positive, ``radius`` at least the footprint's
+  circumscribed radius (5 mm tolerance), ``command_timeout`` at least
+  :data:`MIN_COMMAND_TIMEOUT`. Their errors name the robot-model file.
 """
 
 
 import dataclasses as dc
 import functools
 import math
+import os
 import re
 import types
 import typing
@@ -38,6 +54,17 @@ from drake_nav.errors import ScenarioError
 from drake_nav.geometry import ObstacleSet
 
 ROBOTS_DIR = MODELS_DIR / "robots"
+#: The largest magnitude of any number in a scenario or robot-model file.
+MAX_MAGNITUDE = 1e8
+#: The longest ``time_limit`` (s): a simulated day.
+MAX_TIME_LIMIT = 86_400.0
+#: The fastest pose sensor (Hz) a simulation steps through.
+MAX_RATE_HZ = 1000.0
+#: The shortest robot ``command_timeout`` (s): two 40 Hz control periods, so that the
+#: hardware bridge's watchdog can release between two poses.
+MIN_COMMAND_TIMEOUT = 0.05
+#: Scenario files larger than this (bytes) are refused unread.
+MAX_FILE_SIZE = 16 * 2**20
 
 
 @dc.dataclass
@@ -183,6 +210,9 @@ def load_scenario(name_or_path: str | Path) -> Scenario:
 
 def scenario_from_yaml(text: str, source: str = "<string>") -> Scenario:
     """Loads and checks a scenario from YAML text (``source`` names it in errors)."""
+    if not isinstance(text, str):
+        raise ScenarioError(f"expected YAML text (a str), got {type(text).__name__}",
+                            source=source)
     scenario = _load_typed(None, Scenario, text=text, source=source)
     validate_scenario(scenario, source=source)
     return scenario
@@ -190,7 +220,10 @@ def scenario_from_yaml(text: str, source: str = "<string>") -> Scenario:
 
 def scenario_path(name_or_path: str | Path) -> Path:
     """``models/NAME.yaml`` for a bare name, else the path itself."""
-    text = str(name_or_path)
+    if not isinstance(name_or_path, (str, os.PathLike)):
+        raise ScenarioError(f"expected a scenario name or a path, got {_kind(name_or_path)}",
+                            field="scenario")
+    text = os.fspath(name_or_path)
     if re.fullmatch(r"[A-Za-z0-9_\-]+", text):
         candidate = MODELS_DIR / f"{text}.yaml"
         if candidate.is_file() or not Path(text).exists():
@@ -203,21 +236,37 @@ def available_scenarios() -> list[str]:
     return sorted(p.stem for p in MODELS_DIR.glob("*.yaml"))
 
 
-@functools.cache
 def load_robot_model(name: str) -> RobotModel:
-    """Loads ``models/robots/NAME.yaml``."""
+    """Loads ``models/robots/NAME.yaml``; errors name that file."""
+    path = ROBOTS_DIR / f"{name}.yaml"
     known = sorted(p.stem for p in ROBOTS_DIR.glob("*.yaml"))
     if name not in known:
         raise ScenarioError(
-            f"unknown robot model {name!r} (known: {', '.join(known)})",
+            f"unknown robot model {name!r}: there is no {path} (known: {', '.join(known)})",
             field="robot.model",
         )
-    path = ROBOTS_DIR / f"{name}.yaml"
+    return _load_robot_file(path)
+
+
+@functools.cache
+def _load_robot_file(path: Path) -> RobotModel:
+    source = str(path)
     model = _load_typed(path, RobotModel)
     for key in ("radius", "v_max", "omega_max", "wheel_radius", "track", "command_timeout",
                 "accel_max", "alpha_max", "velocity_lag"):
-        _check_positive(getattr(model, key), str(path), key)
-    _check_point(model.footprint, str(path), "footprint")
+        _check_positive(getattr(model, key), source, key)
+    footprint = _check_point(model.footprint, source, "footprint")
+    if not np.all(footprint > 0):
+        raise ScenarioError(f"must be positive, got {model.footprint}", source=source,
+                            field="footprint")
+    circumscribed = math.hypot(*footprint) / 2
+    if model.radius < circumscribed - 5e-3:
+        raise ScenarioError(
+            f"{model.radius} m does not circumscribe the {footprint[0]} x {footprint[1]} m "
+            f"footprint (at least {circumscribed:.3f} m)", source=source, field="radius")
+    if model.command_timeout < MIN_COMMAND_TIMEOUT:
+        raise ScenarioError(f"must be at least {MIN_COMMAND_TIMEOUT} s, got "
+                            f"{model.command_timeout}", source=source, field="command_timeout")
     return model
 
 
@@ -225,31 +274,61 @@ def load_robot_model(name: str) -> RobotModel:
 # Loading: structure first (unknown keys, wrong types, NaN), then yaml_load_typed.
 
 
+class _Yaml12Loader(yaml.SafeLoader):
+    """PyYAML's safe loader reading floats as YAML 1.2 (and Drake) do: ``1e3`` too."""
+
+
+_Yaml12Loader.add_implicit_resolver(
+    "tag:yaml.org,2002:float",
+    re.compile(r"^[-+]?(?:\.[0-9]+|[0-9]+(?:\.[0-9]*)?)[eE][-+]?[0-9]+$"),
+    list("-+.0123456789"),
+)
+
+
+def _read_text(path: Path, source: str) -> str:
+    if path.is_dir():
+        raise ScenarioError("is a directory, not a file", source=source)
+    if not path.exists():
+        raise ScenarioError("file not found", source=source)
+    if not path.is_file():
+        raise ScenarioError("not a regular file", source=source)
+    try:
+        if path.stat().st_size > MAX_FILE_SIZE:
+            raise ScenarioError(f"larger than {MAX_FILE_SIZE >> 20} MiB: not a scenario file",
+                                source=source)
+        data = path.read_bytes()
+    except OSError as error:
+        raise ScenarioError(f"cannot be read ({error.strerror})", source=source) from None
+    try:
+        return data.decode("utf-8-sig")
+    except UnicodeDecodeError as error:
+        raise ScenarioError(f"not UTF-8 text (byte 0x{data[error.start]:02x} at offset "
+                            f"{error.start})", source=source) from None
+
+
 def _load_typed(path: Path | None, schema, *, text: str | None = None, source: str = ""):
     source = source or str(path)
     if path is not None:
-        if not path.is_file():
-            raise ScenarioError("file not found", source=source)
-        try:
-            text = path.read_text()
-        except (OSError, UnicodeDecodeError) as error:
-            raise ScenarioError(f"cannot be read ({error})", source=source) from None
+        text = _read_text(path, source)
     try:
-        raw = yaml.safe_load(text)
+        raw = yaml.load(text, Loader=_Yaml12Loader)
     except yaml.YAMLError as error:
         mark = getattr(error, "problem_mark", None)
         where = f" at line {mark.line + 1}, column {mark.column + 1}" if mark else ""
         problem = getattr(error, "problem", None) or "invalid syntax"
         raise ScenarioError(f"not valid YAML{where}: {problem}", source=source) from None
+    except RecursionError:
+        raise ScenarioError("not valid YAML: nested too deeply", source=source) from None
     _check_structure(raw, schema, "", source)
     try:
         return yaml_load_typed(schema=schema, data=text)
     except Exception as error:  # structure was checked; this is a safety net
-        raise ScenarioError(str(error), source=source) from None
+        raise ScenarioError(str(error).splitlines()[0], source=source) from None
 
 
 def _check_structure(node, schema, field: str, source: str) -> None:
-    """Checks ``node`` (parsed YAML) against a dataclass schema or type, naming the field."""
+    """Checks ``node`` (parsed YAML, or a dataclass as :func:`dataclasses.asdict`
+    gives it) against a dataclass schema or type, naming the field."""
     origin, args = typing.get_origin(schema), typing.get_args(schema)
     if origin in (typing.Union, types.UnionType):
         if node is None and type(None) in args:
@@ -279,16 +358,20 @@ def _check_structure(node, schema, field: str, source: str) -> None:
                                     field=_join(field, key))
         return
     if origin is list:
-        if not isinstance(node, list):
+        if not isinstance(node, (list, tuple, np.ndarray)):
             raise ScenarioError(f"expected a list, got {_kind(node)}", source=source, field=field)
         for i, item in enumerate(node):
             _check_structure(item, args[0], f"{field}[{i}]", source)
         return
     if schema is float:
-        if isinstance(node, bool) or not isinstance(node, (int, float)):
+        if isinstance(node, (bool, np.bool_)) or not isinstance(
+                node, (int, float, np.integer, np.floating)):
             raise ScenarioError(f"expected a number, got {_kind(node)}", source=source, field=field)
         if not math.isfinite(node):
             raise ScenarioError(f"must be finite, got {node}", source=source, field=field)
+        if abs(node) > MAX_MAGNITUDE:
+            raise ScenarioError(f"must be at most {MAX_MAGNITUDE:g} in magnitude, got {node:g}",
+                                source=source, field=field)
         return
     if schema is bool and not isinstance(node, bool):
         raise ScenarioError(f"expected true or false, got {_kind(node)}", source=source,
@@ -314,10 +397,17 @@ def _join(field: str, key: str) -> str:
 
 
 def validate_scenario(scenario: Scenario, source: str = "<scenario>") -> None:
-    """Raises ScenarioError unless the scenario can be simulated as written."""
+    """Raises ScenarioError unless the scenario can be simulated as written. Checks a
+    scenario built in Python as thoroughly as one read from a file."""
+    if not isinstance(scenario, Scenario):
+        raise ScenarioError(f"expected a Scenario (see load_scenario), got {_kind(scenario)}",
+                            source=source)
+    _check_structure(dc.asdict(scenario), Scenario, "", source)
     try:
         robot = scenario.robot_model
     except ScenarioError as error:
+        if error.source:  # the robot-model file itself
+            raise
         raise ScenarioError(error.reason, source=source, field=error.field) from None
     for key in ("radius", "v_max", "omega_max"):
         if getattr(scenario.robot, key) is not None:
@@ -328,7 +418,7 @@ def validate_scenario(scenario: Scenario, source: str = "<scenario>") -> None:
         raise ScenarioError(f"bounds.min {lo.tolist()} must be below bounds.max {hi.tolist()}",
                             source=source, field="bounds")
     _check_positive(scenario.goal_tolerance, source, "goal_tolerance")
-    _check_positive(scenario.time_limit, source, "time_limit")
+    _check_positive(scenario.time_limit, source, "time_limit", at_most=MAX_TIME_LIMIT)
     for i, obstacle in enumerate(scenario.obstacles):
         _check_obstacle(obstacle, source, f"obstacles[{i}]")
     if len(scenario.start) != 3:
@@ -340,9 +430,10 @@ def validate_scenario(scenario: Scenario, source: str = "<scenario>") -> None:
     for i, goal in enumerate(scenario.goals):
         _check_point(goal, source, f"goals[{i}]")
         _check_placement(scenario, goal, source, f"goals[{i}]", robot.radius, lo, hi)
+    _check_reachable(scenario, robot.radius, lo, hi, source)
     if scenario.sensor is not None:
         sensor = scenario.sensor
-        _check_positive(sensor.rate_hz, source, "sensor.rate_hz")
+        _check_positive(sensor.rate_hz, source, "sensor.rate_hz", at_most=MAX_RATE_HZ)
         if not 0.0 < sensor.arrival_probability <= 1.0:
             raise ScenarioError(f"must be in (0, 1], got {sensor.arrival_probability}",
                                 source=source, field="sensor.arrival_probability")
@@ -364,8 +455,14 @@ def _check_obstacle(obstacle: Obstacle, source: str, field: str) -> None:
     if len(vertices) < 3:
         raise ScenarioError(f"a polygon needs at least 3 vertices, got {len(vertices)}",
                             source=source, field=f"{field}.polygon")
+    seen = {}
     for j, vertex in enumerate(vertices):
         _check_point(vertex, source, f"{field}.polygon[{j}]")
+        if (key := tuple(map(float, vertex))) in seen:
+            raise ScenarioError(
+                f"repeats vertex {seen[key]} {list(key)} (list each vertex once; the ring "
+                f"closes by itself)", source=source, field=f"{field}.polygon[{j}]")
+        seen[key] = j
     if shapely.MultiPoint(vertices).convex_hull.area <= 1e-12:
         raise ScenarioError("the polygon has no area (its vertices are collinear)",
                             source=source, field=f"{field}.polygon")
@@ -376,8 +473,6 @@ def _check_obstacle(obstacle: Obstacle, source: str, field: str) -> None:
 
 def _check_placement(scenario, point, source, field, radius, lo, hi) -> None:
     p = np.asarray(point, dtype=float)
-    if not np.all(np.isfinite(p)):
-        raise ScenarioError(f"must be finite, got {list(point)}", source=source, field=field)
     if np.any(p < lo) or np.any(p > hi):
         raise ScenarioError(f"{p.tolist()} is outside the bounds {lo.tolist()}..{hi.tolist()}",
                             source=source, field=field)
@@ -391,6 +486,43 @@ def _check_placement(scenario, point, source, field, radius, lo, hi) -> None:
             raise ScenarioError(
                 f"the robot (radius {radius} m) at {p.tolist()} overlaps obstacle {label} "
                 f"by {radius - distance:.3f} m", source=source, field=field)
+    room = min(np.min(p - lo), np.min(hi - p))
+    if room < radius:
+        raise ScenarioError(f"the robot (radius {radius} m) at {p.tolist()} crosses the bounds "
+                            f"by {radius - room:.3f} m", source=source, field=field)
+
+
+def free_space(scenario: Scenario, radius: float | None = None) -> shapely.Geometry:
+    """Where the robot's centre may be on the map the planner knows: the bounds shrunk
+    by the robot's ``radius`` (default: its model's) minus the modelled obstacles
+    inflated by it (round buffers, vertices on the circle: very slightly inside the
+    exact Minkowski sum). Obstacles that touch or overlap once inflated merge."""
+    r = scenario.robot_model.radius if radius is None else radius
+    lo, hi = np.asarray(scenario.bounds.min, float), np.asarray(scenario.bounds.max, float)
+    inflated = [shapely.Point(o.cylinder.center).buffer(o.cylinder.radius + r, quad_segs=8)
+                if o.cylinder is not None else shapely.Polygon(o.polygon).buffer(r, quad_segs=8)
+                for o in scenario.modelled_obstacles]
+    return shapely.box(*(lo + r), *(hi - r)).difference(shapely.union_all(inflated))
+
+
+def _check_reachable(scenario, radius, lo, hi, source) -> None:
+    """Every goal in the start's connected component of :func:`free_space`."""
+    if not scenario.modelled_obstacles:
+        return
+    parts = shapely.get_parts(free_space(scenario, radius))
+    if len(parts) < 2:
+        return
+
+    def component(point) -> int:  # the part containing the point (distance 0)
+        return int(np.argmin(shapely.distance(parts, shapely.Point(point))))
+
+    home = component(scenario.start[:2])
+    for i, goal in enumerate(scenario.goals):
+        if component(goal) != home:
+            raise ScenarioError(
+                f"{list(goal)} cannot be reached from the start {list(scenario.start[:2])}: "
+                f"obstacles that touch, or leave gaps narrower than the robot "
+                f"({2 * radius:g} m), separate them", source=source, field=f"goals[{i}]")
 
 
 def _check_point(value, source: str, field: str) -> np.ndarray:
@@ -400,7 +532,8 @@ def _check_point(value, source: str, field: str) -> np.ndarray:
     return np.asarray(value, dtype=float)
 
 
-def _check_positive(value, source: str, field: str) -> None:
-    if not (isinstance(value, (int, float)) and math.isfinite(value) and value > 0):
-        raise ScenarioError(f"must be a positive number, got {value}", source=source,
+def _check_positive(value, source: str, field: str, at_most: float = MAX_MAGNITUDE) -> None:
+    if not (isinstance(value, (int, float)) and math.isfinite(value) and 0 < value <= at_most):
+        limit = f" (at most {at_most:g})" if at_most != MAX_MAGNITUDE else ""
+        raise ScenarioError(f"must be a positive number{limit}, got {value}", source=source,
                             field=field)

@@ -10,7 +10,9 @@ from pydrake.systems.analysis import Simulator
 from pydrake.systems.framework import EventStatus
 
 from diagrams import MakeLcmLoopbackDiagram, MakeNavigationDiagram
+from drake_nav.errors import InputError
 from drake_nav.metrics import score_run
+from drake_nav.options import check_nonnegative, check_seconds
 from drake_nav.planning import Path
 from drake_nav.scenario import Scenario
 from drake_nav.visualization.meshcat_view import recording
@@ -58,6 +60,7 @@ def simulate(
     seed: int = 0,
     meshcat=None,
     realtime_rate: float = 0.0,
+    lcm_faults=(),
 ) -> SimulationResult:
     """Simulates ``method`` on ``scenario`` until every goal is reached (as the robot
     believes) or ``time_limit`` (default: the scenario's) passes, and scores the run
@@ -66,15 +69,24 @@ def simulate(
     or ``realistic`` (velocity lag and acceleration limits). ``seed`` seeds the pose
     sensor's noise and drops: the same seed gives the same run. ``via_lcm=True`` runs
     the hardware diagram against the fake Husky over LCM ``memq://`` (its pose sensor
-    seeded with ``seed``) and scores the fake Husky's true pose.
+    seeded with ``seed``) and scores the fake Husky's true pose; ``lcm_faults``
+    (:class:`~drake_nav.hardware.faults.LinkFault` s) then disturb its LCM links.
 
     With a ``meshcat`` (pydrake.geometry.Meshcat) the run is drawn there and recorded:
     afterwards the browser can replay it and ``meshcat.StaticHtml()`` saves the replay.
-    ``realtime_rate`` 1 runs in real time (0: as fast as possible)."""
+    ``realtime_rate`` 1 runs in real time (0: as fast as possible).
+
+    Bad arguments raise an :class:`~drake_nav.errors.InputError` naming them, before
+    anything runs."""
+    time_limit = check_seconds(time_limit, "time_limit")
+    realtime_rate = check_nonnegative(realtime_rate, "realtime_rate")
+    if lcm_faults and not via_lcm:
+        raise InputError("LCM faults need via_lcm=True", field="lcm_faults")
     if not include_unmodelled:
         scenario = scenario.without_unmodelled()
     if via_lcm:
-        diagram = MakeLcmLoopbackDiagram(scenario, method, seed=seed, meshcat=meshcat)
+        diagram = MakeLcmLoopbackDiagram(scenario, method, seed=seed, meshcat=meshcat,
+                                         faults=lcm_faults)
         navigation = diagram.GetSubsystemByName("navigation")
     else:
         diagram = navigation = MakeNavigationDiagram(

@@ -21,6 +21,7 @@ import shapely
 
 from drake_nav.geometry import ObstacleSet
 from drake_nav.governor import ReferenceGovernor
+from drake_nav.options import argument, check_count, check_seed
 from drake_nav.scenario import Cylinder, Obstacle, load_robot_model
 from drake_nav.systems.polar_stabilizer import polar_control
 
@@ -31,9 +32,10 @@ PERIOD = 1 / 40
 
 
 def add_arguments(parser) -> None:
-    parser.add_argument("--scenes", type=int, default=10, help="random scenes per size")
-    parser.add_argument("--steps", type=int, default=400, help="updates timed per scene")
-    parser.add_argument("--seed", type=int, default=0)
+    count = argument(check_count, int)
+    parser.add_argument("--scenes", type=count, default=10, help="random scenes per size")
+    parser.add_argument("--steps", type=count, default=400, help="updates timed per scene")
+    parser.add_argument("--seed", type=argument(check_seed, int), default=0)
     parser.add_argument("--quick", action="store_true", help="2 scenes of 40 updates")
 
 

@@ -17,7 +17,7 @@ import numpy as np
 from tqdm import tqdm
 
 from diagrams import METHODS
-from drake_nav.errors import InputError
+from drake_nav.options import argument, check_seconds
 from drake_nav.scenario import load_scenario
 from drake_nav.simulation import simulate
 from drake_nav.systems.nmpc_controller import SOLVE_INFO, step_statistics
@@ -30,7 +30,7 @@ SUMMARY_FIELDS = ("reached_goal", "collision", "constraint_violations", "path_le
 
 
 def add_arguments(parser) -> None:
-    parser.add_argument("--time-limit", type=float, default=None,
+    parser.add_argument("--time-limit", type=argument(check_seconds), default=None,
                         help="simulated seconds per run (default: each scenario's)")
 
 
@@ -39,8 +39,6 @@ def nmpc_methods() -> list[str]:
 
 
 def run(args) -> dict:
-    if args.time_limit is not None and not args.time_limit > 0:
-        raise InputError(f"must be positive, got {args.time_limit}", field="--time-limit")
     jobs = [(m, name, unmodelled) for m in nmpc_methods() for name, unmodelled in RUNS]
     rows, logs = [], []
     for method, name, unmodelled in tqdm(jobs, desc="nmpc", disable=not sys.stderr.isatty()):

@@ -9,6 +9,8 @@ import time
 
 from tqdm import tqdm
 
+from diagrams import METHODS
+from drake_nav.options import argument, check_count
 from drake_nav.scenario import load_scenario
 from drake_nav.simulation import simulate
 from drake_nav.visualization.meshcat_view import start_meshcat
@@ -16,8 +18,9 @@ from drake_nav.visualization.meshcat_view import start_meshcat
 
 def add_arguments(parser) -> None:
     parser.add_argument("--scenario", default="construction_site")
-    parser.add_argument("--method", default="pd")
-    parser.add_argument("--repeats", type=int, default=7)
+    parser.add_argument("--method", default="pd", choices=METHODS)
+    parser.add_argument("--repeats", type=argument(check_count, int),
+                        default=7)
 
 
 def run(args) -> dict:

@@ -7,7 +7,7 @@ import math
 import numpy as np
 from pydrake.systems.framework import BasicVector, EventStatus, LeafSystem
 
-from drake_nav.errors import InputError
+from drake_nav.options import check_seed
 from drake_nav.scenario import SensorConfig
 from drake_nav.systems.polar_stabilizer import wrap_angle
 
@@ -29,6 +29,23 @@ def measurement_covariance(config: SensorConfig) -> np.ndarray:
     return np.diag([config.noise_xy_m**2, config.noise_xy_m**2, config.noise_theta_rad**2])
 
 
+def draw_pose_sample(config: SensorConfig, seed: int, k: int, pose) -> np.ndarray | None:
+    """Sample k of the true ``pose`` [x, y, θ]: the pose plus independent Gaussian noise
+    (σ = ``noise_xy_m`` on x and y, ``noise_theta_rad`` on θ), θ wrapped to (−π, π] as
+    a camera reports it; None if the sample is lost (probability 1 −
+    ``arrival_probability``). Draws from ``numpy.random.default_rng((seed, k))``: the
+    same (seed, k) always gives the same sample. Shared by the simulated
+    :class:`PoseSensor` and the fake Husky's pose publisher."""
+    rng = np.random.default_rng((seed, k))
+    noise = rng.standard_normal(3) * [config.noise_xy_m, config.noise_xy_m,
+                                      config.noise_theta_rad]
+    if rng.random() >= config.arrival_probability:
+        return None
+    z = np.asarray(pose, dtype=float) + noise
+    z[2] = wrap_angle(z[2])
+    return z
+
+
 class PoseSensor(LeafSystem):
     """Samples the true pose every 1/``config.rate_hz`` s (from t = 0), adds Gaussian
     noise (σ = ``noise_xy_m`` on x and y, ``noise_theta_rad`` on θ, independent) and
@@ -41,19 +58,16 @@ class PoseSensor(LeafSystem):
     :data:`NO_MEASUREMENT` (t_measured = −inf, valid = 0).
     Output ``pose_measurement_covariance``: R row-major (9), constant.
 
-    Randomness is counter-based: sample k draws from ``numpy.random.default_rng((seed,
-    k))``, so a run is reproducible from ``seed`` alone, whatever else the diagram does
-    and however its context is copied.
+    Randomness is counter-based (:func:`draw_pose_sample`): sample k draws from
+    ``numpy.random.default_rng((seed, k))``, so a run is reproducible from ``seed``
+    alone, whatever else the diagram does and however its context is copied.
     """
 
     def __init__(self, config: SensorConfig = SensorConfig(), seed: int = 0):
         super().__init__()
-        if not (isinstance(seed, (int, np.integer)) and seed >= 0):
-            raise InputError(f"must be a non-negative integer, got {seed!r}", field="seed")
         self.config = config
-        self.seed = int(seed)
+        self.seed = check_seed(seed)
         self.period = 1.0 / config.rate_hz
-        self._std = np.array([config.noise_xy_m, config.noise_xy_m, config.noise_theta_rad])
         self._covariance = measurement_covariance(config).ravel()
         self.DeclareVectorInputPort("pose", 3)
         self._measurement = self.DeclareDiscreteState(BasicVector(np.array(NO_MEASUREMENT)))
@@ -69,12 +83,9 @@ class PoseSensor(LeafSystem):
     def _sample(self, context, discrete_state):
         k = int(context.get_discrete_state(self._count).GetAtIndex(0))
         discrete_state.get_mutable_vector(self._count).SetAtIndex(0, k + 1)
-        rng = np.random.default_rng((self.seed, k))
-        noise = rng.standard_normal(3) * self._std
-        if rng.random() >= self.config.arrival_probability:
+        z = draw_pose_sample(self.config, self.seed, k, self.get_input_port(0).Eval(context))
+        if z is None:
             return EventStatus.Succeeded()  # lost: the last sample stays
-        z = self.get_input_port(0).Eval(context) + noise
-        z[2] = wrap_angle(z[2])
         discrete_state.get_mutable_vector(self._measurement).SetFromVector(
             [*z, context.get_time(), 1.0])
         return EventStatus.Succeeded()

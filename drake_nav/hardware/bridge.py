@@ -3,11 +3,12 @@
 from __future__ import annotations
 
 from pydrake.systems.framework import Diagram, DiagramBuilder
-from pydrake.systems.lcm import LcmInterfaceSystem, LcmPublisherSystem, LcmSubscriberSystem
+from pydrake.systems.lcm import LcmInterfaceSystem, LcmPublisherSystem
 
 from drake_nav.hardware.command_sender import CommandSender
 from drake_nav.hardware.lcmtypes import husky_command_t, husky_pose_t
 from drake_nav.hardware.pose_receiver import MessageCounts, PoseReceiver
+from drake_nav.hardware.subscriber import MakeTolerantSubscriber
 
 #: drake_nav -> robot: ``husky_command_t``, every ``publish_period``.
 COMMAND_CHANNEL = "HUSKY_COMMAND"
@@ -39,8 +40,8 @@ class HuskyLcmBridge(Diagram):
     the command latched and published every ``publish_period`` s on
     ``command_channel``, saturated at the robot's limits, zero while no valid pose has
     arrived for ``robot.command_timeout`` s. Poses on ``pose_channel`` that are not
-    finite, out of order, stale or from the future are dropped and counted
-    (:meth:`message_counts`).
+    finite, out of order, stale, from the future or not a ``husky_pose_t`` at all are
+    dropped and counted (:meth:`message_counts`).
 
     Subsystems: ``lcm_interface``, ``pose_subscriber``, ``pose_receiver``,
     ``command_sender``, ``command_publisher``.
@@ -53,7 +54,7 @@ class HuskyLcmBridge(Diagram):
         builder = DiagramBuilder()
         builder.AddNamedSystem("lcm_interface", LcmInterfaceSystem(lcm))
         subscriber = builder.AddNamedSystem(
-            "pose_subscriber", LcmSubscriberSystem.Make(pose_channel, husky_pose_t, lcm))
+            "pose_subscriber", MakeTolerantSubscriber(pose_channel, husky_pose_t, lcm))
         receiver = builder.AddNamedSystem("pose_receiver", PoseReceiver(
             initial_pose, max_age=robot.command_timeout, poll_period=poll_period))
         sender = builder.AddNamedSystem("command_sender", CommandSender(robot, publish_period))

@@ -1,24 +1,27 @@
 """A stand-in for the real Husky behind the same LCM channels (SPEC §8).
 
 It listens to ``HUSKY_COMMAND`` as the Husky's driver does (commands older than the
-driver's timeout are dropped: the robot stops), moves as the unicycle model, and
-publishes ``HUSKY_POSE`` as a camera-based localisation would: at the sensor rate,
-with Gaussian noise and Bernoulli drops. Messages are stamped with the diagram's
+driver's timeout, non-finite or undecodable ones are dropped: the robot stops), moves
+as the unicycle model, and publishes ``HUSKY_POSE`` as a camera-based localisation
+would: at the sensor rate, with Gaussian noise and Bernoulli drops (drawn as the
+simulated :class:`~drake_nav.estimation.PoseSensor` draws them). Messages are stamped with the diagram's
 clock (utime = t · 1e6), so the bridge it talks to keeps its default clock offset 0.
 """
 
 from __future__ import annotations
 
-import numpy as np
+import math
+
 from pydrake.common.value import AbstractValue
 from pydrake.systems.framework import Diagram, DiagramBuilder, LeafSystem
-from pydrake.systems.lcm import LcmSubscriberSystem
 
+from drake_nav.estimation.pose_sensor import draw_pose_sample, measurement_covariance
 from drake_nav.hardware.bridge import COMMAND_CHANNEL, POSE_CHANNEL
 from drake_nav.hardware.lcmtypes import husky_command_t, husky_pose_t
+from drake_nav.hardware.subscriber import MakeTolerantSubscriber
+from drake_nav.options import check_seed
 from drake_nav.scenario import SensorConfig
 from drake_nav.systems import UnicyclePlant
-from drake_nav.systems.polar_stabilizer import wrap_angle
 
 #: The sensor when the scenario has none: the paper's 60 Hz camera, losing one
 #: sample in five, 1 cm and 0.01 rad of noise (the example of SPEC §9).
@@ -31,8 +34,10 @@ class DriverCommand(LeafSystem):
 
     Input ``command_message`` (abstract ``husky_command_t``, stamped on the diagram's
     clock). Output ``command`` [v, ω]: the message's, while it is at most ``timeout``
-    s old (and not from the future); zero otherwise, as the driver stops the robot.
-    (Before the first message the subscriber holds a zero command.)
+    s old (and not from the future) and finite; zero otherwise, as the driver stops
+    the robot — also for bytes that are not a command
+    (:class:`~drake_nav.hardware.subscriber.UndecodableMessage`). (Before the first
+    message the subscriber holds a zero command.)
     """
 
     def __init__(self, timeout: float):
@@ -43,40 +48,40 @@ class DriverCommand(LeafSystem):
 
     def _calc_command(self, context, output):
         message = self.get_input_port(0).Eval(context)
-        age = context.get_time() - message.utime * 1e-6
-        fresh = 0.0 <= age <= self.timeout
+        usable = isinstance(message, husky_command_t) and math.isfinite(
+            message.v) and math.isfinite(message.omega)
+        fresh = usable and 0.0 <= context.get_time() - message.utime * 1e-6 <= self.timeout
         output.SetFromVector([message.v, message.omega] if fresh else [0.0, 0.0])
 
 
 class PosePublisher(LeafSystem):
     """A localisation source: publishes the noisy pose on LCM at the sensor's rate.
 
-    Input ``pose`` [x, y, θ] (the true pose). At every sample time t_k = k / rate,
-    with probability ``arrival_probability`` it publishes a ``husky_pose_t`` stamped
-    t_k: the pose plus N(0, σ²) noise (σ = ``noise_xy_m`` on x, y, ``noise_theta_rad``
-    on θ, wrapped to (−π, π]), the diagonal covariance of that noise, valid = true.
-    Sample k's draws come from a generator seeded with (``seed``, k): runs are
+    Input ``pose`` [x, y, θ] (the true pose). At every sample time t_k = k / rate it
+    publishes sample k of :func:`~drake_nav.estimation.pose_sensor.draw_pose_sample`
+    (the pose with the sensor's noise, θ wrapped to (−π, π]; none if the sample is
+    lost) as a ``husky_pose_t`` stamped t_k, with the diagonal covariance of that
+    noise and valid = true. The draws depend on (``seed``, k) only: runs are
     reproducible and the system has no state.
     """
 
     def __init__(self, lcm, sensor: SensorConfig, seed: int = 0,
                  channel: str = POSE_CHANNEL):
         super().__init__()
-        self._lcm, self._channel, self.sensor, self.seed = lcm, channel, sensor, int(seed)
-        sigma = np.array([sensor.noise_xy_m, sensor.noise_xy_m, sensor.noise_theta_rad])
-        self._sigma, self._covariance = sigma, np.diag(sigma**2).ravel()
+        self._lcm, self._channel, self.sensor = lcm, channel, sensor
+        self.seed = check_seed(seed)
+        self._covariance = measurement_covariance(sensor).ravel()
         self.DeclareVectorInputPort("pose", 3)
         self.DeclarePeriodicPublishEvent(1.0 / sensor.rate_hz, 0.0, self._publish)
 
     def sample(self, k: int, pose) -> husky_pose_t | None:
         """Sample k of the true ``pose``, or None if it is dropped."""
-        rng = np.random.default_rng((self.seed, k))
-        if rng.random() >= self.sensor.arrival_probability:
+        z = draw_pose_sample(self.sensor, self.seed, k, pose)
+        if z is None:
             return None
-        x, y, theta = np.asarray(pose, dtype=float) + rng.normal(0.0, 1.0, 3) * self._sigma
         message = husky_pose_t()
         message.utime = round(k / self.sensor.rate_hz * 1e6)
-        message.x, message.y, message.theta = x, y, wrap_angle(theta)
+        message.x, message.y, message.theta = map(float, z)
         message.covariance = self._covariance.tolist()
         message.valid = True
         return message
@@ -107,7 +112,7 @@ class FakeHusky(Diagram):
         builder = DiagramBuilder()
         subscriber = builder.AddNamedSystem(
             "command_subscriber",
-            LcmSubscriberSystem.Make(command_channel, husky_command_t, lcm))
+            MakeTolerantSubscriber(command_channel, husky_command_t, lcm))
         driver = builder.AddNamedSystem("driver", DriverCommand(robot.command_timeout))
         plant = builder.AddNamedSystem("plant", UnicyclePlant(robot, initial_pose=initial_pose))
         sensor = builder.AddNamedSystem("pose_publisher", PosePublisher(

@@ -10,6 +10,7 @@ from pydrake.common.value import AbstractValue
 from pydrake.systems.framework import BasicVector, EventStatus, LeafSystem
 
 from drake_nav.hardware.lcmtypes import husky_pose_t
+from drake_nav.hardware.subscriber import UndecodableMessage
 from drake_nav.systems.polar_stabilizer import wrap_angle
 
 
@@ -23,7 +24,8 @@ class MessageCounts:
     ``non_finite`` (a NaN or infinite field), ``out_of_order`` (measured no later than
     the last forwarded sample: reordered or repeated), ``stale`` (measured more than
     ``max_age`` before it arrived) and ``future`` (measured more than ``max_age`` after
-    it arrived: the two clocks disagree).
+    it arrived: the two clocks disagree) and ``undecodable`` (bytes that are not a
+    ``husky_pose_t``: see :mod:`drake_nav.hardware.subscriber`).
     """
 
     received: int = 0
@@ -33,17 +35,26 @@ class MessageCounts:
     out_of_order: int = 0
     stale: int = 0
     future: int = 0
+    undecodable: int = 0
 
     @property
     def dropped(self) -> int:
-        return self.non_finite + self.out_of_order + self.stale + self.future
+        return (self.non_finite + self.out_of_order + self.stale + self.future
+                + self.undecodable)
 
 
 _COUNT_NAMES = tuple(f.name for f in dc.fields(MessageCounts))
 
 
-def message_fields(message: husky_pose_t) -> np.ndarray:
-    """The message as 14 numbers: utime (µs), x, y, θ, covariance (9), valid."""
+#: The ``valid`` entry of an undecodable message's fields (a real message's is 0 or 1).
+UNDECODABLE = -1.0
+
+
+def message_fields(message: husky_pose_t | UndecodableMessage) -> np.ndarray:
+    """The message as 14 numbers: utime (µs), x, y, θ, covariance (9), valid; for an
+    :class:`UndecodableMessage`, its size and checksum, NaNs and valid = UNDECODABLE."""
+    if isinstance(message, UndecodableMessage):
+        return np.r_[message.size, message.checksum, np.full(11, np.nan), UNDECODABLE]
     return np.array([message.utime, message.x, message.y, message.theta,
                      *message.covariance, float(message.valid)], dtype=float)
 
@@ -52,7 +63,8 @@ class PoseReceiver(LeafSystem):
     """Checks every pose message and keeps the latest good pose.
 
     Input ``pose_message``: the latest ``husky_pose_t`` (abstract, from an
-    ``LcmSubscriberSystem``). Every ``poll_period`` s, if the message differs from the
+    ``LcmSubscriberSystem``; an :class:`~drake_nav.hardware.subscriber.UndecodableMessage`
+    is counted and dropped). Every ``poll_period`` s, if the message differs from the
     one seen last (an exact repeat is not a new message), it is checked in order —
     finite fields, measured after the last forwarded sample, measured within
     ``max_age`` (s) of its arrival — and counted (:class:`MessageCounts`).
@@ -124,6 +136,8 @@ class PoseReceiver(LeafSystem):
 
     def _check(self, context, fields) -> str:
         """The :class:`MessageCounts` field this message counts under."""
+        if fields[13] == UNDECODABLE:
+            return "undecodable"
         if not np.all(np.isfinite(fields)):
             return "non_finite"
         measured = self._measured_time(context, fields[0])

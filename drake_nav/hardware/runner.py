@@ -4,8 +4,12 @@ from __future__ import annotations
 
 import dataclasses as dc
 import math
+import os
+import sys
+import tempfile
 import time
 
+from pydrake.lcm import DrakeLcm
 from pydrake.systems.analysis import Simulator
 from pydrake.systems.framework import EventStatus
 
@@ -13,10 +17,36 @@ from diagrams import MakeLcmLoopbackDiagram, MakeNavigationDiagram
 from drake_nav.errors import InputError
 from drake_nav.hardware.bridge import COMMAND_CHANNEL, POSE_CHANNEL
 from drake_nav.hardware.lcmtypes import husky_command_t, husky_pose_t
+from drake_nav.options import check_seconds
 from drake_nav.scenario import Scenario, validate_scenario
 
 #: How long to wait for the robot's first pose before giving up (s).
 FIRST_POSE_TIMEOUT = 10.0
+
+
+def open_lcm(url: str = "", field: str = "--lcm-url"):
+    """``DrakeLcm(url)``, or an :class:`~drake_nav.errors.InputError` naming ``field`` if
+    LCM cannot open it. (LCM reports such a URL only on the process's stderr and carries
+    on without a network; the report becomes the error.)"""
+    sys.stderr.flush()
+    saved = os.dup(2)
+    with tempfile.TemporaryFile() as capture:
+        os.dup2(capture.fileno(), 2)
+        try:
+            lcm = DrakeLcm(url)
+        except RuntimeError as error:
+            lcm, report = None, str(error)
+        else:
+            report = ""
+        finally:
+            os.dup2(saved, 2)
+            os.close(saved)
+        capture.seek(0)
+        report = (report or capture.read().decode(errors="replace")).strip()
+    if lcm is None or report.startswith("Error"):
+        reason = report.splitlines()[0].removeprefix("Error: ")
+        raise InputError(f"cannot open {url!r}: {reason}", field=field)
+    return lcm
 
 
 def wait_for_first_pose(lcm, timeout: float = FIRST_POSE_TIMEOUT,
@@ -99,6 +129,8 @@ def run_hardware(
     ``final_pose`` (the station's) and ``pose_messages`` (the bridge's
     :class:`~drake_nav.hardware.MessageCounts`).
     """
+    time_limit = check_seconds(time_limit, "time_limit")
+    first_pose_timeout = check_seconds(first_pose_timeout, "first_pose_timeout")
     if fake_husky:
         diagram = MakeLcmLoopbackDiagram(scenario, method, lcm=lcm)
         navigation = diagram.GetSubsystemByName("navigation")
