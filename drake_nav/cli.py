@@ -8,7 +8,6 @@ one-line message, no traceback), 1 anything else.
 from __future__ import annotations
 
 import argparse
-import json
 import os
 import sys
 import traceback
@@ -167,7 +166,7 @@ def _add_bench(commands) -> None:
 
 
 def _write_json(data: dict, path: Path | None) -> None:
-    text = json.dumps(data, indent=2)
+    text = options.json_text(data)
     if path is None:
         print(text)
         return

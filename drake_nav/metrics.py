@@ -48,7 +48,8 @@ def score_run(
     positions = poses[:, :2]
     clearance = ObstacleSet(scenario.obstacles).clearance(positions, robot.radius)
     collided = clearance <= 0.0
-    input_violation = np.any(np.abs(commands) > robot.input_limits + LIMIT_TOLERANCE, axis=1)
+    input_violation = np.any((np.abs(commands) > robot.input_limits + LIMIT_TOLERANCE)
+                             | ~np.isfinite(commands), axis=1)  # NaN: a broken command
     lo, hi = np.asarray(scenario.bounds.min), np.asarray(scenario.bounds.max)
     outside = np.any((positions < lo) | (positions > hi), axis=1)
     errors = (

@@ -13,6 +13,7 @@ and a failed write leaves the previous file as it was.
 from __future__ import annotations
 
 import argparse
+import json
 import math
 import os
 import tempfile
@@ -100,6 +101,21 @@ def write_text_atomically(path, text: str, field: str = "--json") -> None:
         if "temporary" in locals():
             temporary.unlink(missing_ok=True)
         raise InputError(f"cannot write {path} ({error.strerror})", field=field) from None
+
+
+def json_text(data) -> str:
+    """``data`` as indented JSON, with NaN and infinite numbers written as null (JSON
+    has no such numbers: ``json.dumps`` would write a file strict readers reject)."""
+    def finite(value):
+        if isinstance(value, float) and not math.isfinite(value):
+            return None
+        if isinstance(value, dict):
+            return {key: finite(item) for key, item in value.items()}
+        if isinstance(value, (list, tuple)):
+            return [finite(item) for item in value]
+        return value
+
+    return json.dumps(finite(data), indent=2, allow_nan=False)
 
 
 def argument(check, convert=float):

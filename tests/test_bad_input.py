@@ -324,6 +324,8 @@ CASES = [
          "--json", "{tmp}/file.txt is not a directory"),
     Case("JSON into a directory", "cli", argv("bench", "erg", "--quick", "--json", "{tmp}"),
          "--json", "is a directory"),
+    Case("replay into a directory", "cli", argv("simulate", "lab_single_cube", "--html", "{tmp}"),
+         "--html", "is a directory"),
     Case("plots into a file", "cli",
          argv("simulate", "lab_single_cube", "--plots", "{tmp}/f", files={"f": ""}), "--plots",
          "is a file, not a directory"),
@@ -464,3 +466,24 @@ def test_a_failed_json_write_leaves_the_old_file_whole(tmp_path, monkeypatch):
     monkeypatch.undo()
     options.write_text_atomically(out, '{"new": true}\n')
     assert json.loads(out.read_text()) == {"new": True}
+
+
+def test_json_has_no_nan_or_infinity():
+    text = options.json_text({"a": math.nan, "b": [1.0, -math.inf], "c": {"d": 2}})
+    assert json.loads(text) == {"a": None, "b": [1.0, None], "c": {"d": 2}}
+
+
+@pytest.mark.parametrize("plant", ["kinematic", "realistic"])
+def test_a_broken_command_stops_the_simulated_base(plant):
+    """A NaN or infinite command (a broken controller) is applied as 0, as the
+    Husky's driver does, rather than making the state NaN (which stalls the
+    integrator)."""
+    from pydrake.systems.analysis import Simulator
+
+    from diagrams.station import PLANTS
+
+    base = PLANTS[plant](SCENARIO.robot_model, initial_pose=(1.0, 2.0, 0.5))
+    context = base.CreateDefaultContext()
+    base.get_input_port().FixValue(context, [math.nan, math.inf])
+    Simulator(base, context).AdvanceTo(1.0)
+    assert base.GetOutputPort("pose").Eval(context).tolist() == [1.0, 2.0, 0.5]

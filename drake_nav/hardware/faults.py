@@ -23,8 +23,8 @@ KINDS = {
     "blackout": "nothing is delivered",
     "burst": "messages are held, then delivered all at once when the window closes",
     "delay": "each message is delivered ``lag`` s late (stale beyond the 0.25 s timeout)",
-    "replay": "each message is replaced by the one that arrived ``lag`` s earlier "
-              "(old time stamps)",
+    "replay": "the messages carried from ``lag`` s before the window opened are sent "
+              "again, in order, one in place of each message (old time stamps)",
     "reorder": "consecutive pairs of messages are swapped",
     "nan": "the payload's numbers (x, y, θ or v, ω) are NaN",
     "garbage": "the bytes are cut short: they no longer decode",
@@ -81,7 +81,10 @@ class LcmFaultInjector(LeafSystem):
         self.faults = tuple(faults)
         self._inbox: list[bytes] = []
         self._outbox: list[tuple[float, int, bytes]] = []  # (release time, order, bytes)
-        self._history: list[tuple[float, bytes]] = []  # (arrival time, bytes), for replay
+        # (arrival time, order, bytes) of the recent messages, and per replay fault the
+        # order of the last one it sent again.
+        self._history: list[tuple[float, int, bytes]] = []
+        self._replayed: dict[LinkFault, int] = {}
         self._held: bytes | None = None  # reorder: the first of a pair
         self._order = 0
         lcm.Subscribe(in_channel, self._inbox.append)
@@ -91,10 +94,10 @@ class LcmFaultInjector(LeafSystem):
         t = context.get_time()
         arrived, self._inbox[:] = list(self._inbox), []
         for data in arrived:
-            self._history.append((t, data))
+            self._history.append((t, self._order, data))
             self._admit(t, data, next((f for f in self.faults if f.is_open(t)), None))
-        horizon = t - max((f.lag for f in self.faults), default=0.0) - 1.0
-        del self._history[:bisect.bisect_left(self._history, (horizon, b""))]
+        kept = max((f.lag + f.duration for f in self.faults), default=0.0) + 0.1
+        del self._history[:bisect.bisect_left(self._history, (t - kept,))]
         self._outbox.sort()
         while self._outbox and self._outbox[0][0] <= t:
             self._lcm.Publish(self._out, self._outbox.pop(0)[2], t)
@@ -119,9 +122,12 @@ class LcmFaultInjector(LeafSystem):
         elif kind == "delay":
             self._send(t + fault.lag, data)
         elif kind == "replay":
-            earlier = [d for arrived, d in self._history if arrived <= t - fault.lag]
-            if earlier:
-                self._send(t, earlier[-1])
+            last = self._replayed.get(fault, -1)
+            again = next((h for h in self._history
+                          if h[0] >= fault.start - fault.lag and h[1] > last), None)
+            if again is not None:
+                self._replayed[fault] = again[1]
+                self._send(t, again[2])
         elif kind == "nan":
             message = self._type.decode(data)
             for name in PAYLOAD_FIELDS[self._type.__name__]:

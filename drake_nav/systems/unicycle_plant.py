@@ -1,5 +1,7 @@
 """The differential-drive robot as a kinematic unicycle (paper eq. 7)."""
 
+import math
+
 import numpy as np
 from pydrake.autodiffutils import AutoDiffXd
 from pydrake.systems.framework import BasicVector_, LeafSystem_
@@ -7,11 +9,15 @@ from pydrake.systems.scalar_conversion import TemplateSystem
 
 
 def _clip(value, limit):
+    """``value`` clipped to ±``limit``; a NaN or infinite value (a broken command) is 0."""
+    if not abs(value) < math.inf:
+        return type(value)(0.0)
     return min(max(value, -limit), limit)
 
 
 def saturate(robot, v, omega) -> np.ndarray:
-    """[v, ω] clipped at the robot's limits ±v_max, ±omega_max, as its base does."""
+    """[v, ω] clipped at the robot's limits ±v_max, ±omega_max, as its base does; a
+    non-finite request is applied as 0 (the base stops on a broken command)."""
     return np.array([_clip(v, float(robot.v_max)), _clip(omega, float(robot.omega_max))])
 
 
