@@ -327,9 +327,9 @@ def _load_typed(path: Path | None, schema, *, text: str | None = None, source: s
 
 
 def _check_structure(node, schema, field: str, source: str) -> None:
-    """Checks ``node`` (parsed YAML, or a dataclass as :func:`dataclasses.asdict`
-    gives it) against a dataclass schema or type, naming the field."""
-    origin, args = typing.get_origin(schema), typing.get_args(schema)
+    """Checks ``node`` (parsed YAML, or a dataclass instance built in Python) against a
+    dataclass schema or type, naming the field."""
+    origin, args = _origin_args(schema)
     if origin in (typing.Union, types.UnionType):
         if node is None and type(None) in args:
             return
@@ -337,13 +337,15 @@ def _check_structure(node, schema, field: str, source: str) -> None:
         _check_structure(node, schema, field, source)
         return
     if dc.is_dataclass(schema):
+        if isinstance(node, schema):
+            node = {f.name: getattr(node, f.name) for f in dc.fields(node)}
         if not isinstance(node, dict):
             if not field and node is None:
                 raise ScenarioError("the file is empty", source=source)
             raise ScenarioError(
                 f"expected a mapping with keys {_field_names(schema)}, got {_kind(node)}",
                 source=source, field=field or "(top level)")
-        hints = typing.get_type_hints(schema)
+        hints = _type_hints(schema)
         for key, value in node.items():
             if key not in hints:
                 raise ScenarioError(
@@ -360,10 +362,14 @@ def _check_structure(node, schema, field: str, source: str) -> None:
     if origin is list:
         if not isinstance(node, (list, tuple, np.ndarray)):
             raise ScenarioError(f"expected a list, got {_kind(node)}", source=source, field=field)
+        if args[0] is float and all(map(_is_good_number, node)):
+            return  # the common case, fast: e.g. the hundreds of points of a BARN world
         for i, item in enumerate(node):
             _check_structure(item, args[0], f"{field}[{i}]", source)
         return
     if schema is float:
+        if _is_good_number(node):
+            return
         if isinstance(node, (bool, np.bool_)) or not isinstance(
                 node, (int, float, np.integer, np.floating)):
             raise ScenarioError(f"expected a number, got {_kind(node)}", source=source, field=field)
@@ -378,6 +384,24 @@ def _check_structure(node, schema, field: str, source: str) -> None:
                             field=field)
     if schema is str and not isinstance(node, str):
         raise ScenarioError(f"expected a string, got {_kind(node)}", source=source, field=field)
+
+
+def _is_good_number(node) -> bool:
+    """A finite int or float of magnitude at most MAX_MAGNITUDE (not a bool)."""
+    return type(node) in _NUMBER_TYPES and -MAX_MAGNITUDE <= node <= MAX_MAGNITUDE
+
+
+_NUMBER_TYPES = (int, float, np.float64, np.int64)
+
+
+@functools.cache
+def _type_hints(schema) -> dict:
+    return typing.get_type_hints(schema)
+
+
+@functools.cache
+def _origin_args(schema) -> tuple:
+    return typing.get_origin(schema), typing.get_args(schema)
 
 
 def _field_names(schema) -> str:
@@ -402,7 +426,7 @@ def validate_scenario(scenario: Scenario, source: str = "<scenario>") -> None:
     if not isinstance(scenario, Scenario):
         raise ScenarioError(f"expected a Scenario (see load_scenario), got {_kind(scenario)}",
                             source=source)
-    _check_structure(dc.asdict(scenario), Scenario, "", source)
+    _check_structure(scenario, Scenario, "", source)
     try:
         robot = scenario.robot_model
     except ScenarioError as error:
@@ -499,9 +523,14 @@ def free_space(scenario: Scenario, radius: float | None = None) -> shapely.Geome
     exact Minkowski sum). Obstacles that touch or overlap once inflated merge."""
     r = scenario.robot_model.radius if radius is None else radius
     lo, hi = np.asarray(scenario.bounds.min, float), np.asarray(scenario.bounds.max, float)
-    inflated = [shapely.Point(o.cylinder.center).buffer(o.cylinder.radius + r, quad_segs=8)
-                if o.cylinder is not None else shapely.Polygon(o.polygon).buffer(r, quad_segs=8)
-                for o in scenario.modelled_obstacles]
+    obstacles = scenario.modelled_obstacles
+    inflated = [shapely.Polygon(o.polygon).buffer(r, quad_segs=8)
+                for o in obstacles if o.polygon is not None]
+    cylinders = [o.cylinder for o in obstacles if o.cylinder is not None]
+    if cylinders:  # one vectorised buffer: sites like BARN have hundreds
+        centers = shapely.points(np.array([c.center for c in cylinders], dtype=float))
+        radii = np.array([c.radius for c in cylinders]) + r
+        inflated.extend(shapely.buffer(centers, radii, quad_segs=8))
     return shapely.box(*(lo + r), *(hi - r)).difference(shapely.union_all(inflated))
 
 

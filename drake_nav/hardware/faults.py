@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import bisect
 import dataclasses as dc
+import itertools
 import math
 
 from pydrake.systems.framework import LeafSystem
@@ -81,12 +82,12 @@ class LcmFaultInjector(LeafSystem):
         self.faults = tuple(faults)
         self._inbox: list[bytes] = []
         self._outbox: list[tuple[float, int, bytes]] = []  # (release time, order, bytes)
-        # (arrival time, order, bytes) of the recent messages, and per replay fault the
-        # order of the last one it sent again.
+        # (arrival time, number, bytes) of the recent messages, and per replay fault the
+        # number of the last one it sent again.
         self._history: list[tuple[float, int, bytes]] = []
         self._replayed: dict[LinkFault, int] = {}
         self._held: bytes | None = None  # reorder: the first of a pair
-        self._order = 0
+        self._numbers = itertools.count()  # orders the history and the outbox
         lcm.Subscribe(in_channel, self._inbox.append)
         self.DeclarePeriodicPublishEvent(period, 0.0, self._relay)
 
@@ -94,7 +95,7 @@ class LcmFaultInjector(LeafSystem):
         t = context.get_time()
         arrived, self._inbox[:] = list(self._inbox), []
         for data in arrived:
-            self._history.append((t, self._order, data))
+            self._history.append((t, next(self._numbers), data))
             self._admit(t, data, next((f for f in self.faults if f.is_open(t)), None))
         kept = max((f.lag + f.duration for f in self.faults), default=0.0) + 0.1
         del self._history[:bisect.bisect_left(self._history, (t - kept,))]
@@ -139,5 +140,4 @@ class LcmFaultInjector(LeafSystem):
             self._send(t, data)
 
     def _send(self, release: float, data: bytes) -> None:
-        self._outbox.append((release, self._order, data))
-        self._order += 1
+        self._outbox.append((release, next(self._numbers), data))
