@@ -28,7 +28,8 @@ Decisions where SPEC §9 is silent:
   site on Earth, UTM coordinates included); ``time_limit`` at most
   :data:`MAX_TIME_LIMIT` (a simulated day) and ``sensor.rate_hz`` at most
   :data:`MAX_RATE_HZ`, so that no file can make a run last forever. A polygon lists
-  each vertex once (the ring closes by itself).
+  each vertex once (the ring closes by itself). ``name`` names output files (plots):
+  no ``/``, ``\\`` or control characters, at most 100 characters.
 * Robot-model files: every value positive, ``radius`` at least the footprint's
   circumscribed radius (5 mm tolerance), ``command_timeout`` at least
   :data:`MIN_COMMAND_TIMEOUT`. Their errors name the robot-model file.
@@ -427,6 +428,10 @@ def validate_scenario(scenario: Scenario, source: str = "<scenario>") -> None:
         raise ScenarioError(f"expected a Scenario (see load_scenario), got {_kind(scenario)}",
                             source=source)
     _check_structure(scenario, Scenario, "", source)
+    if not re.fullmatch(r"[^/\\\x00-\x1f]{0,100}", scenario.name) or scenario.name in (".", ".."):
+        raise ScenarioError(f"{scenario.name[:40]!r} cannot name output files (no '/', '\\' or "
+                            f"control characters, at most 100 characters)", source=source,
+                            field="name")
     try:
         robot = scenario.robot_model
     except ScenarioError as error:

@@ -172,6 +172,8 @@ CASES = [
          "{tmp}/s.yaml: obstacles[1].cylinder.height", "unknown field"),
     Case("unknown key", "robot model file", robot_file(HUSKY + "colour: yellow\n"),
          f"{ROBOT_FILE}: colour", "unknown field"),
+    Case("name with a path", "scenario_from_yaml", given(edit("name: site", "name: ../../x")),
+         "site.yaml: name", "cannot name output files"),
     Case("wrong type", "scenario_from_yaml", given(edit("modelled: false", "modelled: maybe")),
          "site.yaml: obstacles[1].modelled", "true or false"),
     Case("wrong type", "scenario_from_yaml",
