@@ -8,6 +8,7 @@ one-line message, no traceback), 1 anything else.
 from __future__ import annotations
 
 import argparse
+import math
 import os
 import sys
 import traceback
@@ -106,6 +107,12 @@ def _simulate(args) -> int:
         meshcat_view.close_view(meshcat)
     success = summary["reached_goal"] and summary["constraint_violations"] == 0
     return 1 if args.require_success and not success else 0
+
+
+def _check_positive(value: float | None, option: str) -> None:
+    """For options checked after parsing (prefer ``type=options.argument(...)``)."""
+    if value is not None and not (math.isfinite(value) and value > 0):
+        raise InputError(f"must be positive, got {value}", field=option)
 
 
 def _output_file(option: str):
