@@ -29,8 +29,9 @@ from drake_nav.errors import InputError
 from drake_nav.estimation import scenario_sensor
 from drake_nav.geometry import ObstacleSet
 from drake_nav.governor.parameters import governor_parameters
+from drake_nav.options import check_nonnegative
 from drake_nav.planning import StraightLinePlanner, VeshpPlanner
-from drake_nav.scenario import Scenario
+from drake_nav.scenario import Scenario, validate_scenario
 from drake_nav.systems import (
     ExplicitReferenceGovernor,
     GoalSequencer,
@@ -175,7 +176,11 @@ def MakeNavigationDiagram(
 
     With ``goal_request``, the planner's goal comes from the diagram's input port
     ``goal_request`` [x, y] (world, m) instead of the scenario's goal sequence: the
-    planner plans whenever the value on that port changes."""
+    planner plans whenever the value on that port changes.
+
+    The scenario and the options are checked first (typed InputErrors)."""
+    validate_scenario(scenario, source=getattr(scenario, "name", "") or "<scenario>")
+    check_nonnegative(log_period, "log_period")
     planner_name, controller = parse_method(method)
     builder = DiagramBuilder()
     station = builder.AddNamedSystem("station", MakeRobotStation(

@@ -11,7 +11,9 @@ from pydrake.systems.framework import EventStatus
 
 from diagrams import MakeLcmLoopbackDiagram, MakeNavigationDiagram
 from drake_nav.geometry import ObstacleSet
+from drake_nav.errors import InputError
 from drake_nav.metrics import score_run
+from drake_nav.options import check_nonnegative, check_seconds
 from drake_nav.planning import Path
 from drake_nav.scenario import Scenario
 from drake_nav.visualization.meshcat_view import recording
@@ -64,6 +66,7 @@ def simulate(
     realtime_rate: float = 0.0,
     stop_on_collision: bool = False,
     stop_when_reached: bool = False,
+    lcm_faults=(),
 ) -> SimulationResult:
     """Simulates ``method`` on ``scenario`` until every goal is reached (as the robot
     believes) or ``time_limit`` (default: the scenario's) passes, and scores the run
@@ -72,7 +75,8 @@ def simulate(
     or ``realistic`` (velocity lag and acceleration limits). ``seed`` seeds the pose
     sensor's noise and drops: the same seed gives the same run. ``via_lcm=True`` runs
     the hardware diagram against the fake Husky over LCM ``memq://`` (its pose sensor
-    seeded with ``seed``) and scores the fake Husky's true pose.
+    seeded with ``seed``) and scores the fake Husky's true pose; ``lcm_faults``
+    (:class:`~drake_nav.hardware.faults.LinkFault` s) then disturb its LCM links.
 
     With a ``meshcat`` (pydrake.geometry.Meshcat) the run is drawn there and recorded:
     afterwards the browser can replay it and ``meshcat.StaticHtml()`` saves the replay.
@@ -81,11 +85,19 @@ def simulate(
     Benchmark rules (BARN): ``stop_on_collision`` ends the run when the true robot
     disk touches an obstacle, ``stop_when_reached`` as soon as the true position has
     reached every goal in order within the scenario's ``goal_tolerance`` (rather than
-    when the robot believes it has)."""
+    when the robot believes it has).
+
+    Bad arguments raise an :class:`~drake_nav.errors.InputError` naming them, before
+    anything runs."""
+    time_limit = check_seconds(time_limit, "time_limit")
+    realtime_rate = check_nonnegative(realtime_rate, "realtime_rate")
+    if lcm_faults and not via_lcm:
+        raise InputError("LCM faults need via_lcm=True", field="lcm_faults")
     if not include_unmodelled:
         scenario = scenario.without_unmodelled()
     if via_lcm:
-        diagram = MakeLcmLoopbackDiagram(scenario, method, seed=seed, meshcat=meshcat)
+        diagram = MakeLcmLoopbackDiagram(scenario, method, seed=seed, meshcat=meshcat,
+                                         faults=lcm_faults)
         navigation = diagram.GetSubsystemByName("navigation")
     else:
         diagram = navigation = MakeNavigationDiagram(
