@@ -27,8 +27,9 @@ def test_load_checks_the_map(tmp_path):
     scenario = load_scenario("lab_two_cubes")
     VeshpPlanner.from_scenario(scenario).save(path)
     assert VeshpPlanner.load(path, scenario).plan([0, 0], [-5.5, -1.5]).length > 5.5
-    with pytest.raises(PlannerFileError, match="another map"):
+    with pytest.raises(PlannerFileError, match="another map") as refused:
         VeshpPlanner.load(path, load_scenario("lab_single_cube"))
+    assert "corrupt" not in str(refused.value)
     with pytest.raises(PlannerFileError, match="another map"):
         VeshpPlanner.load(path, scenario, clearance=0.1)
 

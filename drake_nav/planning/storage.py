@@ -78,6 +78,8 @@ def load_planner(cls, path, expected_fingerprint: str | None = None):
                              *(arrays[f"regions_{k}"] for k in _REGIONS[2:]))
         graph = StaticGraph(*(arrays[f"graph_{k}"] for k in _GRAPH), visibility, regions)
         _check_consistent(space, graph)
+    except PlannerFileError:  # an InputError, so a ValueError: not "corrupt"
+        raise
     except KeyError as error:
         raise PlannerFileError(f"is not a saved planner (no {error.args[0]!r})",
                                source=str(path)) from None
