@@ -16,8 +16,13 @@ NOTEBOOKS = sorted((Path(__file__).parents[1] / "notebooks").glob("*.ipynb"))
 KERNEL = "drake_nav_test"
 
 
-def test_there_are_notebooks():
-    assert NOTEBOOKS
+def test_the_tutorials_are_there_and_small():
+    """The tutorials ship, committed without large outputs (no embedded replays: the
+    test runs them; a replay is about 2.5 MB)."""
+    assert {"quick_start", "paper_experiments", "build_your_own_site"} <= {
+        path.stem for path in NOTEBOOKS}
+    for path in NOTEBOOKS:
+        assert path.stat().st_size < 200_000, f"{path.name}: clear its outputs"
 
 
 @pytest.fixture
