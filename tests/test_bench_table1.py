@@ -29,6 +29,9 @@ def test_each_broken_finding_is_reported():
     assert broken["pd_collides"] and broken["veshp_erg_shorter_than_erg"]
     longer = paper_pattern(_rows({("veshp+erg", False): {"path_length_m": 30.0}}))
     assert not longer["veshp_erg_shorter_than_erg"]
+    stopped_early = paper_pattern(_rows({("veshp+erg", True): {"path_length_m": 4.4,
+                                                              "reached_goal": False}}))
+    assert not stopped_early["veshp_erg_shorter_than_erg"]
 
 
 def test_table_lists_measured_beside_paper():

@@ -53,8 +53,12 @@ def paper_pattern(rows) -> dict:
             not row["veshp+pd", False]["collision"] and row["veshp+pd", True]["collision"]),
         "erg_never_collides": not any(
             row[m, u]["collision"] for m in ("erg", "veshp+erg") for u in (False, True)),
+        # Only a completed mission's path counts: a governor that stops early has
+        # trivially driven less.
         "veshp_erg_shorter_than_erg": all(
-            row["veshp+erg", u]["path_length_m"] < row["erg", u]["path_length_m"]
+            row["veshp+erg", u].get("reached_goal", True)
+            and row["erg", u].get("reached_goal", True)
+            and row["veshp+erg", u]["path_length_m"] < row["erg", u]["path_length_m"]
             for u in (False, True)),
     }
     return {**checks, "holds": all(checks.values())}
