@@ -29,7 +29,7 @@ from drake_nav.errors import InputError
 from drake_nav.estimation import scenario_sensor
 from drake_nav.geometry import ObstacleSet
 from drake_nav.governor.parameters import governor_parameters
-from drake_nav.planning import StraightLinePlanner, VeshpPlanner
+from drake_nav.planning import FallbackPlanner, StraightLinePlanner, VeshpPlanner
 from drake_nav.scenario import Scenario
 from drake_nav.systems import (
     ExplicitReferenceGovernor,
@@ -42,15 +42,24 @@ from drake_nav.systems import (
 )
 from drake_nav.visualization.meshcat_drawer import MeshcatNavigationDrawer
 
+def _veshp(scenario, clearance):
+    """VESHP with one clearance (m), or the first of several (widest first) that has a
+    path (:class:`~drake_nav.planning.FallbackPlanner`)."""
+    def make(c):
+        return VeshpPlanner.from_scenario(scenario, clearance=c, snap=c)
+    if isinstance(clearance, (int, float)):
+        return make(clearance)
+    return FallbackPlanner(make, clearance)
+
+
 #: Planner factories: (scenario, clearance) -> an object with
-#: ``plan(start_xy, goal_xy) -> Path``. ``clearance`` (m) is kept beyond the robot
-#: radius from the modelled obstacles and the walls (:func:`waypoint_clearance`); a
-#: start or goal inside that margin (but clear of the robot radius) is joined to the
-#: free space by a short segment.
+#: ``plan(start_xy, goal_xy) -> Path``. ``clearance`` (m, or a sequence tried widest
+#: first) is kept beyond the robot radius from the modelled obstacles and the walls
+#: (:func:`waypoint_clearance`); a start or goal inside that margin (but clear of the
+#: robot radius) is joined to the free space by a short segment.
 PLANNERS = {
     "direct": lambda scenario, clearance: StraightLinePlanner(),
-    "veshp": lambda scenario, clearance: VeshpPlanner.from_scenario(
-        scenario, clearance=clearance, snap=clearance),
+    "veshp": _veshp,
 }
 #: pd: the stabilizer does not follow the segments exactly (it curves as it turns at a
 #: waypoint); with no margin veshp+pd grazed the inflated corners of construction_site
@@ -60,15 +69,21 @@ PD_CLEARANCE = 0.05
 NMPC_CLEARANCE = 0.07
 
 
-def waypoint_clearance(scenario: Scenario, controller: str) -> float:
+def waypoint_clearance(scenario: Scenario, controller: str):
     """How close (m, beyond the robot radius) the controller can bring the robot (or,
     for erg, the applied reference q_v) to an obstacle: the planner keeps its waypoints
-    that far, so the waypoint selector can reach every waypoint. The governor's field
-    keeps q_v at least its cancellation clearance δ_m (plus its robustness margin)
-    from every obstacle; a waypoint closer than that would never be reached."""
+    that far, so the waypoint selector can reach every waypoint.
+
+    erg: the governor's field keeps q_v at least its cancellation clearance δ_m from
+    every obstacle, so a waypoint must be farther (δ_m + 1 cm); and the obstacle margin
+    slows q_v within the cruise clearance (:meth:`GovernorParameters.cruise_clearance`,
+    0.53 m for the Husky), so the planner keeps that where it can: the pair
+    (cruise clearance, δ_m + 1 cm), tried in that order."""
     if controller == "erg":
         parameters = governor_parameters(scenario.robot_model)
-        return parameters.cancellation + 0.01
+        narrow = parameters.cancellation + 0.01
+        cruise = parameters.cruise_clearance(scenario.robot_model.v_max)
+        return (cruise, narrow) if cruise > narrow else narrow
     return {"pd": PD_CLEARANCE, "nmpc": NMPC_CLEARANCE}[controller]
 
 
@@ -88,16 +103,27 @@ def _wire_pd(builder, scenario, pose, selector):
     return selector.GetOutputPort("local_goal")
 
 
+#: erg: q_v lands exactly on each waypoint it can reach; one held off a waypoint
+#: passes it by the selector's bisector-plane rule instead.
+ERG_WAYPOINT_TOLERANCE = 0.02
+
+
 def _wire_erg(builder, scenario, pose, selector):
     """erg: the governor moves q_v towards the selector's waypoint, seeing every
     obstacle (unmodelled ones included); the selector advances when q_v, not the
-    robot, reaches a waypoint (SPEC §7). Logs the governor's ``margins``, ``dsm`` and
+    robot, reaches a waypoint or passes its bisector plane (SPEC §7). Behind a planner
+    the governor follows the path (``follow_path``: only obstacles in the straight way
+    to the waypoint act on q_v). Logs the governor's ``margins``, ``dsm`` and
     ``stuck`` outputs at its rate (``margins_log``, ``dsm_log``, ``stuck_log``).
     Returns q_v's port."""
+    planned = not isinstance(builder.GetSubsystemByName("planner").planner,
+                             StraightLinePlanner)
     governor = builder.AddNamedSystem("governor", ExplicitReferenceGovernor(
         scenario.robot_model, scenario.bounds.min, scenario.bounds.max,
         period=CONTROL_PERIOD, params=governor_parameters(scenario.robot_model),
-        gains=stabilizer_gains(scenario)))
+        gains=stabilizer_gains(scenario), follow_path=planned))
+    selector.tolerance = min(selector.tolerance, ERG_WAYPOINT_TOLERANCE)
+    selector.pass_plane = True
     obstacles = builder.AddNamedSystem("obstacles", ConstantValueSource(
         AbstractValue.Make(ObstacleSet(scenario.obstacles))))
     builder.Connect(obstacles.get_output_port(), governor.GetInputPort("obstacles"))

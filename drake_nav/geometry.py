@@ -239,6 +239,35 @@ class ObstacleSet:
             return 0.0, 1.0, 0.0
         return sign * gap, sign * ex / gap, sign * ey / gap
 
+    def segment_distance(self, x0: float, y0: float, x1: float, y1: float, index: int) -> float:
+        """Distance (m) from the segment (x0, y0)–(x1, y1) to obstacle ``index``:
+        0 where they meet (or the segment lies inside), else the smallest distance
+        between the two. Plain ``math`` on one obstacle, like
+        :meth:`distance_and_normal_at`: for the navigation field, which asks it of the
+        few obstacles near the reference (is this obstacle in the way?)."""
+        if self._scalar is None:
+            self._scalar = [self._scalar_shape(i) for i in range(len(self.obstacles))]
+        shape = self._scalar[index]
+        if isinstance(shape, tuple):  # a cylinder
+            cx, cy, r = shape
+            return max(0.0, _point_segment_distance(cx, cy, x0, y0, x1, y1) - r)
+        best = math.inf
+        ux, uy = x1 - x0, y1 - y0
+        crossings = 0
+        for ax, ay, abx, aby, _ in shape:
+            if _segments_cross(x0, y0, ux, uy, ax, ay, abx, aby):
+                return 0.0
+            best = min(best, _point_segment_distance(ax, ay, x0, y0, x1, y1))
+            if (ay > y0) != (ay + aby > y0) and x0 < ax + (y0 - ay) * abx / aby:
+                crossings += 1
+        if crossings % 2:  # the start lies inside
+            return 0.0
+        # No edge crosses the segment and it starts outside: it lies outside, and the
+        # nearest pair is a vertex and the segment or an end point and an edge.
+        for x, y in ((x0, y0), (x1, y1)):
+            best = min(best, abs(self.distance_and_normal_at(x, y, index)[0]))
+        return best
+
     def _scalar_shape(self, index: int):
         k = int(self._rank[index])
         if self._is_cylinder[index]:
@@ -260,3 +289,22 @@ class ObstacleSet:
         if not self.obstacles:
             return np.full(len(np.asarray(points).reshape(-1, 2)), np.inf)
         return self.signed_distance(points).min(axis=1) - radius
+
+
+def _point_segment_distance(px, py, x0, y0, x1, y1) -> float:
+    """Distance (m) from the point (px, py) to the segment (x0, y0)–(x1, y1)."""
+    ux, uy = x1 - x0, y1 - y0
+    length2 = ux * ux + uy * uy
+    t = 0.0 if length2 == 0.0 else max(0.0, min(1.0, ((px - x0) * ux + (py - y0) * uy) / length2))
+    return math.hypot(px - x0 - t * ux, py - y0 - t * uy)
+
+
+def _segments_cross(x0, y0, ux, uy, ax, ay, vx, vy) -> bool:
+    """Whether the segments p + s u and a + t v (s, t ∈ [0, 1]) meet (touching counts)."""
+    denominator = ux * vy - uy * vx
+    wx, wy = ax - x0, ay - y0
+    if denominator == 0.0:  # parallel: collinear overlaps are caught by the distances
+        return False
+    s = (wx * vy - wy * vx) / denominator
+    t = (wx * uy - wy * ux) / denominator
+    return 0.0 <= s <= 1.0 and 0.0 <= t <= 1.0

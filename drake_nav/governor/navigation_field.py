@@ -110,8 +110,11 @@ class NavigationField:
     """
 
     def __init__(self, radius: float, lower, upper,
-                 params: GovernorParameters = GovernorParameters()):
+                 params: GovernorParameters = GovernorParameters(), *,
+                 follow_path: bool = False, release_clearance: float = 0.0):
         self.radius = float(radius)
+        self.follow_path = bool(follow_path)
+        self.release_clearance = float(release_clearance)
         self.lower = (float(lower[0]), float(lower[1]))
         self.upper = (float(upper[0]), float(upper[1]))
         self.params = params
@@ -210,8 +213,11 @@ class NavigationField:
         for (d, nx, ny), (d_goal, _, _) in zip(self._walls(x, y), self._goal_walls):
             d -= extra
             lowest = min(lowest, d)
+            inner = self.cancellation(d_goal - extra, 0.0)
+            if self.follow_path and min(d, d_goal - extra) >= inner:
+                continue  # the straight way to r keeps its distance from this wall
             if d < eps:
-                b = _profile(d, eps, self.cancellation(d_goal - extra, 0.0), steep)
+                b = _profile(d, eps, inner, steep)
                 fx, fy = fx + b * nx, fy + b * ny
         seen = set()
         boxes = obstacles.boxes if len(obstacles) else None
@@ -222,7 +228,8 @@ class NavigationField:
                 continue
             sd, nx, ny = obstacles.distance_and_normal_at(x, y, i)
             d = sd - self.radius - extra
-            if d >= eps:
+            if d >= eps or (self.follow_path and self.clear_way(
+                    obstacles, x, y, gx, gy, i, extra, i in latches)):
                 continue
             seen.add(i)
             lowest = min(lowest, d - p.obstacle_margin)
@@ -257,6 +264,20 @@ class NavigationField:
         if norm > 1.0:
             fx, fy = fx / norm, fy / norm
         return fx, fy, lowest
+
+    def clear_way(self, obstacles: ObstacleSet, x, y, gx, gy, i, extra=0.0,
+                  latched=False) -> bool:
+        """Whether obstacle ``i`` leaves the straight way from p_v = (x, y) to the goal
+        clear (``follow_path``: the field then ignores it): the robot's disk swept
+        along the segment stays its cancellation clearance δ_m,i from it, or, once
+        the field goes round it (``latched``), ``release_clearance`` (capped at the
+        goal's own clearance from it): a hysteresis, so that p_v leaves the obstacle
+        on a way clear enough not to slow it (a way grazing it at δ_m would)."""
+        need = self._dm(i, extra)
+        if latched:
+            need = max(need, min(self.release_clearance, self._goal_clearance[i] - extra))
+        gap = obstacles.segment_distance(x, y, gx, gy, i)
+        return gap - self.radius - extra >= need
 
     @staticmethod
     def _local_rule(attraction_side: float, heading_side: float) -> int:

@@ -82,6 +82,23 @@ class GovernorParameters:
     loop_radius: float = 2.0
     loop_time: float = 30.0
 
+    def cruise_speed(self, v_max: float) -> float:
+        """The steady speed (m/s) of a reference moving along a straight line in the
+        open: there the robot lags ρ = s/k1 behind q_v moving at s, commands v = s, and
+        Δ_T = κ_u ((1 − δ_u) v_max − s) = s gives s = κ_u (1 − δ_u) v_max / (1 + κ_u)
+        (0.45 m/s for the paper's Husky with κ_u = 1)."""
+        v_limit = (1.0 - self.delta_u) * float(v_max)
+        return self.kappa_u * v_limit / (1.0 + self.kappa_u)
+
+    def cruise_clearance(self, v_max: float) -> float:
+        """The clearance (m) beyond which the obstacle margin no longer slows the
+        reference below :meth:`cruise_speed`: κ_o (d − δ − model_margin) ≥ s. The
+        planner keeps the governor's path this far from modelled obstacles where it
+        can, and the field goes round an obstacle until the way past it is this clear
+        (0.53 m for the Husky)."""
+        return (self.obstacle_margin + self.model_margin
+                + self.cruise_speed(v_max) / self.kappa_o)
+
     def __post_init__(self):
         for field in dc.fields(self):
             value = getattr(self, field.name)

@@ -100,10 +100,12 @@ class ReferenceGovernor:
 
     def __init__(self, robot, bounds_min, bounds_max, *, period: float = 1 / 40,
                  params: GovernorParameters = GovernorParameters(),
-                 gains: StabilizerGains = StabilizerGains()):
+                 gains: StabilizerGains = StabilizerGains(), follow_path: bool = False):
         self.params, self.gains, self.period = params, gains, float(period)
         self.safety = SafetyMargin(robot, bounds_min, bounds_max, params, gains)
-        self.field = NavigationField(robot.radius, self.safety.lower, self.safety.upper, params)
+        self.field = NavigationField(
+            robot.radius, self.safety.lower, self.safety.upper, params,
+            follow_path=follow_path, release_clearance=params.cruise_clearance(robot.v_max))
 
     def initial_state(self, pose, obstacles: ObstacleSet, position_std: float = 0.0,
                       time: float = 0.0) -> GovernorState:

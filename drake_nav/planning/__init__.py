@@ -1,7 +1,8 @@
 """Global planning: paths, planners and their errors (SPEC §5, §10).
 
 :class:`VeshpPlanner` is the exact shortest-path planner (paper §3);
-:class:`StraightLinePlanner` is the "planner" of the methods without one.
+:class:`StraightLinePlanner` is the "planner" of the methods without one;
+:class:`FallbackPlanner` tries several clearances, widest first.
 """
 
 from drake_nav.planning.errors import (
@@ -12,10 +13,12 @@ from drake_nav.planning.errors import (
     OutsideWorkspaceError,
     PlannerFileError,
 )
+from drake_nav.planning.fallback import FallbackPlanner
 from drake_nav.planning.path import Path, PlanningError, StraightLinePlanner
 from drake_nav.planning.veshp import VeshpPlanner
 
 __all__ = [
+    "FallbackPlanner",
     "InsideObstacleError",
     "InvalidGeometryError",
     "InvalidQueryError",

@@ -45,10 +45,11 @@ class ExplicitReferenceGovernor(LeafSystem):
 
     def __init__(self, robot, bounds_min, bounds_max, *, period: float = 1 / 40,
                  params: GovernorParameters = GovernorParameters(),
-                 gains: StabilizerGains = StabilizerGains()):
+                 gains: StabilizerGains = StabilizerGains(), follow_path: bool = False):
         super().__init__()
-        self.governor = reference_governor.ReferenceGovernor(robot, bounds_min, bounds_max, period=period,
-                                          params=params, gains=gains)
+        self.governor = reference_governor.ReferenceGovernor(
+            robot, bounds_min, bounds_max, period=period, params=params, gains=gains,
+            follow_path=follow_path)
         self._pose = self.DeclareVectorInputPort("pose", 3)
         self._goal = self.DeclareVectorInputPort("local_goal", 3)
         self._obstacles = self.DeclareAbstractInputPort(

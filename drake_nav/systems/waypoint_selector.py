@@ -15,18 +15,23 @@ class WaypointSelector(LeafSystem):
     Inputs ``path`` (abstract :class:`~drake_nav.planning.Path`) and ``tracked_pose``
     [x, y, θ]: the applied reference q_v for a governed robot, the robot itself for an
     ungoverned one. Every ``period`` s it advances to the next waypoint when the
-    tracked position is within ``tolerance`` (m) of the current one; the last waypoint
-    is the goal and is held. A new path resets it to the path's first waypoint after
-    the start.
+    tracked position is within ``tolerance`` (m) of the current one or, with
+    ``pass_plane``, when it has passed the waypoint's bisector plane (the line through
+    the waypoint that halves the turn between the segments arriving and leaving,
+    crossed in the direction of travel): a reference held off a waypoint (by an
+    unmodelled obstacle on it) goes on along the path as soon as it is abreast of it,
+    without turning back to it. The last waypoint is the goal and is held. A new path
+    resets it to the path's first waypoint after the start.
 
     Output ``local_goal`` [x, y, θ]: the waypoint, and the heading θ of the path
     segment that arrives at it (rad, world frame; the tracked heading if the path has
     no segment of non-zero length).
     """
 
-    def __init__(self, tolerance: float, period: float = 1 / 40):
+    def __init__(self, tolerance: float, period: float = 1 / 40, *, pass_plane: bool = False):
         super().__init__()
         self.tolerance = float(tolerance)
+        self.pass_plane = bool(pass_plane)
         self._path_port = self.DeclareAbstractInputPort(
             "path", AbstractValue.Make(Path(np.zeros((1, 2))))
         )
@@ -48,13 +53,25 @@ class WaypointSelector(LeafSystem):
             path, index = new_path, min(1, len(new_path.waypoints) - 1)
         elif index < len(path.waypoints) - 1:
             tracked = self.get_input_port(1).Eval(context)[:2]
-            if np.linalg.norm(tracked - path.waypoints[index]) > self.tolerance:
+            if not self._reached(path.waypoints, index, tracked):
                 return EventStatus.DidNothing()
             index += 1
         else:
             return EventStatus.DidNothing()
         state.get_mutable_abstract_state(self._state).set_value((path, index))
         return EventStatus.Succeeded()
+
+    def _reached(self, waypoints, index, tracked) -> bool:
+        """Whether the tracked position has reached waypoint ``index`` (an
+        intermediate one): within the tolerance, or past its bisector plane."""
+        offset = tracked - waypoints[index]
+        if np.hypot(*offset) <= self.tolerance:
+            return True
+        if not self.pass_plane:
+            return False
+        normal = (_direction(waypoints[index] - waypoints[index - 1])
+                  + _direction(waypoints[index + 1] - waypoints[index]))
+        return bool(normal.any()) and float(offset @ normal) >= 0.0
 
     def _calc_local_goal(self, context, output):
         path, index = self.current(context)
@@ -66,3 +83,9 @@ class WaypointSelector(LeafSystem):
                 heading = math.atan2(dy, dx)
                 break
         output.SetFromVector([*waypoints[index], heading])
+
+
+def _direction(vector) -> np.ndarray:
+    """The unit vector along ``vector`` (zero for a zero vector)."""
+    norm = np.hypot(*vector)
+    return vector / norm if norm > 0 else np.zeros(2)

@@ -1,0 +1,60 @@
+"""A planner that prefers a wide clearance and falls back to narrower ones.
+
+The governor's speed near an obstacle is bounded by its obstacle margin (κ_o times
+the clearance less the safety margins), so a path that keeps the governor's cruise
+clearance from every modelled obstacle is driven at full speed, and a path that hugs
+the inflated corners is crawled along. But a wide clearance closes narrow passages
+(a doorway, BARN's gaps). :class:`FallbackPlanner` plans with the first clearance that
+has a path: each query tries the clearances in order, widest first, and answers with
+the first path found; the planners for the narrower clearances are built only when a
+query first needs them (their static graph costs a preprocessing each).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Sequence
+
+from drake_nav.planning.errors import InsideObstacleError, NoPathError, OutsideWorkspaceError
+from drake_nav.planning.path import Path, PlanningError
+
+
+class FallbackPlanner:
+    """``plan(start_xy, goal_xy)`` with the first of ``clearances`` (m, widest first)
+    that has a path; ``make(clearance)`` builds the planner for one clearance.
+
+    Only a missing path (:class:`~drake_nav.planning.errors.NoPathError`) or a start
+    or goal inside a wider margin moves on to the next clearance; the last
+    clearance's error is raised as it is. :attr:`last_clearance` is the clearance of
+    the last path returned."""
+
+    def __init__(self, make: Callable[[float], object], clearances: Sequence[float]):
+        if not clearances:
+            raise ValueError("need at least one clearance")
+        self.clearances = [float(c) for c in clearances]
+        self._make = make
+        self._planners: dict[float, object] = {}
+        self.last_clearance: float | None = None
+
+    def planner(self, clearance: float):
+        """The planner for one of the clearances (built on first use)."""
+        if clearance not in self._planners:
+            self._planners[clearance] = self._make(clearance)
+        return self._planners[clearance]
+
+    def plan(self, start_xy, goal_xy) -> Path:
+        for k, clearance in enumerate(self.clearances):
+            try:
+                path = self.planner(clearance).plan(start_xy, goal_xy)
+            except PlanningError as error:
+                if k == len(self.clearances) - 1 or not _narrower_may_help(error):
+                    raise
+                continue
+            self.last_clearance = clearance
+            return path
+        raise AssertionError("unreachable")
+
+
+def _narrower_may_help(error: PlanningError) -> bool:
+    """A narrower clearance opens passages and frees points near obstacles; it does
+    not fix a malformed query or map."""
+    return isinstance(error, (NoPathError, InsideObstacleError, OutsideWorkspaceError))
