@@ -19,6 +19,8 @@ waypoint selector, controller and stabilizer read the ekf's ``estimated_pose``, 
 the station's ``pose``, which only the loggers (the referee) read.
 """
 
+import dataclasses as dc
+
 from pydrake.common.value import AbstractValue
 from pydrake.systems.framework import Diagram, DiagramBuilder
 from pydrake.systems.primitives import ConstantValueSource, LogVectorOutput
@@ -29,6 +31,7 @@ from drake_nav.errors import InputError
 from drake_nav.estimation import scenario_sensor
 from drake_nav.geometry import ObstacleSet
 from drake_nav.governor.parameters import governor_parameters
+from drake_nav.hardware import DEFAULT_SENSOR
 from drake_nav.planning import FallbackPlanner, StraightLinePlanner, VeshpPlanner
 from drake_nav.scenario import Scenario
 from drake_nav.systems import (
@@ -232,13 +235,17 @@ def MakeNavigationDiagram(
     builder.Connect(pose, planner.GetInputPort("pose"))
     builder.Connect(planner.GetOutputPort("path"), selector.GetInputPort("path"))
 
-    wired = CONTROLLERS[controller](builder, scenario, pose, selector)
+    # The terminal zone of the stabilizer (and of the governor's prediction) is sized
+    # to the pose sensor's noise: on hardware, the real sensor's, not a perfect one.
+    control = (dc.replace(scenario, sensor=DEFAULT_SENSOR)
+               if hardware and scenario.sensor is None else scenario)
+    wired = CONTROLLERS[controller](builder, control, pose, selector)
     if isinstance(wired, tuple):
         command, reference = wired
     else:
         reference = wired
         stabilizer = builder.AddNamedSystem("stabilizer",
-                                            PolarStabilizer(stabilizer_gains(scenario)))
+                                            PolarStabilizer(stabilizer_gains(control)))
         builder.Connect(pose, stabilizer.GetInputPort("pose"))
         builder.Connect(reference, stabilizer.GetInputPort("reference"))
         command = stabilizer.GetOutputPort("command")

@@ -30,8 +30,9 @@ class GovernorParameters:
     * ``heading_gain`` k_θ (rad/m of DSM) and ``max_heading_rate`` (rad/m): how fast
       θ_v turns to the field's direction, per unit of Δ_T; ``alignment_cone``: the
       position part of q_v only moves when θ_v is within this angle of the field's
-      direction (fully when aligned); ``heading_settle_radius``: within it of the goal
-      θ_v stops turning and settles (defect 5).
+      direction, fully within ``alignment_free``; ``departure_radius``: within it of
+      the robot, the robot's heading must be aligned too; ``heading_settle_radius``:
+      within it of the goal θ_v stops turning and settles (defect 5).
     * ``lookahead_length``, ``lookahead_step``: length and step of the field roll-outs
       that choose the side of an obstacle to go round (defect 3).
 
@@ -63,6 +64,8 @@ class GovernorParameters:
     heading_gain: float = 3.0
     max_heading_rate: float = 2.0
     alignment_cone: float = 0.4
+    alignment_free: float = 0.0
+    departure_radius: float = 0.1
     heading_settle_radius: float = 0.25
     lookahead_length: float = 12.0
     lookahead_step: float = 0.1
@@ -102,7 +105,7 @@ class GovernorParameters:
     def __post_init__(self):
         for field in dc.fields(self):
             value = getattr(self, field.name)
-            if field.name == "model_margin" and value == 0.0:
+            if field.name in ("model_margin", "alignment_free") and value == 0.0:
                 continue
             if not (math.isfinite(value) and value > 0):
                 raise InputError(f"must be a positive number, got {value}", field=field.name)

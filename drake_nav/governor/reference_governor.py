@@ -25,11 +25,17 @@ state: it turns towards the direction φ of the navigation field,
 
 so it changes continuously, never faster than Δ_T allows, and the stabilizer sees
 the robot behind a reference that faces its own direction of travel (β ≈ 0). The
-position part moves by Δ_T · c(e) · F, where c(e) goes from 1 (θ_v aligned with
-the field) to 0 at ``alignment_cone`` from it: the reference turns first and then
-goes, as a differential-drive robot must (a set-point to the side of the robot
-commands more turn rate than the input margin allows, and the step would be
-refused). w_g = min(1, ‖r − p_v‖ / ``heading_settle_radius``) fades the turning
+position part moves by Δ_T · c(e) · F, where c(e) is 1 while θ_v is within
+``alignment_free`` of the field's direction and falls to 0 at ``alignment_cone``
+from it: the reference turns first and then goes, as a differential-drive robot
+must (a set-point to the side of the robot commands more turn rate than the input
+margin allows, and the step would be refused), but a path's gentle turns (VESHP's
+arcs turn by at most 22.5° per waypoint) are taken at full speed while θ_v catches
+up. Within ``departure_radius`` of the robot, c is also that of the robot's own
+heading: near the set-point the polar law's line of sight is dominated by the
+estimate's noise, so p_v leaves the robot only along a direction the robot faces
+(a robot still turning in place would otherwise see p_v a few centimetres to its
+side and command a turn-rate spike). w_g = min(1, ‖r − p_v‖ / ``heading_settle_radius``) fades the turning
 out near the goal, where φ is ill-defined (it would flip by π as the steps shrink);
 there the position may also move regardless of c(e). θ_v thus settles at the
 goal at the direction of arrival.
@@ -136,7 +142,7 @@ class ReferenceGovernor:
             snapped = (float(pose[0]), float(pose[1]), theta_v)
             if self.safety.margins(pose, snapped, obstacles, position_std).dsm(p) > 0.0:
                 state = dc.replace(state, q_v=snapped)
-        candidate, latches = self._candidate(state, goal, obstacles, position_std)
+        candidate, latches = self._candidate(state, pose, goal, obstacles, position_std)
         step_scale, braked = state.step_scale, False
         # The full step, else the turn alone (the robot may not yet face the way
         # to go), else hold.
@@ -165,7 +171,7 @@ class ReferenceGovernor:
                              goal, anchor, stuck, loop_anchor, step_scale, braked,
                              q_v[:2] == state.q_v[:2])
 
-    def _candidate(self, state, goal, obstacles, position_std):
+    def _candidate(self, state, pose, goal, obstacles, position_std):
         """The stepped reference and the field's latches."""
         p = self.params
         x, y, theta = state.q_v
@@ -176,8 +182,10 @@ class ReferenceGovernor:
         settle = min(1.0, to_goal / p.heading_settle_radius)
         norm = math.hypot(fx, fy)
         error = wrap_angle(math.atan2(fy, fx) - theta) if norm > 1e-9 else 0.0
-        cos_cone = math.cos(p.alignment_cone)
-        align = min(1.0, max(0.0, (math.cos(error) - cos_cone) / (1.0 - cos_cone)))
+        align = self._alignment(error)
+        if math.hypot(pose[0] - x, pose[1] - y) < p.departure_radius and norm > 1e-9:
+            # Leaving the robot: along a direction the robot faces too.
+            align = min(align, self._alignment(wrap_angle(math.atan2(fy, fx) - pose[2])))
         align = 1.0 - settle * (1.0 - align)
         turn = settle * min(p.max_heading_rate, max(-p.max_heading_rate, p.heading_gain * error))
         ds = self.period * state.dsm * state.step_scale
@@ -187,6 +195,15 @@ class ReferenceGovernor:
         else:
             x, y = x + dx, y + dy
         return (x, y, theta + ds * turn), latches
+
+    def _alignment(self, error: float) -> float:
+        """c(e): 1 within ``alignment_free`` of the field's direction, 0 beyond
+        ``alignment_cone``, linear in cos e between."""
+        p = self.params
+        lo, hi = math.cos(p.alignment_cone), math.cos(min(p.alignment_free, p.alignment_cone))
+        if hi <= lo:
+            return 1.0 if abs(error) < p.alignment_cone else 0.0
+        return min(1.0, max(0.0, (math.cos(error) - lo) / (hi - lo)))
 
     def _stuck_test(self, state, q_v, goal, time):
         """(anchor, loop anchor, stuck): stuck when, away from the goal, p_v has
