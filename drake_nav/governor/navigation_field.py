@@ -201,7 +201,7 @@ class NavigationField:
         sides)`` chooses a new direction (None: the local rule)."""
         gx, gy, obstacles, extra, candidates = context
         p = self.params
-        eps, eps_v = p.influence, p.vortex
+        eps = p.influence
         steep = p.cancellation - p.obstacle_margin
         ax, ay = gx - x, gy - y
         to_goal = math.hypot(ax, ay)
@@ -210,16 +210,14 @@ class NavigationField:
         attraction = math.hypot(ax, ay)
         fx, fy = ax, ay
         lowest = math.inf
+        walls = []
         for (d, nx, ny), (d_goal, _, _) in zip(self._walls(x, y), self._goal_walls):
             d -= extra
             lowest = min(lowest, d)
             inner = self.cancellation(d_goal - extra, 0.0)
-            if self.follow_path and min(d, d_goal - extra) >= inner:
-                continue  # the straight way to r keeps its distance from this wall
             if d < eps:
-                b = _profile(d, eps, inner, steep)
-                fx, fy = fx + b * nx, fy + b * ny
-        seen = set()
+                walls.append((d, nx, ny, inner, min(d, d_goal - extra) < inner))
+        near = []
         boxes = obstacles.boxes if len(obstacles) else None
         reach = self.radius + extra + eps
         for i in candidates:
@@ -228,42 +226,73 @@ class NavigationField:
                 continue
             sd, nx, ny = obstacles.distance_and_normal_at(x, y, i)
             d = sd - self.radius - extra
-            if d >= eps or (self.follow_path and self.clear_way(
-                    obstacles, x, y, gx, gy, i, extra, i in latches)):
-                continue
-            seen.add(i)
-            lowest = min(lowest, d - p.obstacle_margin)
-            b = _profile(d, eps, self._dm(i, extra), steep)
+            if d < eps:
+                near.append((i, d, nx, ny))
+                lowest = min(lowest, d - p.obstacle_margin)
+        engaged = near
+        if self.follow_path:
+            engaged = [o for o in near
+                       if not self.clear_way(obstacles, x, y, gx, gy, o[0], extra, o[0] in latches)]
+            walls = [w for w in walls if w[-1]]
+        for d, nx, ny, inner, _ in walls:
+            b = _profile(d, eps, inner, steep)
             fx, fy = fx + b * nx, fy + b * ny
-            inward = -(ax * nx + ay * ny)
-            # A blocked neighbour of a latched obstacle is followed in its direction
-            # whatever the attraction: the neighbour's vortex drives p_v into it.
-            chained = ((d < eps_v or i in latches) and
-                       next((s for j, s in latches.items() if j != i
-                             and self.blocked(i, j, extra)), None))
-            if chained or ((d < eps_v or i in latches) and inward > -INWARD_BAND):
-                tx, ty = -ny, nx
-                side = latches.get(i) or chained
-                if not side:
-                    sides = (ax * tx + ay * ty, hx * tx + hy * ty)
-                    side = (self._local_rule(*sides) if decide is None
-                            else decide(i, x, y, latches, hx, hy, context, sides))
-                latches[i] = side
-                # Replace the attraction's tangential part by |a| along the chosen
-                # direction, as far as the radial part holds p_v off (b / (−a·n)),
-                # faded in as a turns inwards (unless chained) and out near the goal.
-                weight = ((1.0 if chained else
-                           min(1.0, (inward + INWARD_BAND) / (2 * INWARD_BAND)))
-                          * min(1.0, b / max(inward, INWARD_BAND))
-                          * max(0.0, min(1.0, (to_goal - d) / GOAL_RAMP)))
-                along = weight * (side * attraction - (ax * tx + ay * ty))
-                fx, fy = fx + along * tx, fy + along * ty
+        seen = set()
+        terms = (ax, ay, attraction, to_goal, x, y, hx, hy, context, latches, decide, seen)
+        for i, d, nx, ny in engaged:
+            dfx, dfy = self._obstacle_term(i, d, nx, ny, *terms)
+            fx, fy = fx + dfx, fy + dfy
+        if self.follow_path and (engaged or walls):
+            # Going round: the obstacles in the way of where p_v now goes (its
+            # direction, over ε) act too, so that it is not pushed into one of them.
+            norm = math.hypot(fx, fy)
+            if norm > 1e-9:
+                ux, uy = x + eps * fx / norm, y + eps * fy / norm
+                for i, d, nx, ny in near:
+                    if i not in seen and not self.clear_way(obstacles, x, y, ux, uy, i, extra):
+                        dfx, dfy = self._obstacle_term(i, d, nx, ny, *terms)
+                        fx, fy = fx + dfx, fy + dfy
         for i in [i for i in latches if i not in seen]:
             del latches[i]  # left the influence zone: released
         norm = math.hypot(fx, fy)
         if norm > 1.0:
             fx, fy = fx / norm, fy / norm
         return fx, fy, lowest
+
+    def _obstacle_term(self, i, d, nx, ny, ax, ay, attraction, to_goal, x, y, hx, hy,
+                       context, latches, decide, seen):
+        """Obstacle ``i``'s radial and rotational terms at clearance ``d`` with outward
+        normal n; updates ``latches`` and ``seen``."""
+        extra = context[3]
+        p = self.params
+        eps, eps_v = p.influence, p.vortex
+        seen.add(i)
+        b = _profile(d, eps, self._dm(i, extra), p.cancellation - p.obstacle_margin)
+        fx, fy = b * nx, b * ny
+        inward = -(ax * nx + ay * ny)
+        # A blocked neighbour of a latched obstacle is followed in its direction
+        # whatever the attraction: the neighbour's vortex drives p_v into it.
+        chained = ((d < eps_v or i in latches) and
+                   next((s for j, s in latches.items() if j != i
+                         and self.blocked(i, j, extra)), None))
+        if chained or ((d < eps_v or i in latches) and inward > -INWARD_BAND):
+            tx, ty = -ny, nx
+            side = latches.get(i) or chained
+            if not side:
+                sides = (ax * tx + ay * ty, hx * tx + hy * ty)
+                side = (self._local_rule(*sides) if decide is None
+                        else decide(i, x, y, latches, hx, hy, context, sides))
+            latches[i] = side
+            # Replace the attraction's tangential part by |a| along the chosen
+            # direction, as far as the radial part holds p_v off (b / (−a·n)),
+            # faded in as a turns inwards (unless chained) and out near the goal.
+            weight = ((1.0 if chained else
+                       min(1.0, (inward + INWARD_BAND) / (2 * INWARD_BAND)))
+                      * min(1.0, b / max(inward, INWARD_BAND))
+                      * max(0.0, min(1.0, (to_goal - d) / GOAL_RAMP)))
+            along = weight * (side * attraction - (ax * tx + ay * ty))
+            fx, fy = fx + along * tx, fy + along * ty
+        return fx, fy
 
     def clear_way(self, obstacles: ObstacleSet, x, y, gx, gy, i, extra=0.0,
                   latched=False) -> bool:

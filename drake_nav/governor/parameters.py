@@ -61,10 +61,10 @@ class GovernorParameters:
     influence: float = 0.9
     vortex: float = 0.7
     cancellation: float = 0.15
-    heading_gain: float = 3.0
+    heading_gain: float = 6.0
     max_heading_rate: float = 2.0
-    alignment_cone: float = 0.4
-    alignment_free: float = 0.0
+    alignment_cone: float = 0.8
+    alignment_free: float = 0.4
     departure_radius: float = 0.1
     heading_settle_radius: float = 0.25
     lookahead_length: float = 12.0
