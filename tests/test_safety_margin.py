@@ -102,18 +102,22 @@ def test_terminal_check_catches_what_the_horizon_misses():
     assert prediction.terminal_inputs == pytest.approx((0.8 * radius, bound * radius))
 
 
-def test_the_prediction_stops_in_the_terminal_zone_with_its_bounds():
+def test_the_prediction_follows_the_terminal_zone_to_rest_within_its_bounds():
     """Robot 5 cm behind p_v, 0.3 rad off θ_v, terminal zone of 10 cm: the prediction
-    is the zone's terminal set at once — the disk of ρ around p_v, |v| ≤ k1 ρ and
-    |ω| ≤ k2 |θ_v − θ| (the law in the zone turns without using the line of sight)."""
+    follows the zone's law (translation along the heading, turn to θ_v) to rest; the
+    inputs never exceed the zone's entry bounds |v| ≤ k1 ρ, |ω| ≤ k2 |θ_v − θ|, and the
+    terminal disk is the final ρ, smaller than the 5 cm of entry."""
     gains = StabilizerGains.for_sensor(0.02)
     assert gains.rho_stop == pytest.approx(0.1)
     safety = SafetyMargin(HUSKY, (-10, -10), (10, 10), PARAMS, gains)
     prediction = safety.predict([0.0, 0.0, 0.3], [0.05, 0.0, 0.0], ObstacleSet([]))
-    assert len(prediction.positions) == 1
-    assert prediction.terminal_radius == pytest.approx(0.05)
-    assert prediction.terminal_inputs == pytest.approx((0.8 * 0.05, 2.5 * 0.3))
-    assert prediction.margins.input == pytest.approx(min(0.9 - 0.04, 1.8 - 0.75))
+    assert len(prediction.positions) > 1
+    assert prediction.terminal_radius < 0.02
+    distances = np.hypot(prediction.positions[:, 0] - 0.05, prediction.positions[:, 1])
+    assert np.all(np.diff(distances) <= 1e-12)  # ρ never grows in the zone
+    assert prediction.max_abs_v <= 0.8 * 0.05 + 1e-12
+    assert prediction.max_abs_omega <= 2.5 * 0.3 + 1e-12
+    assert prediction.margins.input >= min(0.9 - 0.04, 1.8 - 0.75) - 1e-12
 
 
 @pytest.mark.parametrize("q0, q_v", [([0, 0, 0], [1.0, 0.5, 0.3]), ([0, 0, 1.0], [0.8, 0.2, -0.5]),

@@ -41,9 +41,11 @@ zone (Cauchy–Schwarz on |ω| ≤ (k1 + k2)|α| + k1 k3 |β|), |ω| = k2 |α �
 k2 (1 + 1/√k3) R_T inside it (|α| ≤ R_T, |β| ≤ R_T/√k3 when it is entered). The
 margins include that disk and those inputs, so every margin positive over [0, T]
 *and* at the terminal set means every constraint holds for all t ≥ 0 while q_v is
-held. If the prediction enters the terminal zone, it stops there: the robot stays in
-the disk of the current ρ around p_v with |v| ≤ k1 ρ and |ω| ≤ k2 |θ_v − θ| for
-good. T = 4 s is 3.2 time constants of ρ
+held. If the prediction enters the terminal zone, it follows the zone's own law
+(v = k1 (p_v − p)·h, ω = k2 wrap(θ_v − θ)) to the horizon's end or to rest: the robot
+stays in the disk of the current ρ around p_v with |v| ≤ k1 ρ and |ω| ≤ k2 |θ_v − θ|
+for good, and that ρ is the final one, not the zone's radius at entry (in BARN's gaps
+the 2 cm of the entry radius would eat the whole clearance). T = 4 s is 3.2 time constants of ρ
 (k1 = 0.8 /s) and 10 of the heading (k2 = 2.5 /s): from the largest lag the input
 margin allows (k1 ρ ≤ 0.9 m/s, ρ ≤ 1.1 m) R_T is a few centimetres, so the terminal
 check costs little. Δt = 0.05 s keeps the fastest closed-loop mode
@@ -70,6 +72,10 @@ from drake_nav.governor.parameters import GovernorParameters
 from drake_nav.systems.polar_stabilizer import StabilizerGains
 
 TAU = 2.0 * math.pi
+#: In the terminal zone the robot counts as at rest once its translation along its
+#: heading is below this (m) and its heading error below REST_ANGLE (rad).
+REST_DISTANCE = 1e-3
+REST_ANGLE = 1e-2
 
 
 @dc.dataclass(frozen=True)
@@ -158,13 +164,15 @@ class SafetyMargin:
         xv, yv, tv = float(q_v[0]), float(q_v[1]), float(q_v[2])
         xs, ys = [x], [y]
         max_v = max_w = 0.0
-        for _ in range(self.steps):
+        for k in range(self.steps):
             dx, dy = xv - x, yv - y
             rho = math.hypot(dx, dy)
             if rho < rho_stop:
                 # The terminal zone, a terminal set: ρ, |v| ≤ k1 ρ and |ω| = k2 |θ_v − θ|
-                # never grow again.
-                return xs, ys, max_v, max_w, rho, (k1 * rho, k2 * abs(_wrap(tv - th)))
+                # never grow again. Its motion is followed to the horizon's end (or to
+                # rest), so that the terminal disk is the final ρ, not the ρ of entry.
+                return self._terminal(xs, ys, max_v, max_w, x, y, th, xv, yv, tv,
+                                      self.steps - k)
             psi = math.atan2(dy, dx)
             a = _wrap(psi - th)
             b = _wrap(psi - tv)
@@ -185,6 +193,30 @@ class SafetyMargin:
         _, a, b = _polar(x, y, th, xv, yv, tv)
         radius = math.sqrt(math.hypot(xv - x, yv - y) ** 2 + a * a + k3 * b * b)
         return xs, ys, max_v, max_w, radius, (k1 * radius, self.omega_bound * radius)
+
+    def _terminal(self, xs, ys, max_v, max_w, x, y, th, xv, yv, tv, steps):
+        """The rest of the prediction in the terminal zone: v = k1 (p_v − p)·h, ω =
+        k2 wrap(θ_v − θ) (the stabilizer's law there), for at most ``steps`` steps;
+        it stops early once the robot is at rest (its translation along the heading
+        and its heading error negligible: ρ can then only shrink, and the remaining
+        motion stays in the disk of the current ρ around p_v)."""
+        k1, k2, dt = self.gains.k1, self.gains.k2, self.params.step
+        for _ in range(steps):
+            c, s_ = math.cos(th), math.sin(th)
+            along = (xv - x) * c + (yv - y) * s_
+            error = _wrap(tv - th)
+            if abs(along) < REST_DISTANCE and abs(error) < REST_ANGLE:
+                break
+            v, w = k1 * along, k2 * error
+            max_v, max_w = max(max_v, abs(v)), max(max_w, abs(w))
+            heading = th + 0.5 * w * dt
+            x += v * dt * math.cos(heading)
+            y += v * dt * math.sin(heading)
+            th += w * dt
+            xs.append(x)
+            ys.append(y)
+        rho = math.hypot(xv - x, yv - y)
+        return xs, ys, max_v, max_w, rho, (k1 * rho, k2 * abs(_wrap(tv - th)))
 
     def _margins(self, xs, ys, max_v, max_w, radius, q_v, obstacles, std) -> Margins:
         p = self.params

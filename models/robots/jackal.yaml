@@ -19,9 +19,11 @@ velocity_lag: 0.1          # (s), assumed
 # are scaled down (delta < delta_m < eps* < eps still holds), and kappa_u = 2 raises the
 # steady speed to (1 - 0.1) * 2 * 2/3 = 1.2 m/s for BARN's metric.
 governor:
-  obstacle_margin: 0.01   # delta (m), the prediction's clearance (paper's Husky: 0.05)
-  cancellation: 0.025     # delta_m (m): a gap passes with 2.5 cm per side
+  obstacle_margin: 0.005  # delta (m), the prediction's clearance (paper's Husky: 0.05)
+  cancellation: 0.015     # delta_m (m): a gap passes with 1.5 cm per side
+  std_factor: 1.5         # margins grow by 1.5 sigma of the estimate (default 3)
   vortex: 0.35            # eps* (m)
   influence: 0.5          # eps (m): BARN's cylinders are ~0.5 m apart
   kappa_u: 2.0
-  kappa_o: 3.0            # speed near obstacles: 3 m/s per metre of clearance margin
+  horizon: 6.0            # (s): the robot lags 1.5 m at 1.2 m/s; the prediction must end at rest
+  kappa_o: 40.0           # speed near obstacles: 40 m/s per metre of clearance margin
