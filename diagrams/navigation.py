@@ -106,9 +106,10 @@ def _wire_pd(builder, scenario, pose, selector):
     return selector.GetOutputPort("local_goal")
 
 
-#: erg: q_v lands exactly on each waypoint it can reach; one held off a waypoint
-#: passes it by the selector's bisector-plane rule instead.
-ERG_WAYPOINT_TOLERANCE = 0.02
+#: erg: q_v lands exactly on each waypoint it can reach (so it never cuts a corner of
+#: the planned path); one held off a waypoint passes it by the selector's
+#: bisector-plane rule instead.
+ERG_WAYPOINT_TOLERANCE = 1e-3
 
 
 def _wire_erg(builder, scenario, pose, selector):

@@ -69,3 +69,19 @@ def test_not_a_worlds_file(tmp_path):
     (tmp_path / "x.json").write_text("{nope")
     with pytest.raises(InputError, match="not a JSON file"):
         load_barn_worlds(tmp_path / "x.json")
+
+
+@pytest.mark.skipif(not BARN_DEV.is_file(), reason="shared/benchmarks is not beside the repo")
+@pytest.mark.parametrize("index", [5, 25])
+def test_barn_smoke_veshp_erg_reaches_the_goal_at_speed(index):
+    """Two of the easier development worlds under the challenge's rules (Jackal,
+    stop on collision, 1 m success radius): reached, no collision, and fast enough
+    for the metric's cap (t ≤ 2 t_opt scores 0.5)."""
+    from drake_nav.bench.barn import run_world
+
+    _, worlds = load_barn_worlds(BARN_DEV)
+    world = next(w for w in worlds if w.index == index)
+    row = run_world(world, "veshp+erg")
+    assert row["success"] and not row["collision"], row
+    assert row["min_clearance_m"] > 0.0
+    assert row["metric"] > 0.45, row

@@ -1,0 +1,223 @@
+"""The governor behind a planner: each piece of veshp+erg one at a time — the
+segment distance, the path-following field, the selector's bisector plane, the
+fallback planner, the cruise clearance and the departure rule."""
+
+import math
+
+import numpy as np
+import pytest
+import shapely
+from pydrake.common.value import AbstractValue
+from pydrake.systems.analysis import Simulator
+
+from diagrams.navigation import ERG_WAYPOINT_TOLERANCE
+from drake_nav.geometry import ObstacleSet
+from drake_nav.governor import GovernorParameters, NavigationField, ReferenceGovernor
+from drake_nav.governor.parameters import governor_parameters
+from drake_nav.planning import FallbackPlanner, NoPathError, Path, PlanningError, VeshpPlanner
+from drake_nav.scenario import Cylinder, Obstacle, load_scenario
+from drake_nav.systems import WaypointSelector
+
+RADIUS = 0.6
+PARAMS = GovernorParameters()
+CUBE = Obstacle(polygon=[[-2.45, -0.45], [-1.55, -0.45], [-1.55, 0.45], [-2.45, 0.45]])
+NOTCH = Obstacle(polygon=[[0, 0], [1, 0], [1, 1], [0.5, 0.4], [0, 1]])  # not convex
+
+
+def test_segment_distance_matches_shapely():
+    obstacles = ObstacleSet([NOTCH, Obstacle(cylinder=Cylinder([3.0, 0.0], 0.5))])
+    shapes = [shapely.Polygon(NOTCH.polygon), shapely.Point(3, 0).buffer(0.5, quad_segs=512)]
+    rng = np.random.default_rng(7)
+    for _ in range(500):
+        a, b = rng.uniform(-1, 4, 2), rng.uniform(-1, 4, 2)
+        segment = shapely.LineString([a, b])
+        for i, shape in enumerate(shapes):
+            assert obstacles.segment_distance(*a, *b, i) == pytest.approx(
+                segment.distance(shape), abs=1e-5)
+    # Inside, across, and into the notch (its vertex at (0.5, 0.4)).
+    assert obstacles.segment_distance(0.5, 0.2, 0.6, 0.2, 0) == 0.0
+    assert obstacles.segment_distance(-1.0, 0.5, 2.0, 0.5, 0) == 0.0
+    assert obstacles.segment_distance(0.5, 0.9, 0.5, 0.5, 0) == pytest.approx(
+        0.05 / math.hypot(0.5, 0.6))
+
+
+def _follower(obstacles):
+    field = NavigationField(RADIUS, (-9, -9), (9, 9), PARAMS, follow_path=True,
+                            release_clearance=PARAMS.cruise_clearance(1.0))
+    return field, ObstacleSet(list(obstacles))
+
+
+def test_an_obstacle_beside_a_clear_way_does_not_act():
+    """p_v 0.3 m from the cube's side (inside its influence, ε = 0.9 m), the goal
+    straight ahead along it: the plain field pushes p_v off, the path-following field
+    goes straight, as the planner's segment does."""
+    goal = (-4.0, 0.45 + RADIUS + 0.3)
+    start = (0.0, goal[1])
+    field, obstacles = _follower([CUBE])
+    plain = NavigationField(RADIUS, (-9, -9), (9, 9), PARAMS)
+    (fx, fy), latches = field.evaluate((-1.8, start[1]), goal, obstacles, {}, heading=math.pi)
+    assert (fx, fy) == pytest.approx((-1.0, 0.0)) and latches == {}
+    (px, py), _ = plain.evaluate((-1.8, start[1]), goal, obstacles, {}, heading=math.pi)
+    assert py > 0.05  # the plain field repels
+
+
+def test_an_obstacle_in_the_way_is_gone_round_and_released_once_the_way_is_clear():
+    """An (unmodelled) cube on the way: the field goes round it; the direction is
+    released only when the way past it keeps the cruise clearance, not at δ_m."""
+    field, obstacles = _follower([CUBE])
+    goal = (-4.0, 0.0)
+    (fx, fy), latches = field.evaluate((-0.8, 0.0), goal, obstacles, {}, heading=math.pi)
+    assert latches  # engaged: the cube blocks the straight way
+    assert abs(fy) > 0.3  # and p_v turns aside
+    side = latches[0]
+    # Beside the cube, the way to the goal clears it by more than δ_m but less than
+    # the cruise clearance: still going round (hysteresis) ...
+    x, y = -3.0, side * 1.35
+    gap = obstacles.segment_distance(x, y, *goal, 0) - RADIUS
+    assert PARAMS.cancellation < gap < PARAMS.cruise_clearance(1.0)
+    _, held = field.evaluate((x, y), goal, obstacles, dict(latches), heading=math.pi)
+    assert held == latches
+    # ... whereas a direction not yet latched is not taken there: the way is clear.
+    _, fresh = field.evaluate((x, y), goal, obstacles, {}, heading=math.pi)
+    assert fresh == {}
+
+
+def test_going_round_an_obstacle_does_not_push_p_v_into_its_neighbour():
+    """A drum in the way, a wall beside p_v that the way to the goal passes clear of:
+    going round the drum (clockwise: north), p_v heads into the wall, which then acts
+    too (two_rooms' doorway, where p_v otherwise stalled against the partition)."""
+    drum = Obstacle(cylinder=Cylinder([2.0, 0.0], 0.3))
+    wall = Obstacle(polygon=[[0.0, 0.9], [1.8, 0.9], [1.8, 1.1], [0.0, 1.1]])
+    goal, p_v = (4.0, 0.0), (0.9, 0.0)
+    field, obstacles = _follower([drum, wall])
+    assert obstacles.segment_distance(*p_v, *goal, 1) - RADIUS > PARAMS.cancellation
+    (fx, fy), latches = field.evaluate(p_v, goal, obstacles, {0: -1}, heading=0.0)
+    alone, drum_only = _follower([drum])
+    (ax, ay), _ = alone.evaluate(p_v, goal, drum_only, {0: -1}, heading=0.0)
+    assert ay > 0.3  # round the drum alone: north, into the wall
+    assert fy < ay - 0.1  # the wall holds p_v off
+
+
+def test_the_governor_follows_a_planned_corner_without_crawling():
+    """q_v along a path around the cube (at the cruise clearance): every step is taken
+    at (nearly) the full Δ_T, no waypoint or corner slows it below half the cruise
+    speed, and q_v stays on the path's segments."""
+    scenario = load_scenario("lab_single_cube")
+    robot = scenario.robot_model
+    params = governor_parameters(robot)
+    governor = ReferenceGovernor(robot, (-10, -10), (10, 10), follow_path=True,
+                                 params=params)
+    assert params.cruise_speed(robot.v_max) == pytest.approx(0.45)
+    assert params.cruise_clearance(robot.v_max) == pytest.approx(0.53)  # + 3 cm model
+    clearance = params.cruise_clearance(robot.v_max)
+    path = VeshpPlanner.from_scenario(scenario, clearance=clearance).plan([0, 0], [-4, 0])
+    obstacles = ObstacleSet(scenario.obstacles)
+    pose = np.array([0.0, 0.0, math.atan2(*(path.waypoints[1] - path.waypoints[0])[::-1])])
+    state = governor.initial_state(pose, obstacles)
+    index, speeds, off_path = 1, [], []
+    segments = shapely.LineString(path.waypoints)
+    for k in range(1200):
+        waypoint = path.waypoints[index]
+        state = governor.update(state, pose, waypoint, obstacles, time=k / 40)
+        if math.dist(state.q_v[:2], waypoint) < ERG_WAYPOINT_TOLERANCE and (
+                index < len(path.waypoints) - 1):
+            index += 1
+        # A perfect robot 0.56 m behind would be slower; here the robot is carried
+        # with q_v at the cruise lag to isolate the field and the selector.
+        speeds.append(state.dsm)
+        off_path.append(segments.distance(shapely.Point(state.q_v[:2])))
+        pose = np.array([*_behind(state.q_v, 0.45 / 0.8)])
+        if state.q_v[:2] == tuple(path.waypoints[-1]):
+            break
+    assert state.q_v[:2] == pytest.approx(tuple(path.waypoints[-1]))
+    assert max(off_path) < ERG_WAYPOINT_TOLERANCE
+    assert min(speeds[40:-40]) > 0.2
+
+
+def _behind(q_v, lag):
+    x, y, theta = q_v
+    return x - lag * math.cos(theta), y - lag * math.sin(theta), theta
+
+
+def _selector(path, tracked, *, pass_plane):
+    selector = WaypointSelector(tolerance=0.02, pass_plane=pass_plane)
+    context = selector.CreateDefaultContext()
+    selector.GetInputPort("path").FixValue(context, AbstractValue.Make(path))
+    selector.GetInputPort("tracked_pose").FixValue(context, tracked)
+    simulator = Simulator(selector, context)
+    simulator.Initialize()
+    return selector, simulator
+
+
+@pytest.mark.parametrize("tracked, passed", [
+    ([1.4, 0.5, 0.0], False),   # before the bisector of the corner at (2, 0)
+    ([2.3, 0.5, 0.0], True),    # beside the waypoint, past the bisector
+    ([2.6, -0.1, 0.0], True),   # past it on the outside of the turn
+])
+def test_the_selector_advances_past_a_waypoints_bisector_plane(tracked, passed):
+    """Path (0,0) → (2,0) → (2,2): the corner's bisector is the line through (2, 0)
+    at 45° (normal (1, 1)/√2); a reference held off the waypoint goes on once past it."""
+    path = Path([[0, 0], [2, 0], [2, 2]])
+    selector, simulator = _selector(path, tracked, pass_plane=True)
+    simulator.AdvanceTo(1 / 40)
+    assert selector.current(simulator.get_context())[1] == (2 if passed else 1)
+    selector_off, simulator_off = _selector(path, tracked, pass_plane=False)
+    simulator_off.AdvanceTo(1 / 40)
+    assert selector_off.current(simulator_off.get_context())[1] == 1  # tolerance only
+
+
+class _Planner:
+    def __init__(self, error=None):
+        self.error, self.calls = error, 0
+
+    def plan(self, start, goal):
+        self.calls += 1
+        if self.error:
+            raise self.error
+        return Path([start, goal])
+
+
+def test_fallback_planner_tries_the_clearances_widest_first_and_builds_lazily():
+    built = {}
+
+    def make(clearance):
+        built[clearance] = _Planner(NoPathError("closed") if clearance > 0.1 else None)
+        return built[clearance]
+
+    planner = FallbackPlanner(make, [0.5, 0.05])
+    path = planner.plan([0, 0], [1, 0])
+    assert path == Path([[0, 0], [1, 0]]) and planner.last_clearance == 0.05
+    assert built[0.5].calls == 1 and built[0.05].calls == 1
+    only_wide = FallbackPlanner(lambda c: _Planner(), [0.5, 0.05])
+    only_wide.plan([0, 0], [1, 0])
+    assert only_wide.last_clearance == 0.5 and list(only_wide._planners) == [0.5]
+
+
+def test_fallback_planner_raises_the_last_error_and_not_for_malformed_queries():
+    planner = FallbackPlanner(lambda c: _Planner(NoPathError(f"closed at {c}")), [0.5, 0.05])
+    with pytest.raises(NoPathError, match="0.05"):
+        planner.plan([0, 0], [1, 0])
+    bad = FallbackPlanner(lambda c: _Planner(PlanningError("not a point")), [0.5, 0.05])
+    with pytest.raises(PlanningError, match="not a point"):
+        bad.plan([0, 0], [1, 0])
+    assert list(bad._planners) == [0.5]
+    with pytest.raises(ValueError):
+        FallbackPlanner(lambda c: _Planner(), [])
+
+
+def test_p_v_leaves_the_robot_only_along_a_direction_the_robot_faces():
+    """Robot at rest facing +x, the goal at 30° (within θ_v's free alignment): θ_v
+    turns, but p_v stays on the robot until the robot itself faces the goal."""
+    robot = load_scenario("lab_single_cube").robot_model
+    governor = ReferenceGovernor(robot, (-10, -10), (10, 10))
+    obstacles = ObstacleSet([])
+    pose = (0.0, 0.0, 0.0)
+    goal = (2.0 * math.cos(0.9), 2.0 * math.sin(0.9))
+    state = governor.initial_state(pose, obstacles)
+    for k in range(40):
+        state = governor.update(state, pose, goal, obstacles, time=k / 40)
+    assert state.q_v[:2] == (0.0, 0.0) and state.q_v[2] > 0.5  # θ_v has turned
+    facing = (0.0, 0.0, 0.9)
+    for k in range(40, 50):
+        state = governor.update(state, facing, goal, obstacles, time=k / 40)
+    assert math.hypot(*state.q_v[:2]) > 0.05
