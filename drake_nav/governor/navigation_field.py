@@ -76,6 +76,36 @@ How the five defects of the printed field (SPEC §4) are avoided:
 
 The field is a function of p_v and of the latched directions only, so a roll-out of
 it is exactly the path the governor's p_v follows (at a speed that Δ_T sets).
+
+Following a planned path (``follow_path``, veshp+erg). Behind the VESHP planner the
+local goal r is the next waypoint, and the planner guarantees that the segment to it,
+swept by the robot's disk, keeps its clearance (the governor's cruise clearance where
+it can, at least δ_m + 1 cm) from every modelled obstacle. The field above would still
+push p_v off that segment (every obstacle within ε repels, the vortex turns p_v round
+obstacles that are not in the way) and hold it off waypoints placed on inflated
+corners. So here an obstacle acts only when it is *in the way*:
+
+* engaged: the straight way from p_v to r, swept by the disk, comes closer to it than
+  δ_m,i (:meth:`NavigationField.clear_way`, with
+  :meth:`~drake_nav.geometry.ObstacleSet.segment_distance`). If nothing is engaged,
+  F = a: p_v goes straight along the planned segment, whatever lies beside it. A
+  planned segment never engages a modelled obstacle, so only an unmodelled obstacle
+  (or a deviation from the path) makes p_v leave the path;
+* released: once the field goes round an obstacle (its direction latched), it stays
+  engaged until the way past it keeps ``release_clearance`` (the cruise clearance:
+  0.53 m for the Husky), capped at r's own clearance from it. This hysteresis makes
+  p_v rejoin the path on a way the obstacle margin does not slow (released at δ_m,
+  p_v would graze the obstacle along its tangent at a crawl);
+* neighbours: while something is engaged, the other obstacles whose clearance is
+  within ε act too when the way along p_v's current direction (the field of the
+  engaged ones, over ε) comes within δ_m,j of them, so a detour never pushes p_v into
+  an obstacle beside it (two_rooms: round the drum, into the doorway's partition).
+
+The vortex side is chosen as above (roll-outs of this same field), so the wrong-side
+vortices of the full field near the path's own obstacles cannot occur: they are not
+engaged. The workspace walls engage likewise (only when r is closer to them than
+their δ_m). Every step is still checked by the prediction (``reference_governor``),
+so ignoring an obstacle here never makes the motion unsafe, only straighter.
 """
 
 from __future__ import annotations
@@ -103,7 +133,8 @@ TIE_TOLERANCE = 0.3
 
 class NavigationField:
     """The field for a robot of ``radius`` (m) in the tightened workspace
-    [``lower``, ``upper``] (m).
+    [``lower``, ``upper``] (m). ``follow_path``: only obstacles in the way to r act
+    (see the module docstring), released at ``release_clearance`` (m).
 
     :meth:`evaluate` returns the field at p_v and the updated latches: a dict
     {obstacle index: +1 (counter-clockwise) or −1}, which the caller keeps.

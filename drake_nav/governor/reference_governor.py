@@ -102,7 +102,9 @@ class GovernorState:
 
 class ReferenceGovernor:
     """The governor of a robot (:class:`~drake_nav.scenario.RobotModel`) in the
-    workspace [``bounds_min``, ``bounds_max``], updated every ``period`` s."""
+    workspace [``bounds_min``, ``bounds_max``], updated every ``period`` s.
+    ``follow_path``: the goals are a planned path's waypoints (the field's
+    path-following mode, released at the cruise clearance)."""
 
     def __init__(self, robot, bounds_min, bounds_max, *, period: float = 1 / 40,
                  params: GovernorParameters = GovernorParameters(),

@@ -18,6 +18,9 @@ class ExplicitReferenceGovernor(LeafSystem):
 
     The update law, the field and the margins are in :mod:`drake_nav.governor`; this
     system runs :class:`~drake_nav.governor.ReferenceGovernor` every ``period`` s.
+    ``follow_path``: the local goals are a planned path's waypoints, and the field acts
+    only on obstacles in the way to them
+    (:mod:`~drake_nav.governor.navigation_field`).
 
     Inputs:
 
