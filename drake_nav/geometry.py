@@ -65,6 +65,17 @@ class ObstacleSet:
                                  self._a.tobytes(), self._valid.tobytes(),
                                  self._order.tobytes()))
 
+    def __deepcopy__(self, memo) -> "ObstacleSet":
+        """The set itself: it is immutable (its arrays are never written after
+        construction; the per-obstacle scalar cache only grows), so a copy would equal
+        it. pydrake deep-copies a Python value each time an abstract port's cache is
+        refreshed — at every step for a ``ConstantValueSource`` — which cost 3.5 ms per
+        copy for BARN's 250 cylinders (two thirds of a BARN run's wall time)."""
+        return self
+
+    def __copy__(self) -> "ObstacleSet":
+        return self
+
     def close_pairs(self, max_gap: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """The pairs of obstacles whose shapes are less than ``max_gap`` (m) apart:
         arrays (i, j, gap) with i < j in obstacle order, gap ≥ 0 the exact distance
