@@ -94,9 +94,10 @@ CONTROL_PERIOD = 1 / 40  # s: the paper's 40 Hz governor; every discrete system 
 
 
 def stabilizer_gains(scenario: Scenario) -> StabilizerGains:
-    """The stabilizer's gains, its terminal zone sized to the scenario's pose sensor;
-    the governor predicts the same law."""
-    return StabilizerGains.for_sensor(scenario_sensor(scenario).noise_xy_m)
+    """The stabilizer's gains (the robot model's, else the paper's), its terminal zone
+    sized to the scenario's pose sensor; the governor predicts the same law."""
+    return StabilizerGains.for_sensor(scenario_sensor(scenario).noise_xy_m,
+                                      scenario.robot_model)
 
 
 def _wire_pd(builder, scenario, pose, selector):

@@ -51,7 +51,9 @@ class RobotModel:
     ``accel_max`` (m/s²), ``alpha_max`` (rad/s²) and the time constant ``velocity_lag``
     (s) of the base's first-order velocity response. ``governor`` optionally
     overrides fields of :class:`~drake_nav.governor.GovernorParameters` for this robot
-    (see :func:`~drake_nav.governor.parameters.governor_parameters`).
+    (see :func:`~drake_nav.governor.parameters.governor_parameters`); ``stabilizer``
+    overrides the polar law's gains k1, k2, k3
+    (:meth:`~drake_nav.systems.StabilizerGains.for_sensor`).
     """
 
     name: str = ""
@@ -66,6 +68,7 @@ class RobotModel:
     alpha_max: float = 6.0
     velocity_lag: float = 0.1
     governor: dict[str, float] | None = None
+    stabilizer: dict[str, float] | None = None
 
     @property
     def input_limits(self) -> np.ndarray:
@@ -228,6 +231,13 @@ def load_robot_model(name: str) -> RobotModel:
         except InputError as error:
             raise ScenarioError(error.reason, source=str(path),
                                 field=f"governor.{error.field}") from None
+    if model.stabilizer is not None:
+        from drake_nav.systems.polar_stabilizer import StabilizerGains
+        try:
+            StabilizerGains.for_sensor(0.0, model)
+        except InputError as error:
+            raise ScenarioError(error.reason, source=str(path),
+                                field=f"stabilizer.{error.field}") from None
     return model
 
 

@@ -40,6 +40,8 @@ import math
 import numpy as np
 from pydrake.systems.framework import LeafSystem
 
+from drake_nav.errors import InputError
+
 
 #: The terminal zone's radius in standard deviations of the sensor's position noise.
 TERMINAL_NOISE_FACTOR = 5.0
@@ -58,10 +60,22 @@ class StabilizerGains:
     rho_stop: float = MIN_TERMINAL_RADIUS
 
     @classmethod
-    def for_sensor(cls, noise_xy_m: float) -> "StabilizerGains":
+    def for_sensor(cls, noise_xy_m: float, robot=None) -> "StabilizerGains":
         """The paper's gains with the terminal zone sized to a pose sensor of position
-        noise ``noise_xy_m`` (m, standard deviation)."""
-        return cls(rho_stop=max(MIN_TERMINAL_RADIUS, TERMINAL_NOISE_FACTOR * noise_xy_m))
+        noise ``noise_xy_m`` (m, standard deviation), and the ``stabilizer:`` mapping
+        of the ``robot``'s model file applied (k1, k2, k3; e.g. the Jackal's). Raises
+        :class:`~drake_nav.errors.InputError` naming the field for an unknown name or a
+        value that is not a positive number (V̇ = −k1 ρ² cos²α − k2 α² ≤ 0 holds for
+        any positive gains)."""
+        overrides = dict(getattr(robot, "stabilizer", None) or {})
+        for key, value in overrides.items():
+            if key not in ("k1", "k2", "k3"):
+                raise InputError("unknown stabilizer gain (known: k1, k2, k3)", field=key)
+            if isinstance(value, bool) or not (
+                    isinstance(value, (int, float)) and math.isfinite(value) and value > 0):
+                raise InputError(f"must be a positive number, got {value!r}", field=key)
+        return cls(rho_stop=max(MIN_TERMINAL_RADIUS, TERMINAL_NOISE_FACTOR * noise_xy_m),
+                   **{k: float(v) for k, v in overrides.items()})
 
 
 def wrap_angle(angle: float) -> float:

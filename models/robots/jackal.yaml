@@ -27,3 +27,14 @@ governor:
   kappa_u: 2.0
   horizon: 6.0            # (s): the robot lags 1.5 m at 1.2 m/s; the prediction must end at rest
   kappa_o: 40.0           # speed near obstacles: 40 m/s per metre of clearance margin
+# Stabilizer gains for the Jackal (the paper's are k1 = 0.8, k2 = 2.5, k3 = 3 for the
+# Husky). At the 1.2 m/s cruise the robot lags rho = v / k1 behind q_v: 1.5 m with
+# k1 = 0.8, which cuts BARN's arcs (the inflated cylinders, R ~ 0.36 m) by
+# rho^2 / (8 R) ~ 0.8 m where 1-3 cm are free, so the governor had to wait at every
+# arc; k1 = 3 makes it 0.4 m. k3 = 0.5 weights the final heading less, so the robot
+# heads for q_v instead of swinging out to arrive along theta_v. Measured on the 8
+# slowest dev worlds: mean metric 0.19 -> 0.46 (k3 = 3: 0.34). Any positive gains
+# keep V' = -k1 rho^2 cos^2(alpha) - k2 alpha^2 <= 0.
+stabilizer:
+  k1: 3.0
+  k3: 0.5
