@@ -15,9 +15,16 @@ alpha_max: 8.0             # (rad/s^2), assumed; the realistic plant only
 velocity_lag: 0.1          # (s), assumed
 # Governor parameters for the Jackal in BARN (drake_nav.governor.GovernorParameters;
 # the rest are the paper's defaults, as for the Husky). BARN's passages leave only
-# 3-5 cm per side of the 0.333 m disk, so the safety margin and the field's margins
-# are scaled down (delta < delta_m < eps* < eps still holds), and kappa_u = 2 raises the
-# steady speed to (1 - 0.1) * 2 * 2/3 = 1.2 m/s for BARN's metric.
+# 3-5 cm per side of the 0.333 m disk, so every clearance budget is scaled down
+# (delta < delta_m < eps* < eps still holds): the planner's path keeps delta_m + 1 cm
+# (2.5 cm) where the cruise clearance (3.2 cm) does not fit, and the prediction keeps
+# delta + 1.5 sigma of the estimate (5 mm + 1 cm with the perfect sensor's EKF) from
+# the exact cylinders. The speed near obstacles is kappa_o times what is left (a few
+# mm in the tightest gaps), so kappa_o is large: every step of q_v is still checked
+# by the prediction, kappa_o only sets how far q_v may try to go per step (measured
+# on the 8 slowest dev worlds: kappa_o = 3 crawls at 3 cm/s, 40 gives a mean metric
+# of 0.46, 100 of 0.49). kappa_u = 2 raises the cruise speed to
+# kappa_u (1 - 0.1) 2 / (1 + kappa_u) = 1.2 m/s for BARN's metric.
 governor:
   obstacle_margin: 0.005  # delta (m), the prediction's clearance (paper's Husky: 0.05)
   cancellation: 0.015     # delta_m (m): a gap passes with 1.5 cm per side
@@ -25,8 +32,7 @@ governor:
   vortex: 0.35            # eps* (m)
   influence: 0.5          # eps (m): BARN's cylinders are ~0.5 m apart
   kappa_u: 2.0
-  horizon: 6.0            # (s): the robot lags 1.5 m at 1.2 m/s; the prediction must end at rest
-  kappa_o: 40.0           # speed near obstacles: 40 m/s per metre of clearance margin
+  kappa_o: 100.0          # (m/s per m of clearance margin)
 # Stabilizer gains for the Jackal (the paper's are k1 = 0.8, k2 = 2.5, k3 = 3 for the
 # Husky). At the 1.2 m/s cruise the robot lags rho = v / k1 behind q_v: 1.5 m with
 # k1 = 0.8, which cuts BARN's arcs (the inflated cylinders, R ~ 0.36 m) by
