@@ -168,7 +168,7 @@ def test_robot_model_governor_mapping_sets_the_parameters(tmp_path):
     husky, jackal = load_robot_model("husky_a200"), load_robot_model("jackal")
     assert governor_parameters(husky) == GovernorParameters(model_margin=0.03)
     params = governor_parameters(jackal)
-    assert (params.obstacle_margin, params.cancellation, params.kappa_u) == (0.01, 0.025, 2.0)
+    assert (params.obstacle_margin, params.cancellation, params.kappa_u) == (0.005, 0.015, 2.0)
     assert params.kappa_p == GovernorParameters().kappa_p
     for text, field in (("governor: {kappa_x: 1.0}", "kappa_x"),
                         ("governor: {kappa_u: -1.0}", "kappa_u"),
@@ -179,3 +179,27 @@ def test_robot_model_governor_mapping_sets_the_parameters(tmp_path):
         assert error.value.field == field
     with pytest.raises(InputError, match="expected a number"):
         load("\ngovernor: {kappa_u: fast}")
+
+
+def test_robot_model_stabilizer_mapping_sets_the_gains(tmp_path, monkeypatch):
+    """The Jackal's ``stabilizer:`` mapping (k1 = 3, k3 = 0.5 for BARN); the Husky
+    keeps the paper's gains; an unknown or non-positive gain is a typed error naming
+    ``stabilizer.FIELD`` when the model file is loaded."""
+    from drake_nav.scenario import load_robot_model
+    from drake_nav.systems import StabilizerGains
+    import drake_nav.scenario as scenario_module
+
+    husky, jackal = load_robot_model("husky_a200"), load_robot_model("jackal")
+    assert StabilizerGains.for_sensor(0.0, husky) == StabilizerGains()
+    gains = StabilizerGains.for_sensor(0.01, jackal)
+    assert (gains.k1, gains.k2, gains.k3, gains.rho_stop) == (3.0, 2.5, 0.5, 0.05)
+    robots = tmp_path / "robots"
+    robots.mkdir()
+    base = (scenario_module.ROBOTS_DIR / "husky_a200.yaml").read_text()
+    for text, field in (("stabilizer: {k4: 1.0}", "stabilizer.k4"),
+                        ("stabilizer: {k1: 0.0}", "stabilizer.k1")):
+        (robots / "bad.yaml").write_text(base + "\n" + text + "\n")
+        monkeypatch.setattr(scenario_module, "ROBOTS_DIR", robots)
+        with pytest.raises(ScenarioError) as error:
+            load_robot_model("bad")
+        assert error.value.field == field
