@@ -78,15 +78,17 @@ def waypoint_clearance(scenario: Scenario, controller: str):
     that far, so the waypoint selector can reach every waypoint.
 
     erg: the governor's field keeps q_v at least its cancellation clearance δ_m from
-    every obstacle, so a waypoint must be farther (δ_m + 1 cm); and the obstacle margin
-    slows q_v within the cruise clearance (:meth:`GovernorParameters.cruise_clearance`,
-    0.53 m for the Husky), so the planner keeps that where it can: the pair
-    (cruise clearance, δ_m + 1 cm), tried in that order."""
+    every obstacle, so a waypoint must be farther (δ_m + 1 cm, or δ_m + 5 mm where
+    nothing wider passes); and the obstacle margin slows q_v within the cruise
+    clearance (:meth:`GovernorParameters.cruise_clearance`, 0.53 m for the Husky), so
+    the planner keeps that where it can: (cruise clearance, δ_m + 1 cm, δ_m + 5 mm),
+    tried in that order (:class:`~drake_nav.planning.FallbackPlanner`)."""
     if controller == "erg":
         parameters = governor_parameters(scenario.robot_model)
         narrow = parameters.cancellation + 0.01
         cruise = parameters.cruise_clearance(scenario.robot_model.v_max)
-        return (cruise, narrow) if cruise > narrow else narrow
+        return (*((cruise,) if cruise > narrow else ()), narrow,
+                parameters.cancellation + 0.005)
     return {"pd": PD_CLEARANCE, "nmpc": NMPC_CLEARANCE}[controller]
 
 

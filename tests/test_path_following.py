@@ -221,3 +221,17 @@ def test_p_v_leaves_the_robot_only_along_a_direction_the_robot_faces():
     for k in range(40, 50):
         state = governor.update(state, facing, goal, obstacles, time=k / 40)
     assert math.hypot(*state.q_v[:2]) > 0.05
+
+
+def test_the_planner_clearances_for_the_governor_widest_first():
+    """erg: the cruise clearance, then δ_m + 1 cm, then δ_m + 5 mm (two_rooms' 2.2 m
+    doorway closes at the Husky's cruise clearance: 2 (0.6 + 0.53) > 2.2)."""
+    from diagrams.navigation import PLANNERS, waypoint_clearance
+
+    husky = load_scenario("two_rooms")
+    assert waypoint_clearance(husky, "erg") == pytest.approx((0.53, 0.16, 0.155))
+    assert waypoint_clearance(husky, "pd") == 0.05
+    planner = PLANNERS["veshp"](husky, waypoint_clearance(husky, "erg"))
+    path = planner.plan(husky.start[:2], husky.goals[0])
+    assert planner.last_clearance == pytest.approx(0.16)
+    assert path.length == pytest.approx(8.544, abs=1e-3)
