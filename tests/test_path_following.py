@@ -235,3 +235,35 @@ def test_the_planner_clearances_for_the_governor_widest_first():
     path = planner.plan(husky.start[:2], husky.goals[0])
     assert planner.last_clearance == pytest.approx(0.16)
     assert path.length == pytest.approx(8.544, abs=1e-3)
+
+
+def test_on_hardware_the_terminal_zone_is_sized_to_the_real_sensor():
+    """Without a ``sensor`` the simulation's pose is perfect (a 2 cm zone), but the
+    robot's camera is not: over LCM the stabilizer and the governor's prediction use
+    the default camera's 1 cm noise (a 5 cm zone), which the fake Husky also adds."""
+    from pydrake.lcm import DrakeLcm
+
+    from diagrams import MakeNavigationDiagram
+    from drake_nav.hardware import DEFAULT_SENSOR
+
+    scenario = load_scenario("lab_two_cubes")
+    assert scenario.sensor is None and DEFAULT_SENSOR.noise_xy_m == 0.01
+    simulated = MakeNavigationDiagram(scenario, "veshp+erg")
+    hardware = MakeNavigationDiagram(scenario, "veshp+erg", hardware=True,
+                                     lcm=DrakeLcm("memq://"))
+    for diagram, radius in ((simulated, 0.02), (hardware, 0.05)):
+        assert diagram.GetSubsystemByName("stabilizer").gains.rho_stop == pytest.approx(radius)
+        governor = diagram.GetSubsystemByName("governor").governor
+        assert governor.gains.rho_stop == pytest.approx(radius)
+        assert governor.field.follow_path
+
+
+def test_an_obstacle_set_is_its_own_copy():
+    """Immutable, so pydrake's deep copies of the abstract value are the set itself
+    (BARN's 250 cylinders cost 3.5 ms per copy, at every step)."""
+    import copy
+
+    obstacles = ObstacleSet([CUBE, Obstacle(cylinder=Cylinder([3.0, 0.0], 0.5))])
+    assert copy.deepcopy(obstacles) is obstacles and copy.copy(obstacles) is obstacles
+    value = AbstractValue.Make(obstacles)
+    assert value.Clone().get_value().fingerprint == obstacles.fingerprint
