@@ -32,7 +32,8 @@ from drake_nav.estimation import scenario_sensor
 from drake_nav.geometry import ObstacleSet
 from drake_nav.governor.parameters import governor_parameters
 from drake_nav.hardware import DEFAULT_SENSOR
-from drake_nav.planning import FallbackPlanner, StraightLinePlanner, VeshpPlanner
+from drake_nav.planning import (FallbackPlanner, FreeStartPlanner, StraightLinePlanner,
+                                VeshpPlanner)
 from drake_nav.scenario import Scenario
 from drake_nav.systems import (
     ExplicitReferenceGovernor,
@@ -47,11 +48,17 @@ from drake_nav.visualization.meshcat_drawer import MeshcatNavigationDrawer
 
 def _veshp(scenario, clearance):
     """VESHP with one clearance (m), or the first of several (widest first) that has a
-    path (:class:`~drake_nav.planning.FallbackPlanner`)."""
-    def make(c):
-        return VeshpPlanner.from_scenario(scenario, clearance=c, snap=c)
+    path (:class:`~drake_nav.planning.FallbackPlanner`). A start inside a wider margin
+    moves on to a narrower clearance (:class:`~drake_nav.planning.FreeStartPlanner`);
+    a goal inside it, and a start inside the narrowest, are joined to the free space."""
     if isinstance(clearance, (int, float)):
-        return make(clearance)
+        return VeshpPlanner.from_scenario(scenario, clearance=clearance, snap=clearance)
+    narrowest = min(clearance)
+
+    def make(c):
+        strict = VeshpPlanner.from_scenario(scenario, clearance=c)
+        snapped = strict.with_snap(c)
+        return snapped if c == narrowest else FreeStartPlanner(strict, snapped)
     return FallbackPlanner(make, clearance)
 
 

@@ -267,3 +267,22 @@ def test_an_obstacle_set_is_its_own_copy():
     assert copy.deepcopy(obstacles) is obstacles and copy.copy(obstacles) is obstacles
     value = AbstractValue.Make(obstacles)
     assert value.Clone().get_value().fingerprint == obstacles.fingerprint
+
+
+def test_a_start_inside_the_cruise_margin_plans_with_a_narrower_clearance():
+    """A robot parked 0.25 m from a cube (inside the 0.53 m cruise margin) is not sent
+    backwards to the margin's edge first: the narrower clearance plans from where it
+    is. A goal inside the cruise margin keeps the cruise path, with a last short
+    segment to the goal."""
+    from diagrams.navigation import PLANNERS, waypoint_clearance
+    import dataclasses as dc
+
+    cube = Obstacle(polygon=[[-1.75, -0.45], [-0.85, -0.45], [-0.85, 0.45], [-1.75, 0.45]])
+    scenario = dc.replace(load_scenario("lab_single_cube"), obstacles=[cube])
+    planner = PLANNERS["veshp"](scenario, waypoint_clearance(scenario, "erg"))
+    path = planner.plan([0.0, 0.0], [-4.0, 0.0])
+    assert planner.last_clearance == pytest.approx(0.16)
+    assert path.waypoints[1][0] < 0.0  # straight on, not backwards first
+    back = planner.plan([-4.0, 0.0], [0.0, 0.0])  # the goal inside the cruise margin
+    assert planner.last_clearance == pytest.approx(0.53)
+    np.testing.assert_allclose(back.waypoints[-1], [0.0, 0.0])

@@ -13,12 +13,13 @@ from drake_nav.planning.errors import (
     OutsideWorkspaceError,
     PlannerFileError,
 )
-from drake_nav.planning.fallback import FallbackPlanner
+from drake_nav.planning.fallback import FallbackPlanner, FreeStartPlanner
 from drake_nav.planning.path import Path, PlanningError, StraightLinePlanner
 from drake_nav.planning.veshp import VeshpPlanner
 
 __all__ = [
     "FallbackPlanner",
+    "FreeStartPlanner",
     "InsideObstacleError",
     "InvalidGeometryError",
     "InvalidQueryError",

@@ -54,6 +54,26 @@ class FallbackPlanner:
         raise AssertionError("unreachable")
 
 
+class FreeStartPlanner:
+    """``snapped`` (a planner that joins a start or goal inside its margin to the free
+    space), but only for a start outside that margin: a start inside it raises the
+    ``strict`` planner's error (for :class:`FallbackPlanner` to try a narrower
+    clearance). Joined to the nearest free point, a robot parked 0.25 m from a cube was
+    sent 0.3 m backwards first, turned round on the spot and then went round the cube;
+    a goal inside the margin costs only a last short segment."""
+
+    def __init__(self, strict, snapped):
+        self.strict, self.snapped = strict, snapped
+
+    def plan(self, start_xy, goal_xy) -> Path:
+        try:
+            return self.strict.plan(start_xy, goal_xy)
+        except (InsideObstacleError, OutsideWorkspaceError) as error:
+            if error.field == "start":
+                raise
+        return self.snapped.plan(start_xy, goal_xy)
+
+
 def _narrower_may_help(error: PlanningError) -> bool:
     """A narrower clearance opens passages and frees points near obstacles; it does
     not fix a malformed query or map."""
