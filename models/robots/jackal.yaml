@@ -17,7 +17,7 @@ velocity_lag: 0.1          # (s), assumed
 # the rest are the paper's defaults, as for the Husky). BARN's passages leave only
 # 3-5 cm per side of the 0.333 m disk, so every clearance budget is scaled down
 # (delta < delta_m < eps* < eps still holds): the planner's path keeps delta_m + 1 cm
-# (2.5 cm) where the cruise clearance (3.2 cm) does not fit, and the prediction keeps
+# (2.5 cm; the cruise clearance delta + 1.2 / kappa_o is smaller), and the prediction keeps
 # delta + 1.5 sigma of the estimate (5 mm + 1 cm with the perfect sensor's EKF) from
 # the exact cylinders. The speed near obstacles is kappa_o times what is left (a few
 # mm in the tightest gaps), so kappa_o is large: every step of q_v is still checked
