@@ -76,6 +76,36 @@ How the five defects of the printed field (SPEC §4) are avoided:
 
 The field is a function of p_v and of the latched directions only, so a roll-out of
 it is exactly the path the governor's p_v follows (at a speed that Δ_T sets).
+
+Following a planned path (``follow_path``, veshp+erg). Behind the VESHP planner the
+local goal r is the next waypoint, and the planner guarantees that the segment to it,
+swept by the robot's disk, keeps its clearance (the governor's cruise clearance where
+it can, at least δ_m + 1 cm) from every modelled obstacle. The field above would still
+push p_v off that segment (every obstacle within ε repels, the vortex turns p_v round
+obstacles that are not in the way) and hold it off waypoints placed on inflated
+corners. So here an obstacle acts only when it is *in the way*:
+
+* engaged: the straight way from p_v to r, swept by the disk, comes closer to it than
+  δ_m,i (:meth:`NavigationField.clear_way`, with
+  :meth:`~drake_nav.geometry.ObstacleSet.segment_distance`). If nothing is engaged,
+  F = a: p_v goes straight along the planned segment, whatever lies beside it. A
+  planned segment never engages a modelled obstacle, so only an unmodelled obstacle
+  (or a deviation from the path) makes p_v leave the path;
+* released: once the field goes round an obstacle (its direction latched), it stays
+  engaged until the way past it keeps ``release_clearance`` (the cruise clearance:
+  0.53 m for the Husky), capped at r's own clearance from it. This hysteresis makes
+  p_v rejoin the path on a way the obstacle margin does not slow (released at δ_m,
+  p_v would graze the obstacle along its tangent at a crawl);
+* neighbours: while something is engaged, the other obstacles whose clearance is
+  within ε act too when the way along p_v's current direction (the field of the
+  engaged ones, over ε) comes within δ_m,j of them, so a detour never pushes p_v into
+  an obstacle beside it (two_rooms: round the drum, into the doorway's partition).
+
+The vortex side is chosen as above (roll-outs of this same field), so the wrong-side
+vortices of the full field near the path's own obstacles cannot occur: they are not
+engaged. The workspace walls engage likewise (only when r is closer to them than
+their δ_m). Every step is still checked by the prediction (``reference_governor``),
+so ignoring an obstacle here never makes the motion unsafe, only straighter.
 """
 
 from __future__ import annotations
@@ -103,15 +133,19 @@ TIE_TOLERANCE = 0.3
 
 class NavigationField:
     """The field for a robot of ``radius`` (m) in the tightened workspace
-    [``lower``, ``upper``] (m).
+    [``lower``, ``upper``] (m). ``follow_path``: only obstacles in the way to r act
+    (see the module docstring), released at ``release_clearance`` (m).
 
     :meth:`evaluate` returns the field at p_v and the updated latches: a dict
     {obstacle index: +1 (counter-clockwise) or −1}, which the caller keeps.
     """
 
     def __init__(self, radius: float, lower, upper,
-                 params: GovernorParameters = GovernorParameters()):
+                 params: GovernorParameters = GovernorParameters(), *,
+                 follow_path: bool = False, release_clearance: float = 0.0):
         self.radius = float(radius)
+        self.follow_path = bool(follow_path)
+        self.release_clearance = float(release_clearance)
         self.lower = (float(lower[0]), float(lower[1]))
         self.upper = (float(upper[0]), float(upper[1]))
         self.params = params
@@ -198,7 +232,7 @@ class NavigationField:
         sides)`` chooses a new direction (None: the local rule)."""
         gx, gy, obstacles, extra, candidates = context
         p = self.params
-        eps, eps_v = p.influence, p.vortex
+        eps = p.influence
         steep = p.cancellation - p.obstacle_margin
         ax, ay = gx - x, gy - y
         to_goal = math.hypot(ax, ay)
@@ -207,13 +241,14 @@ class NavigationField:
         attraction = math.hypot(ax, ay)
         fx, fy = ax, ay
         lowest = math.inf
+        walls = []
         for (d, nx, ny), (d_goal, _, _) in zip(self._walls(x, y), self._goal_walls):
             d -= extra
             lowest = min(lowest, d)
+            inner = self.cancellation(d_goal - extra, 0.0)
             if d < eps:
-                b = _profile(d, eps, self.cancellation(d_goal - extra, 0.0), steep)
-                fx, fy = fx + b * nx, fy + b * ny
-        seen = set()
+                walls.append((d, nx, ny, inner, min(d, d_goal - extra) < inner))
+        near = []
         boxes = obstacles.boxes if len(obstacles) else None
         reach = self.radius + extra + eps
         for i in candidates:
@@ -222,41 +257,87 @@ class NavigationField:
                 continue
             sd, nx, ny = obstacles.distance_and_normal_at(x, y, i)
             d = sd - self.radius - extra
-            if d >= eps:
-                continue
-            seen.add(i)
-            lowest = min(lowest, d - p.obstacle_margin)
-            b = _profile(d, eps, self._dm(i, extra), steep)
+            if d < eps:
+                near.append((i, d, nx, ny))
+                lowest = min(lowest, d - p.obstacle_margin)
+        engaged = near
+        if self.follow_path:
+            engaged = [o for o in near
+                       if not self.clear_way(obstacles, x, y, gx, gy, o[0], extra, o[0] in latches)]
+            walls = [w for w in walls if w[-1]]
+        for d, nx, ny, inner, _ in walls:
+            b = _profile(d, eps, inner, steep)
             fx, fy = fx + b * nx, fy + b * ny
-            inward = -(ax * nx + ay * ny)
-            # A blocked neighbour of a latched obstacle is followed in its direction
-            # whatever the attraction: the neighbour's vortex drives p_v into it.
-            chained = ((d < eps_v or i in latches) and
-                       next((s for j, s in latches.items() if j != i
-                             and self.blocked(i, j, extra)), None))
-            if chained or ((d < eps_v or i in latches) and inward > -INWARD_BAND):
-                tx, ty = -ny, nx
-                side = latches.get(i) or chained
-                if not side:
-                    sides = (ax * tx + ay * ty, hx * tx + hy * ty)
-                    side = (self._local_rule(*sides) if decide is None
-                            else decide(i, x, y, latches, hx, hy, context, sides))
-                latches[i] = side
-                # Replace the attraction's tangential part by |a| along the chosen
-                # direction, as far as the radial part holds p_v off (b / (−a·n)),
-                # faded in as a turns inwards (unless chained) and out near the goal.
-                weight = ((1.0 if chained else
-                           min(1.0, (inward + INWARD_BAND) / (2 * INWARD_BAND)))
-                          * min(1.0, b / max(inward, INWARD_BAND))
-                          * max(0.0, min(1.0, (to_goal - d) / GOAL_RAMP)))
-                along = weight * (side * attraction - (ax * tx + ay * ty))
-                fx, fy = fx + along * tx, fy + along * ty
+        seen = set()
+        terms = (ax, ay, attraction, to_goal, x, y, hx, hy, context, latches, decide, seen)
+        for i, d, nx, ny in engaged:
+            dfx, dfy = self._obstacle_term(i, d, nx, ny, *terms)
+            fx, fy = fx + dfx, fy + dfy
+        if self.follow_path and (engaged or walls):
+            # Going round: the obstacles in the way of where p_v now goes (its
+            # direction, over ε) act too, so that it is not pushed into one of them.
+            norm = math.hypot(fx, fy)
+            if norm > 1e-9:
+                ux, uy = x + eps * fx / norm, y + eps * fy / norm
+                for i, d, nx, ny in near:
+                    if i not in seen and not self.clear_way(obstacles, x, y, ux, uy, i, extra):
+                        dfx, dfy = self._obstacle_term(i, d, nx, ny, *terms)
+                        fx, fy = fx + dfx, fy + dfy
         for i in [i for i in latches if i not in seen]:
             del latches[i]  # left the influence zone: released
         norm = math.hypot(fx, fy)
         if norm > 1.0:
             fx, fy = fx / norm, fy / norm
         return fx, fy, lowest
+
+    def _obstacle_term(self, i, d, nx, ny, ax, ay, attraction, to_goal, x, y, hx, hy,
+                       context, latches, decide, seen):
+        """Obstacle ``i``'s radial and rotational terms at clearance ``d`` with outward
+        normal n; updates ``latches`` and ``seen``."""
+        extra = context[3]
+        p = self.params
+        eps, eps_v = p.influence, p.vortex
+        seen.add(i)
+        b = _profile(d, eps, self._dm(i, extra), p.cancellation - p.obstacle_margin)
+        fx, fy = b * nx, b * ny
+        inward = -(ax * nx + ay * ny)
+        # A blocked neighbour of a latched obstacle is followed in its direction
+        # whatever the attraction: the neighbour's vortex drives p_v into it.
+        chained = ((d < eps_v or i in latches) and
+                   next((s for j, s in latches.items() if j != i
+                         and self.blocked(i, j, extra)), None))
+        if chained or ((d < eps_v or i in latches) and inward > -INWARD_BAND):
+            tx, ty = -ny, nx
+            side = latches.get(i) or chained
+            if not side:
+                sides = (ax * tx + ay * ty, hx * tx + hy * ty)
+                side = (self._local_rule(*sides) if decide is None
+                        else decide(i, x, y, latches, hx, hy, context, sides))
+            latches[i] = side
+            # Replace the attraction's tangential part by |a| along the chosen
+            # direction, as far as the radial part holds p_v off (b / (−a·n)),
+            # faded in as a turns inwards (unless chained) and out near the goal.
+            weight = ((1.0 if chained else
+                       min(1.0, (inward + INWARD_BAND) / (2 * INWARD_BAND)))
+                      * min(1.0, b / max(inward, INWARD_BAND))
+                      * max(0.0, min(1.0, (to_goal - d) / GOAL_RAMP)))
+            along = weight * (side * attraction - (ax * tx + ay * ty))
+            fx, fy = fx + along * tx, fy + along * ty
+        return fx, fy
+
+    def clear_way(self, obstacles: ObstacleSet, x, y, gx, gy, i, extra=0.0,
+                  latched=False) -> bool:
+        """Whether obstacle ``i`` leaves the straight way from p_v = (x, y) to the goal
+        clear (``follow_path``: the field then ignores it): the robot's disk swept
+        along the segment stays its cancellation clearance δ_m,i from it, or, once
+        the field goes round it (``latched``), ``release_clearance`` (capped at the
+        goal's own clearance from it): a hysteresis, so that p_v leaves the obstacle
+        on a way clear enough not to slow it (a way grazing it at δ_m would)."""
+        need = self._dm(i, extra)
+        if latched:
+            need = max(need, min(self.release_clearance, self._goal_clearance[i] - extra))
+        gap = obstacles.segment_distance(x, y, gx, gy, i)
+        return gap - self.radius - extra >= need
 
     @staticmethod
     def _local_rule(attraction_side: float, heading_side: float) -> int:

@@ -30,8 +30,9 @@ class GovernorParameters:
     * ``heading_gain`` k_θ (rad/m of DSM) and ``max_heading_rate`` (rad/m): how fast
       θ_v turns to the field's direction, per unit of Δ_T; ``alignment_cone``: the
       position part of q_v only moves when θ_v is within this angle of the field's
-      direction (fully when aligned); ``heading_settle_radius``: within it of the goal
-      θ_v stops turning and settles (defect 5).
+      direction, fully within ``alignment_free``; ``departure_radius``: within it of
+      the robot, the robot's heading must be aligned too; ``heading_settle_radius``:
+      within it of the goal θ_v stops turning and settles (defect 5).
     * ``lookahead_length``, ``lookahead_step``: length and step of the field roll-outs
       that choose the side of an obstacle to go round (defect 3).
 
@@ -60,9 +61,11 @@ class GovernorParameters:
     influence: float = 0.9
     vortex: float = 0.7
     cancellation: float = 0.15
-    heading_gain: float = 3.0
+    heading_gain: float = 6.0
     max_heading_rate: float = 2.0
-    alignment_cone: float = 0.4
+    alignment_cone: float = 0.8
+    alignment_free: float = 0.4
+    departure_radius: float = 0.1
     heading_settle_radius: float = 0.25
     lookahead_length: float = 12.0
     lookahead_step: float = 0.1
@@ -82,10 +85,27 @@ class GovernorParameters:
     loop_radius: float = 2.0
     loop_time: float = 30.0
 
+    def cruise_speed(self, v_max: float) -> float:
+        """The steady speed (m/s) of a reference moving along a straight line in the
+        open: there the robot lags ρ = s/k1 behind q_v moving at s, commands v = s, and
+        Δ_T = κ_u ((1 − δ_u) v_max − s) = s gives s = κ_u (1 − δ_u) v_max / (1 + κ_u)
+        (0.45 m/s for the paper's Husky with κ_u = 1)."""
+        v_limit = (1.0 - self.delta_u) * float(v_max)
+        return self.kappa_u * v_limit / (1.0 + self.kappa_u)
+
+    def cruise_clearance(self, v_max: float) -> float:
+        """The clearance (m) beyond which the obstacle margin no longer slows the
+        reference below :meth:`cruise_speed`: κ_o (d − δ − model_margin) ≥ s. The
+        planner keeps the governor's path this far from modelled obstacles where it
+        can, and the field goes round an obstacle until the way past it is this clear
+        (0.53 m for the Husky)."""
+        return (self.obstacle_margin + self.model_margin
+                + self.cruise_speed(v_max) / self.kappa_o)
+
     def __post_init__(self):
         for field in dc.fields(self):
             value = getattr(self, field.name)
-            if field.name == "model_margin" and value == 0.0:
+            if field.name in ("model_margin", "alignment_free") and value == 0.0:
                 continue
             if not (math.isfinite(value) and value > 0):
                 raise InputError(f"must be a positive number, got {value}", field=field.name)

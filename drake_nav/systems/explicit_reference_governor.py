@@ -18,6 +18,9 @@ class ExplicitReferenceGovernor(LeafSystem):
 
     The update law, the field and the margins are in :mod:`drake_nav.governor`; this
     system runs :class:`~drake_nav.governor.ReferenceGovernor` every ``period`` s.
+    ``follow_path``: the local goals are a planned path's waypoints, and the field acts
+    only on obstacles in the way to them
+    (:mod:`~drake_nav.governor.navigation_field`).
 
     Inputs:
 
@@ -45,10 +48,11 @@ class ExplicitReferenceGovernor(LeafSystem):
 
     def __init__(self, robot, bounds_min, bounds_max, *, period: float = 1 / 40,
                  params: GovernorParameters = GovernorParameters(),
-                 gains: StabilizerGains = StabilizerGains()):
+                 gains: StabilizerGains = StabilizerGains(), follow_path: bool = False):
         super().__init__()
-        self.governor = reference_governor.ReferenceGovernor(robot, bounds_min, bounds_max, period=period,
-                                          params=params, gains=gains)
+        self.governor = reference_governor.ReferenceGovernor(
+            robot, bounds_min, bounds_max, period=period, params=params, gains=gains,
+            follow_path=follow_path)
         self._pose = self.DeclareVectorInputPort("pose", 3)
         self._goal = self.DeclareVectorInputPort("local_goal", 3)
         self._obstacles = self.DeclareAbstractInputPort(
