@@ -11,8 +11,9 @@ and the loggers ``pose_log`` (the station's pose), ``estimate_log`` (the ekf's q
 ``command_log`` (the unsaturated command) and ``reference_log`` (the reference the
 stabilizer tracks; NMPC's local goal), all sampled every ``log_period`` s; with ``erg``
 also ``governor``, ``obstacles`` and the governor's ``margins_log``, ``dsm_log``,
-``stuck_log`` (sampled at ``CONTROL_PERIOD``); with ``nmpc`` ``controller_log`` (NMPC's
-``solve_info``, once per control step).
+``stuck_log`` (sampled at ``CONTROL_PERIOD``); ``controller_log``, once per control
+step, the controller's diagnostics whose first column is its update's wall time (ms):
+the governor's ``update_ms``, NMPC's ``solve_info``.
 
 The loop is closed on the estimate (paper Fig. 2): the goal sequencer, planner,
 waypoint selector, controller and stabilizer read the ekf's ``estimated_pose``, never
@@ -149,9 +150,9 @@ def _wire_erg(builder, scenario, pose, selector):
     builder.Connect(selector.GetOutputPort("local_goal"), governor.GetInputPort("local_goal"))
     reference = governor.GetOutputPort("reference")
     builder.Connect(reference, selector.GetInputPort("tracked_pose"))
-    for name in ("margins", "dsm", "stuck"):
-        LogVectorOutput(governor.GetOutputPort(name), builder, CONTROL_PERIOD).set_name(
-            f"{name}_log")
+    for name, log in (("margins", "margins_log"), ("dsm", "dsm_log"),
+                      ("stuck", "stuck_log"), ("update_ms", "controller_log")):
+        LogVectorOutput(governor.GetOutputPort(name), builder, CONTROL_PERIOD).set_name(log)
     return reference
 
 

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import time
+
 import numpy as np
 from pydrake.common.value import AbstractValue
 from pydrake.systems.framework import BasicVector, LeafSystem
@@ -43,7 +45,9 @@ class ExplicitReferenceGovernor(LeafSystem):
       κ_u Δu, κ_o Δo));
     * ``stuck``: [1] while q_v makes no progress away from the goal (a local minimum:
       a goal unreachable without a planner), else [0]. The robot is kept safe either
-      way.
+      way;
+    * ``update_ms``: [wall-clock time of the last update (ms)], a diagnostic for
+      benchmarks (the first column of a controller's per-step log, as for NMPC).
     """
 
     def __init__(self, robot, bounds_min, bounds_max, *, period: float = 1 / 40,
@@ -61,6 +65,7 @@ class ExplicitReferenceGovernor(LeafSystem):
         self._q_v = self.DeclareDiscreteState(3)
         initial = self.governor.initial_state(np.zeros(3), ObstacleSet([]))
         self._memory = self.DeclareAbstractState(AbstractValue.Make(initial))
+        self._update_ms = self.DeclareDiscreteState(1)
         self.DeclareInitializationUnrestrictedUpdateEvent(self._initialize)
         self.DeclarePeriodicUnrestrictedUpdateEvent(period, 0.0, self._update)
         self.DeclareStateOutputPort("reference", self._q_v)
@@ -73,6 +78,7 @@ class ExplicitReferenceGovernor(LeafSystem):
         self.DeclareVectorOutputPort("stuck", 1, self._calc_stuck,
                                      prerequisites_of_calc={self.abstract_state_ticket(
                                          self._memory)})
+        self.DeclareStateOutputPort("update_ms", self._update_ms)
 
     def memory(self, context):
         """The :class:`~drake_nav.governor.GovernorState` in ``context``."""
@@ -92,10 +98,13 @@ class ExplicitReferenceGovernor(LeafSystem):
         self._store(state, self.governor.initial_state(pose, obstacles, std, context.get_time()))
 
     def _update(self, context, state):
+        started = time.perf_counter()
         pose, obstacles, std = self._inputs(context)
         memory = self.governor.update(self.memory(context), pose, self._goal.Eval(context)[:2],
                                       obstacles, std, context.get_time())
         self._store(state, memory)
+        state.get_mutable_discrete_state().get_mutable_vector(self._update_ms).SetAtIndex(
+            0, 1e3 * (time.perf_counter() - started))
 
     def _calc_dsm(self, context, output: BasicVector):
         output.SetAtIndex(0, self.memory(context).dsm)
