@@ -27,7 +27,7 @@ ROBOT_SIDE = "_AT_ROBOT"
 
 def MakeLcmLoopbackDiagram(
     scenario: Scenario,
-    method: str = "pd",
+    method: str = "veshp+erg",
     *,
     lcm=None,
     seed: int = 0,

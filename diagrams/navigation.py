@@ -197,7 +197,7 @@ def parse_method(method: str) -> tuple[str, str]:
 
 def MakeNavigationDiagram(
     scenario: Scenario,
-    method: str = "pd",
+    method: str = "veshp+erg",
     *,
     hardware: bool = False,
     plant: str = "kinematic",

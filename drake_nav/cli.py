@@ -57,7 +57,7 @@ def _add_simulate(commands) -> None:
 
     p = commands.add_parser("simulate", help="simulate a scenario and score the run")
     p.add_argument("scenario", help="a scenario name in models/ or a path to a YAML file")
-    p.add_argument("--method", default="pd", choices=METHODS)
+    p.add_argument("--method", default="veshp+erg", choices=METHODS)
     p.add_argument("--no-unmodelled", action="store_true",
                    help="remove the unmodelled obstacles from the world")
     p.add_argument("--plant", default="kinematic", choices=("kinematic", "realistic"),
@@ -126,7 +126,7 @@ def _add_hardware(commands) -> None:
 
     p = commands.add_parser("hardware", help="run a mission on the robot over LCM, in real time")
     p.add_argument("scenario", help="a scenario name in models/ or a path to a YAML file")
-    p.add_argument("--method", default="pd", choices=METHODS)
+    p.add_argument("--method", default="veshp+erg", choices=METHODS)
     p.add_argument("--lcm-url", default="",
                    help="LCM URL shared with the robot (default: LCM's default URL, or "
                         "$LCM_DEFAULT_URL)")

@@ -55,7 +55,7 @@ class SimulationResult:
 
 def simulate(
     scenario: Scenario,
-    method: str = "pd",
+    method: str = "veshp+erg",
     *,
     include_unmodelled: bool = True,
     time_limit: float | None = None,

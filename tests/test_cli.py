@@ -28,8 +28,16 @@ def test_simulate_pd_writes_every_field(tmp_path):
 
 
 def test_require_success_fails_a_colliding_run(tmp_path):
-    assert main(["simulate", "lab_single_cube", "--require-success",
+    assert main(["simulate", "lab_single_cube", "--method", "pd", "--require-success",
                  "--json", str(tmp_path / "o.json")]) == 1
+
+
+def test_the_default_method_is_the_papers_stack(tmp_path):
+    out = tmp_path / "o.json"
+    assert main(["simulate", "lab_two_cubes", "--require-success", "--json", str(out)]) == 0
+    summary = json.loads(out.read_text())
+    assert summary["method"] == "veshp+erg" and summary["reached_goal"]
+    assert summary["constraint_violations"] == 0 and not summary["collision"]
 
 
 @pytest.mark.parametrize(

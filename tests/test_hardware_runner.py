@@ -70,8 +70,8 @@ def test_hardware_run_against_a_relay():
 
 def test_cli_hardware_with_the_fake_husky(tmp_path):
     out = tmp_path / "hw.json"
-    assert main(["hardware", "lab_single_cube", "--lcm-url", "memq://", "--fake-husky",
-                 "--time-limit", "0.5", "--json", str(out)]) == 0
+    assert main(["hardware", "lab_single_cube", "--method", "pd", "--lcm-url", "memq://",
+                 "--fake-husky", "--time-limit", "0.5", "--json", str(out)]) == 0
     summary = json.loads(out.read_text())
     assert summary["stopped"] == "time limit" and summary["goals_reached"] == 0
     assert summary["pose_messages"]["accepted"] > 15
@@ -88,7 +88,8 @@ def test_ctrl_c_stops_the_robot(monkeypatch):
     lcm = DrakeLcm("memq://")
     commands = []
     lcm.Subscribe(COMMAND_CHANNEL, lambda data: commands.append(husky_command_t.decode(data)))
-    summary = runner.run_hardware(load_scenario("lab_single_cube"), lcm=lcm, fake_husky=True)
+    summary = runner.run_hardware(load_scenario("lab_single_cube"), "pd", lcm=lcm,
+                                  fake_husky=True)
     lcm.HandleSubscriptions(0)
     assert summary["stopped"] == "interrupted"
     assert any(c.v != 0.0 for c in commands[:-1])

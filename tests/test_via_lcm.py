@@ -45,4 +45,5 @@ def test_cli_simulate_via_lcm_writes_the_simulation_json(tmp_path):
     assert main(["simulate", "lab_two_cubes", "--via-lcm", "--json", str(out)]) == 0
     summary = json.loads(out.read_text())
     assert set(summary) == set(_summary("lab_two_cubes", "pd", False))
-    assert summary["reached_goal"] and summary["method"] == "pd"
+    assert summary["reached_goal"] and summary["method"] == "veshp+erg"  # the default
+    assert summary["constraint_violations"] == 0

@@ -105,7 +105,7 @@ def publish_stop(lcm, utime: int, channel: str = COMMAND_CHANNEL) -> None:
 
 def run_hardware(
     scenario: Scenario,
-    method: str = "pd",
+    method: str = "veshp+erg",
     *,
     lcm,
     fake_husky: bool = False,
