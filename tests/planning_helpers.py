@@ -29,6 +29,8 @@ def assert_clear_of(path, obstacles, bounds_min, bounds_max, radius, tol=1e-6):
     check of admissibility that does not use the planner's inflation."""
     w = path.waypoints
     segments = shapely.linestrings(np.stack([w[:-1], w[1:]], axis=1))
+    still = np.hypot(*(w[1:] - w[:-1]).T) < 1e-12  # (GEOS divides by its length²)
+    segments[still] = shapely.points(w[:-1][still])
     union = shapely.union_all([shapely.Polygon(o) for o in obstacles])
     if not union.is_empty:
         clearance = shapely.distance(segments, union)

@@ -9,12 +9,19 @@ minus ``origin``, m). Decisions:
   obstacles meeting at a corner, an obstacle touching a wall) or comes within the
   tolerance τ of itself, a small square plug (half-width 3τ) is added there, so a
   zero-width gap is never a passage.
-* **Tolerance.** τ = 1e-9 × the workspace diagonal (at least a few ulps of the
-  coordinates). A point or segment is admissible if it lies in F dilated by τ
-  (``tolerant``), so a goal given exactly on an inflated corner — or on it up to
-  the rounding of far-from-origin world coordinates — is accepted, and a segment
-  that grazes a corner is not rejected by rounding. Shortest-path lengths change by
-  O(τ²) at most.
+* **Visibility is exact.** A segment is admissible iff it lies in the closed set F
+  (GEOS's robust predicates on the float vertices; running along an edge or through
+  a vertex is allowed). There is deliberately no tolerance here: with segments
+  tested against F dilated by τ, every part of an obstacle thinner than 2τ became
+  transparent — in particular the sliver of an obstacle's tip next to a plug, so a
+  pinch was a passage again — and shortest paths could bend at convex vertices of
+  F, which the static graph (reflex nodes, bitangent edges) rightly never uses.
+* **Tolerance τ** = 1e-9 × the workspace diagonal (at least a few ulps of the world
+  coordinates) is used only to find the near-contacts to plug and to *admit* a query
+  point: a start or goal within τ of F (a goal given on an inflated corner up to the
+  rounding of far-from-origin world coordinates) is accepted and joined to its
+  nearest point of F (:func:`nearest_free_point`), exactly in F, by a segment of at
+  most τ.
 * The boundary is stored as rings of vertices oriented with the free space on the
   left of every edge (outer rings counter-clockwise, holes clockwise).
 """
@@ -26,12 +33,15 @@ import math
 
 import numpy as np
 import shapely
+import shapely.ops
 
 from drake_nav.planning.errors import (
     InsideObstacleError,
     InvalidGeometryError,
     InvalidQueryError,
     OutsideWorkspaceError,
+    format_number,
+    format_point,
 )
 from drake_nav.planning.inflation import (
     DEFAULT_ARC_STEP,
@@ -44,8 +54,8 @@ PLUG_HALF_WIDTH = 3.0  # in units of τ
 
 @dc.dataclass(eq=False)
 class FreeSpace:
-    """F in the local frame. ``region``: shapely (Multi)Polygon; ``tolerant``: F ⊕ τ
-    (prepared); ``inflated``/``labels``: each original obstacle inflated, and its name;
+    """F in the local frame. ``region``: shapely (Multi)Polygon (prepared);
+    ``tolerant``: F ⊕ τ (prepared, for admitting query points only); ``inflated``/``labels``: each original obstacle inflated, and its name;
     ``vertices`` (V, 2) ring vertices with ``prev``/``next`` indices and ``component``
     (the index of the connected part of F); edge i runs vertices[i] → vertices[next[i]]."""
 
@@ -67,6 +77,7 @@ class FreeSpace:
         self.region = shapely.orient_polygons(shapely.remove_repeated_points(self.region))
         self.parts = list(getattr(self.region, "geoms", [self.region]))
         self.parts = [p for p in self.parts if not p.is_empty]
+        shapely.prepare(self.region)
         self.tolerant = shapely.buffer(self.region, self.tau, join_style="mitre")
         shapely.prepare(self.tolerant)
         self._inflated_tree = shapely.STRtree(self.inflated)
@@ -113,14 +124,14 @@ class FreeSpace:
         inflated = [inflate_obstacle(o, radius, origin, i, arc_step)
                     for i, o in enumerate(obstacles)]
         labels = [obstacle_label(o, i) for i, o in enumerate(obstacles)]
-        region = shapely.box(*lo, *hi).difference(shapely.union_all(inflated))
+        region = _areas(shapely.box(*lo, *hi).difference(shapely.union_all(inflated)))
         for _ in range(2):  # plugs can themselves come within τ of an edge
             contacts = _self_contacts(region, tau)
             if not len(contacts):
                 break
             half = PLUG_HALF_WIDTH * tau
             plugs = shapely.box(*(contacts - half).T, *(contacts + half).T)
-            region = region.difference(shapely.union_all(plugs))
+            region = _areas(region.difference(shapely.union_all(plugs)))
         return cls(origin, lo, hi, radius, tau, region, inflated, labels)
 
     # -- queries --------------------------------------------------------------------
@@ -139,6 +150,19 @@ class FreeSpace:
             raise InvalidQueryError(f"must be finite, got {[x, y]}", field=name)
         return np.array((x, y)), np.array((x - self._origin[0], y - self._origin[1]))
 
+    def admitted(self, p: np.ndarray, name: str, reach: float = 0.0) -> np.ndarray:
+        """The local point p if it lies in F, else its nearest point of F if that is
+        within max(τ, ``reach``) (m); else the typed error of :meth:`check_admissible`."""
+        x, y = float(p[0]), float(p[1])
+        if shapely.intersects_xy(self.region, x, y):
+            return p
+        nearest = nearest_free_point(self.region, p, max(self.tau, reach))
+        if nearest is not None:
+            return nearest
+        self.check_admissible(p, name)
+        raise InsideObstacleError(f"{format_point(p + self.origin)} cannot be joined to "
+                                  f"the free space", field=name)  # not expected
+
     def check_admissible(self, p: np.ndarray, name: str) -> None:
         """Raises OutsideWorkspaceError / InsideObstacleError unless the local point p
         is in the free space (up to τ); the message names the point and obstacle."""
@@ -147,12 +171,13 @@ class FreeSpace:
         inside_box = (lo[0] - tau <= x <= hi[0] + tau) and (lo[1] - tau <= y <= hi[1] + tau)
         if inside_box and shapely.intersects_xy(self.tolerant, x, y):
             return
-        world = [round(v, 9) for v in (p + self.origin).tolist()]
+        world = format_point(p + self.origin)
+        radius = f"the robot radius {format_number(self.radius)} m"
         if not inside_box:
-            lo_w, hi_w = (lo + self.origin).tolist(), (hi + self.origin).tolist()
             raise OutsideWorkspaceError(
-                f"{world} is outside the workspace {lo_w}..{hi_w} (the bounds shrunk by "
-                f"the robot radius {self.radius} m)", field=name)
+                f"{world} is outside the workspace {format_point(lo + self.origin)}.."
+                f"{format_point(hi + self.origin)} (the bounds shrunk by {radius})",
+                field=name)
         hits = self._inflated_tree.query(shapely.Point(p), predicate="intersects")
         names = ", ".join(self.labels[i] for i in sorted(hits))
         if len(hits) == 1:
@@ -164,23 +189,23 @@ class FreeSpace:
                                              distance=10 * self.tau)
             names = ", ".join(self.labels[i] for i in sorted(near)) or "and the walls"
             where = f"in the zero-width gap between touching obstacles {names}"
-        raise InsideObstacleError(
-            f"{world} is {where} (inflated by the robot radius {self.radius} m)", field=name)
+        raise InsideObstacleError(f"{world} is {where} (inflated by {radius})", field=name)
 
     def segments_admissible(self, p: np.ndarray, q: np.ndarray) -> np.ndarray:
-        """(K,) whether each segment p[k]–q[k] (local, (K, 2) or (2,)) lies in F ⊕ τ."""
+        """(K,) whether each segment p[k]–q[k] (local, (K, 2) or (2,)) lies in F
+        (exactly: no tolerance, see the module docstring)."""
         p, q = np.broadcast_arrays(np.atleast_2d(p), np.atleast_2d(q))
-        ok = shapely.covers(self.tolerant, shapely.linestrings(np.stack([p, q], axis=1)))
+        ok = shapely.covers(self.region, shapely.linestrings(np.stack([p, q], axis=1)))
         same = (p[:, 0] == q[:, 0]) & (p[:, 1] == q[:, 1])  # zero length: a point
         if same.any():
-            ok[same] = shapely.intersects_xy(self.tolerant, *p[same].T)
+            ok[same] = shapely.intersects_xy(self.region, *p[same].T)
         return ok
 
     def segment_admissible(self, p: np.ndarray, q: np.ndarray) -> bool:
-        """Whether the one segment p–q (local) lies in F ⊕ τ."""
+        """Whether the one segment p–q (local) lies in F."""
         if p[0] == q[0] and p[1] == q[1]:
-            return bool(shapely.intersects_xy(self.tolerant, p[0], p[1]))
-        return bool(self.tolerant.covers(shapely.LineString([p, q])))
+            return bool(shapely.intersects_xy(self.region, p[0], p[1]))
+        return bool(self.region.covers(shapely.LineString([p, q])))
 
     def component_of(self, p: np.ndarray) -> int:
         """Index of the connected part of F that holds p (up to τ), or -1."""
@@ -201,6 +226,46 @@ class FreeSpace:
         parts = getattr(blocked, "geoms", [blocked])
         return [shapely.transform(g, lambda xy: xy + self.origin) for g in parts
                 if not g.is_empty]
+
+
+def _areas(geometry: shapely.Geometry) -> shapely.Geometry:
+    """The polygons of a set operation's result: a zero-width part (a line or point
+    left between obstacles that touch) is no free space."""
+    parts = [g for g in shapely.get_parts(geometry) if g.geom_type == "Polygon"
+             and not g.is_empty]
+    return parts[0] if len(parts) == 1 else shapely.MultiPolygon(parts)
+
+
+def nearest_free_point(region: shapely.Geometry, p, within: float):
+    """A point of the closed ``region`` nearest to p ((2,), same frame), exactly in it
+    (``intersects``), if one is within ``within``; else None. p itself if it lies in
+    the region. The nearest boundary point that GEOS computes can be off the region
+    by rounding; it is then moved into it along the normal of the nearest edge, by
+    steps from one ulp up (never beyond ``within`` of p)."""
+    p = np.asarray(p, float)
+    point = shapely.Point(p)
+    if region.intersects(point):
+        return p
+    if not region.distance(point) <= within:
+        return None
+    q = np.asarray(shapely.ops.nearest_points(region, point)[0].coords[0])
+    if region.intersects(shapely.Point(q)):
+        return q
+    rings = [np.asarray(r.coords) for part in getattr(region, "geoms", [region])
+             for r in [part.exterior, *part.interiors]]
+    a = np.concatenate([r[:-1] for r in rings])
+    e = np.concatenate([np.diff(r, axis=0) for r in rings])
+    t = np.clip(np.einsum("ij,ij->i", q - a, e) / np.einsum("ij,ij->i", e, e), 0, 1)
+    k = int(np.argmin(np.hypot(*(a + t[:, None] * e - q).T)))
+    normal = np.array([-e[k, 1], e[k, 0]]) / np.hypot(*e[k])
+    step = float(np.spacing(np.abs(q).max() + 1.0))
+    while step <= within:
+        for candidate in (q + step * normal, q - step * normal):
+            if (np.hypot(*(candidate - p)) <= within
+                    and region.intersects(shapely.Point(candidate))):
+                return candidate
+        step *= 2
+    return None
 
 
 def _self_contacts(region: shapely.Geometry, tau: float) -> np.ndarray:

@@ -104,7 +104,7 @@ def validated_polygon(vertices: np.ndarray, label: str) -> shapely.Polygon:
     if not shapely.MultiPoint(vertices).convex_hull.area > 0:
         raise InvalidGeometryError("the polygon has no area (its vertices are collinear)",
                                    field=label)
-    polygon = shapely.Polygon(vertices)
+    polygon = shapely.remove_repeated_points(shapely.Polygon(vertices))
     if not polygon.is_valid:
         reason = shapely.is_valid_reason(polygon)
         raise InvalidGeometryError(f"the polygon is not simple ({reason})", field=label)

@@ -15,9 +15,14 @@ class PlanningError(InputError):
 
 @dc.dataclass(frozen=True, eq=False)
 class Path:
-    """A polyline in the world frame: ``waypoints`` (N, 2) from start to goal (m)."""
+    """A polyline in the world frame: ``waypoints`` (N, 2) from start to goal (m).
+
+    ``exact_length`` (m), if given, is the length as the planner computed it in its
+    local frame: far from the world origin (UTM-like coordinates) the world
+    waypoints are rounded to ~1e-9 m, and so is a length summed from them."""
 
     waypoints: np.ndarray
+    exact_length: float | None = dc.field(default=None, repr=False)
 
     def __post_init__(self):
         waypoints = np.array(self.waypoints, dtype=float).reshape(-1, 2)
@@ -27,6 +32,8 @@ class Path:
     @property
     def length(self) -> float:
         """Total Euclidean length (m)."""
+        if self.exact_length is not None:
+            return float(self.exact_length)
         return float(np.sum(np.linalg.norm(np.diff(self.waypoints, axis=0), axis=1)))
 
     def __eq__(self, other) -> bool:

@@ -24,12 +24,15 @@ from drake_nav.planning.visibility import VisibilityPolygons
 
 def reflex_vertices(space: FreeSpace) -> np.ndarray:
     """Indices of the vertices of F where the free space turns right (interior angle
-    above 180°, with the free space on the left of every edge)."""
+    above 180°, with the free space on the left of every edge), and those that are
+    straight within the rounding of the cross product: a vertex that is reflex by
+    less than that would otherwise be missed, and an extra node is harmless."""
     v = space.vertices
     incoming = v - v[space.prev]
     outgoing = v[space.next] - v
-    turn = incoming[:, 0] * outgoing[:, 1] - incoming[:, 1] * outgoing[:, 0]
-    return np.flatnonzero(turn < 0)
+    left, right = incoming[:, 0] * outgoing[:, 1], incoming[:, 1] * outgoing[:, 0]
+    rounding = 8 * np.finfo(float).eps * (np.abs(left) + np.abs(right))
+    return np.flatnonzero(left - right < rounding)
 
 
 def tangent_at(node, neighbours_prev, neighbours_next, other, band: float = 0.0) -> np.ndarray:

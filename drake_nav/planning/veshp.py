@@ -28,9 +28,8 @@ import json
 
 import numpy as np
 import shapely
-import shapely.ops
 
-from drake_nav.planning.errors import InsideObstacleError, NoPathError, OutsideWorkspaceError
+from drake_nav.planning.errors import NoPathError, format_number, format_point
 from drake_nav.planning.free_space import FreeSpace
 from drake_nav.planning.inflation import DEFAULT_ARC_STEP
 from drake_nav.planning.path import Path
@@ -147,28 +146,20 @@ class VeshpPlanner:
     def plan(self, start_xy, goal_xy) -> Path:
         """The shortest admissible path from ``start_xy`` to ``goal_xy`` (world, m).
 
+        A start or goal within τ of the free space (or within ``snap``, see
+        :meth:`with_snap`) but not in it is first joined to its nearest free point.
         Raises :class:`~drake_nav.planning.PlanningError` subclasses:
         InvalidQueryError, OutsideWorkspaceError, InsideObstacleError, NoPathError.
         """
         space, graph, query = self.free_space, self.graph, self._query
         start_w, s = space.to_local(start_xy, "start")
         goal_w, g = space.to_local(goal_xy, "goal")
-        ends = []
-        for point, name in ((s, "start"), (g, "goal")):
-            if query.admissible_fast(point[0], point[1]):
-                continue
-            try:
-                space.check_admissible(point, name)
-            except (InsideObstacleError, OutsideWorkspaceError):
-                nearest = self._snapped(point)
-                if nearest is None:
-                    raise
-                ends.append((name, start_w if name == "start" else goal_w))
-                point[:] = nearest
-        if ends:
-            return self._with_ends(self.plan(s + space.origin, g + space.origin), ends)
+        if not query.admissible_fast(s[0], s[1]):
+            s = space.admitted(s, "start", self.snap)
+        if not query.admissible_fast(g[0], g[1]):
+            g = space.admitted(g, "goal", self.snap)
         if space.segment_admissible(s, g):
-            return Path(np.array([start_w, goal_w]))
+            return self._path(start_w, s, np.zeros(0, int), g, goal_w)
         (from_s, ds), (to_g, dg) = query.dynamic_edges(complex(*s), complex(*g))
         if from_s.size and to_g.size:
             total = graph.distances[from_s][:, to_g]
@@ -177,38 +168,32 @@ class VeshpPlanner:
             best = int(np.argmin(total))
             i, j = divmod(best, len(to_g))
             if np.isfinite(total[i, j]):
-                chain = self._nodes_world[graph.node_path(int(from_s[i]), int(to_g[j]))]
-                return Path(np.concatenate(([start_w], chain, [goal_w])))
+                chain = graph.node_path(int(from_s[i]), int(to_g[j]))
+                return self._path(start_w, s, chain, g, goal_w)
         raise NoPathError(self._no_path_reason(s, g), field="goal")
 
-    def _snapped(self, p: np.ndarray):
-        """The nearest point of the free space to the local point p, if within snap."""
-        if self.snap <= 0:
-            return None
-        point = shapely.Point(p)
-        if self.free_space.region.distance(point) > self.snap:
-            return None
-        nearest = shapely.ops.nearest_points(self.free_space.region, point)[0]
-        return np.array(nearest.coords[0])
-
-    def _with_ends(self, path: Path, ends) -> Path:
-        """``path`` with the original (snapped) start and/or goal (world) put back."""
-        waypoints = list(path.waypoints)
-        for name, world in ends:
-            if name == "start":
-                waypoints.insert(0, world)
-            else:
-                waypoints.append(world)
-        return Path(np.array(waypoints))
+    def _path(self, start_w, s, chain, g, goal_w) -> Path:
+        """The path start, s, chain (node indices), g, goal without repeated
+        consecutive waypoints (s and g local: where start and goal were admitted);
+        its length summed in the local frame."""
+        space = self.free_space
+        local = np.vstack([start_w - space.origin, s, self.graph.nodes[chain], g,
+                           goal_w - space.origin])
+        world = np.vstack([start_w, s + space.origin, self._nodes_world[chain],
+                           g + space.origin, goal_w])
+        keep = np.r_[True, np.any(world[1:] != world[:-1], axis=1)]
+        world = world[keep] if keep.sum() > 1 else world[[0, -1]]
+        length = float(np.sum(np.hypot(*np.diff(local, axis=0).T)))
+        return Path(world, exact_length=length)
 
     def _no_path_reason(self, s: np.ndarray, g: np.ndarray) -> str:
         space = self.free_space
-        start, goal = ([round(v, 9) for v in (p + space.origin).tolist()] for p in (s, g))
+        start, goal = (format_point(p + space.origin) for p in (s, g))
         part = space.component_of(g)
         around = ", ".join(space.labels_around(part)) if part >= 0 else ""
         enclosed = f"; obstacles {around} close off the goal's free region" if around else ""
         return (f"no admissible path from start {start} to goal {goal}: they lie in "
-                f"separate free regions{enclosed} (inflated by {space.radius} m)")
+                f"separate free regions{enclosed} (inflated by {format_number(space.radius)} m)")
 
 
 #: Planners built in this process, by map fingerprint (oldest dropped first).
