@@ -1,0 +1,88 @@
+"""The shipped scenarios, each with the governed methods on both plants.
+
+Cases: ``lab_single_cube`` and ``lab_two_cubes`` (the paper's experiments 1 and 2),
+``construction_site`` with and without its unmodelled bucket, and ``two_rooms`` with a
+60 Hz camera of 2 cm / 0.02 rad noise that delivers a sample with probability p = 0.5,
+0.2 and 0.05; each with ``--methods`` (default erg and veshp+erg) on the kinematic and
+the realistic plant (velocity lag, acceleration limits), sensor seed ``--seed``. Prints
+the README's table (markdown) and returns a row per run.
+"""
+
+import dataclasses as dc
+
+from drake_nav.bench.parallel import default_jobs, map_parallel
+from drake_nav.errors import InputError
+
+#: (scenario, with its unmodelled obstacles, camera arrival probability or None).
+CASES = (
+    ("lab_single_cube", True, None),
+    ("lab_two_cubes", True, None),
+    ("construction_site", True, None),
+    ("construction_site", False, None),
+    ("two_rooms", True, 0.5),
+    ("two_rooms", True, 0.2),
+    ("two_rooms", True, 0.05),
+)
+PLANTS = ("kinematic", "realistic")
+#: The two_rooms camera: rate (Hz), position and heading noise (m, rad).
+CAMERA = (60.0, 0.02, 0.02)
+
+
+def add_arguments(parser) -> None:
+    parser.add_argument("--methods", nargs="+", default=["erg", "veshp+erg"])
+    parser.add_argument("--seed", type=int, default=11, help="the pose sensor's seed")
+    parser.add_argument("--jobs", type=int, default=default_jobs(),
+                        help="runs simulated at once (default: one per core)")
+
+
+def run(args) -> dict:
+    from diagrams import METHODS
+
+    for method in args.methods:
+        if method not in METHODS:
+            raise InputError(f"unknown method {method!r} (choose from {', '.join(METHODS)})",
+                             field="--methods")
+    jobs = [(*case, method, plant, args.seed)
+            for plant in PLANTS for method in args.methods for case in CASES]
+    rows = map_parallel(run_case, jobs, args.jobs, "scenarios")
+    print(format_table(rows))
+    return {"seed": args.seed, "rows": rows}
+
+
+def case_label(name: str, unmodelled: bool, arrival) -> str:
+    if arrival is not None:
+        return f"{name} p = {arrival}"
+    return name if unmodelled else f"{name} --no-unmodelled"
+
+
+def run_case(name, unmodelled, arrival, method, plant, seed) -> dict:
+    """One simulation: a row of the JSON."""
+    from drake_nav.scenario import SensorConfig, load_scenario
+    from drake_nav.simulation import simulate
+
+    scenario = load_scenario(name)
+    if arrival is not None:
+        rate, noise_xy, noise_theta = CAMERA
+        scenario = dc.replace(scenario, sensor=SensorConfig(rate, arrival, noise_xy,
+                                                            noise_theta))
+    result = simulate(scenario, method, include_unmodelled=unmodelled, plant=plant,
+                      seed=seed)
+    keys = ("reached_goal", "path_length_m", "time_s", "collision", "constraint_violations",
+            "min_clearance_m", "max_abs_omega")
+    return {"case": case_label(name, unmodelled, arrival), "method": method, "plant": plant,
+            "stuck": result.stuck, **{k: result.summary[k] for k in keys}}
+
+
+def format_table(rows) -> str:
+    """The rows as the README's markdown table."""
+    lines = ["| scenario | method | plant | reached | path (m) | time (s) | collision | "
+             "violations | min clearance (m) | max \\|ω\\| |",
+             "|---|---|---|---|---|---|---|---|---|---|"]
+    for r in rows:
+        lines.append(
+            f"| `{r['case']}` | `{r['method']}` | {r['plant']} | "
+            f"{'yes' if r['reached_goal'] else 'no'} | {r['path_length_m']:.2f} | "
+            f"{r['time_s']:.1f} | {'Y' if r['collision'] else 'N'} | "
+            f"{r['constraint_violations']} | {r['min_clearance_m']:.2f} | "
+            f"{r['max_abs_omega']:.2f} |")
+    return "\n".join(lines)
