@@ -25,6 +25,7 @@ from __future__ import annotations
 import copy
 import hashlib
 import json
+import math
 
 import numpy as np
 import shapely
@@ -159,7 +160,7 @@ class VeshpPlanner:
         if not query.admissible_fast(g[0], g[1]):
             g = space.admitted(g, "goal", self.snap)
         if space.segment_admissible(s, g):
-            return self._path(start_w, s, np.zeros(0, int), g, goal_w)
+            return self._path(start_w, s, np.zeros(0, int), g, goal_w, math.dist(s, g))
         (from_s, ds), (to_g, dg) = query.dynamic_edges(complex(*s), complex(*g))
         if from_s.size and to_g.size:
             total = graph.distances[from_s][:, to_g]
@@ -169,21 +170,24 @@ class VeshpPlanner:
             i, j = divmod(best, len(to_g))
             if np.isfinite(total[i, j]):
                 chain = graph.node_path(int(from_s[i]), int(to_g[j]))
-                return self._path(start_w, s, chain, g, goal_w)
+                return self._path(start_w, s, chain, g, goal_w, float(total[i, j]))
         raise NoPathError(self._no_path_reason(s, g), field="goal")
 
-    def _path(self, start_w, s, chain, g, goal_w) -> Path:
+    def _path(self, start_w, s, chain, g, goal_w, between: float) -> Path:
         """The path start, s, chain (node indices), g, goal without repeated
-        consecutive waypoints (s and g local: where start and goal were admitted);
-        its length summed in the local frame."""
-        space = self.free_space
-        local = np.vstack([start_w - space.origin, s, self.graph.nodes[chain], g,
-                           goal_w - space.origin])
-        world = np.vstack([start_w, s + space.origin, self._nodes_world[chain],
-                           g + space.origin, goal_w])
+        consecutive waypoints (s and g local: where start and goal were admitted,
+        ``between`` (m) the length from s to g); its length in the local frame."""
+        start, goal = start_w - self.free_space.origin, goal_w - self.free_space.origin
+        nodes = self._nodes_world[chain]
+        if np.array_equal(s, start) and np.array_equal(g, goal):  # the usual case
+            return Path(np.concatenate([start_w[None], nodes, goal_w[None]]),
+                        exact_length=between)
+        origin = self.free_space.origin
+        world = np.concatenate([start_w[None], (s + origin)[None], nodes,
+                                (g + origin)[None], goal_w[None]])
         keep = np.r_[True, np.any(world[1:] != world[:-1], axis=1)]
         world = world[keep] if keep.sum() > 1 else world[[0, -1]]
-        length = float(np.sum(np.hypot(*np.diff(local, axis=0).T)))
+        length = math.dist(start, s) + between + math.dist(g, goal)
         return Path(world, exact_length=length)
 
     def _no_path_reason(self, s: np.ndarray, g: np.ndarray) -> str:
