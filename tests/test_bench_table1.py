@@ -1,6 +1,8 @@
-"""Table 1's pattern check and layout, on hand-made rows."""
+"""Table 1: the pattern check and layout on hand-made rows, and on the measured runs."""
 
-from drake_nav.bench.table1 import METHODS, PAPER, format_table, paper_pattern
+from argparse import Namespace
+
+from drake_nav.bench.table1 import METHODS, PAPER, format_table, paper_pattern, run
 
 
 def _rows(changes=None):
@@ -39,3 +41,17 @@ def test_table_lists_measured_beside_paper():
     pd_line = next(line for line in text.splitlines() if line.startswith("pd "))
     assert "15.480" in pd_line and "15.529" in pd_line
     assert len(text.splitlines()) == 2 + len(METHODS)
+
+
+def test_the_measured_table_shows_the_papers_pattern(capsys):
+    """The four methods simulated on construction_site, with and without the bucket
+    (the paper's Table 1): the pattern holds, the governed runs reach the goal with no
+    violated constraint, and each path is within 10 % of the paper's length."""
+    result = run(Namespace(scenario="construction_site"))
+    assert result["pattern"]["holds"], result["pattern"]
+    for row in result["rows"]:
+        path, _, _ = PAPER[row["method"]][int(row["unmodelled"])]
+        assert abs(row["path_length_m"] - path) < 0.10 * path, row
+        if "erg" in row["method"]:
+            assert row["reached_goal"] and row["constraint_violations"] == 0, row
+    assert "veshp+erg" in capsys.readouterr().out
