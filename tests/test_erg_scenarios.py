@@ -47,9 +47,15 @@ def test_single_cube_variants(cube, start, goal):
                           time_limit=60.0)
     result = simulate(scenario, "erg")
     _assert_safe_success(result)
-    # θ_v changes continuously: no jump beyond the governed rate.
-    heading_steps = np.abs(np.diff(np.unwrap(result.references[:, 2])))
-    assert heading_steps.max() < 0.06
+    # θ_v changes continuously: no jump beyond the governed rate ...
+    heading = np.unwrap(result.references[:, 2])
+    assert np.abs(np.diff(heading)).max() < 0.06
+    # ... without chattering (defect 5): it turns one way, then back at most twice ...
+    turns = np.diff(heading)
+    assert np.count_nonzero(np.diff(np.sign(turns[np.abs(turns) > 1e-4]))) <= 3
+    # ... and settles: once p_v is on the goal, θ_v stays put while the robot arrives.
+    at_goal = np.hypot(*(result.references[:, :2] - goal).T) < 1e-9
+    assert at_goal.sum() > 100 and np.ptp(heading[at_goal]) < 1e-9
     assert result.summary["max_abs_omega"] <= 2.0 and result.summary["max_abs_v"] <= 1.0
 
 
