@@ -18,9 +18,10 @@ deviations of the estimate; for a wall, the distance to the tightened bound.
   obstacle), s_i = ±1 the latched direction; inside the vortex clearance ε* it
   replaces the attraction's tangential part a·t_i by ‖a‖ along s_i t_i, with the
   weight w_i = min(1, b_i / (−a·n_i)) — as far as the radial part holds p_v off —
-  faded in over 0.1 m inside ε* and as the attraction turns into the obstacle
-  (a·n_i from +0.2 to −0.2), and faded out when the goal is nearer to p_v than
-  the obstacle (‖r − p_v‖ < d_i + 0.3: then it cannot be in the way). So where the obstacle blocks the way to the goal, p_v
+  faded in as the attraction turns into the obstacle (a·n_i from +0.2 to −0.2; no
+  fade-in over distance, which could cancel the tangential part), and faded out when
+  the goal is nearer to p_v than the obstacle (‖r − p_v‖ < d_i + 0.3: then it
+  cannot be in the way). So where the obstacle blocks the way to the goal, p_v
   follows its boundary in the chosen direction even against the attraction's
   tangential part (as round a blocked pair, below), and it leaves the boundary as soon
   as the goal lies away from it. Walls repel but have no vortex (a straight wall
