@@ -71,6 +71,15 @@ def _step(q, q_v, error=np.zeros(3), gains=StabilizerGains()):
     return q, commands
 
 
+def assert_no_violation(obstacles, positions, commands):
+    """The true motion keeps the robot's disk off every obstacle and inside the
+    bounds, and every command within the input limits."""
+    positions, commands = np.array(positions), np.array(commands)
+    assert np.all(obstacles.clearance(positions, HUSKY.radius) > 0.0)
+    assert np.all(np.abs(commands) <= HUSKY.input_limits + 1e-9)
+    assert np.all((positions >= LO) & (positions <= HI))
+
+
 @pytest.mark.parametrize("seed", range(30))
 def test_no_constraint_is_ever_violated(seed):
     rng = np.random.default_rng(seed)
@@ -91,10 +100,7 @@ def test_no_constraint_is_ever_violated(seed):
         q, step_commands = _step(q, state.q_v)
         positions.append(q[:2])
         commands.extend(step_commands)
-    positions, commands = np.array(positions), np.array(commands)
-    assert np.all(obstacles.clearance(positions, HUSKY.radius) > 0.0)
-    assert np.all(np.abs(commands) <= HUSKY.input_limits + 1e-9)
-    assert np.all((positions >= LO) & (positions <= HI))
+    assert_no_violation(obstacles, positions, commands)
 
 
 #: The noisy estimate: 2 cm / 0.02 rad sensor noise, the EKF's error (σ) about 1.5 cm,
@@ -129,7 +135,4 @@ def test_no_constraint_is_violated_on_noisy_estimates(seed):
         q, step_commands = _step(q, state.q_v, error, gains)
         positions.append(q[:2])
         commands.extend(step_commands)
-    positions, commands = np.array(positions), np.array(commands)
-    assert np.all(obstacles.clearance(positions, HUSKY.radius) > 0.0)
-    assert np.all(np.abs(commands) <= HUSKY.input_limits + 1e-9)
-    assert np.all((positions >= LO) & (positions <= HI))
+    assert_no_violation(obstacles, positions, commands)

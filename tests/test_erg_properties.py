@@ -13,7 +13,7 @@ from hypothesis import strategies as st
 from drake_nav.geometry import ObstacleSet
 from drake_nav.governor import ReferenceGovernor
 from drake_nav.scenario import Cylinder, Obstacle
-from test_erg_invariance import HI, HUSKY, LO, PERIOD, _step
+from test_erg_invariance import HI, HUSKY, LO, PERIOD, _step, assert_no_violation
 
 inner = st.floats(-4.5, 4.5, allow_nan=False)
 anywhere = st.floats(-9.0, 9.0, allow_nan=False)
@@ -51,8 +51,5 @@ def test_no_constraint_is_ever_violated_whatever_the_reference(obstacles, start,
         q, step_commands = _step(q, state.q_v)
         positions.append(q[:2])
         commands.extend(step_commands)
-    positions, commands = np.array(positions), np.array(commands)
-    assert np.all(obstacles.clearance(positions, HUSKY.radius) > 0.0)
-    assert np.all(np.abs(commands) <= HUSKY.input_limits + 1e-9)
-    assert np.all((positions >= LO) & (positions <= HI))
+    assert_no_violation(obstacles, positions, commands)
     assert shapely.box(*LO, *HI).contains(shapely.Point(q[:2]))
