@@ -140,7 +140,8 @@ class SafetyMargin:
     def predict(self, q, q_v, obstacles: ObstacleSet, position_std: float = 0.0) -> Prediction:
         """The prediction from the pose estimate ``q`` with ``q_v`` held (both
         [x, y, θ], world frame)."""
-        xs, ys, max_v, max_w, radius, terminal = self._simulate(q, q_v)
+        xs, ys, max_v, max_w, radius, terminal = self._simulate(
+            q, q_v, self.boundary_band(position_std))
         margins = self._margins(xs, ys, max(max_v, terminal[0]), max(max_w, terminal[1]),
                                 radius, q_v, obstacles, position_std)
         p = self.params
@@ -153,11 +154,22 @@ class SafetyMargin:
     def margins(self, q, q_v, obstacles: ObstacleSet, position_std: float = 0.0) -> Margins:
         return self.predict(q, q_v, obstacles, position_std).margins
 
-    def _simulate(self, q, q_v):
+    def boundary_band(self, position_std: float = 0.0) -> float:
+        """The half-width e (m) of the band around the terminal zone's boundary
+        ρ = ρ_stop in which both of the stabilizer's laws count (see the module
+        docstring): ``std_factor`` standard deviations of the estimate (a correction
+        moves q̂ by less) plus one prediction step of the zone's speed k1 ρ_stop,
+        at most ρ_stop / 2."""
+        g = self.gains
+        band = self.params.std_factor * position_std + g.k1 * g.rho_stop * self.params.step
+        return min(0.5 * g.rho_stop, band)
+
+    def _simulate(self, q, q_v, band=0.0):
         """Explicit steps of the closed loop in scalar ``math`` (numpy is slow on
         scalars); the law is :func:`polar_control`, inlined. Returns the predicted
-        x and y, the largest |v| and |ω| along them, the terminal radius R_T (m) and
-        the bounds (v, ω) on the inputs after the prediction."""
+        x and y, the largest |v| and |ω| along them (within ``band`` of the terminal
+        zone's boundary, of both laws), the terminal radius R_T (m) and the bounds
+        (v, ω) on the inputs after the prediction."""
         k1, k2, k3, rho_stop = self.gains.k1, self.gains.k2, self.gains.k3, self.gains.rho_stop
         dt = self.params.step
         x, y, th = float(q[0]), float(q[1]), float(q[2])
@@ -172,7 +184,7 @@ class SafetyMargin:
                 # never grow again. Its motion is followed to the horizon's end (or to
                 # rest), so that the terminal disk is the final ρ, not the ρ of entry.
                 return self._terminal(xs, ys, max_v, max_w, x, y, th, xv, yv, tv,
-                                      self.steps - k)
+                                      self.steps - k, rho_stop - band)
             psi = math.atan2(dy, dx)
             a = _wrap(psi - th)
             b = _wrap(psi - tv)
@@ -184,6 +196,8 @@ class SafetyMargin:
                 max_v = abs(v)
             if abs(w) > max_w:
                 max_w = abs(w)
+            if rho < rho_stop + band:  # an estimate a little nearer is in the zone
+                max_w = max(max_w, k2 * abs(_wrap(tv - th)))
             heading = th + 0.5 * w * dt
             x += v * dt * math.cos(heading)
             y += v * dt * math.sin(heading)
@@ -194,17 +208,21 @@ class SafetyMargin:
         radius = math.sqrt(math.hypot(xv - x, yv - y) ** 2 + a * a + k3 * b * b)
         return xs, ys, max_v, max_w, radius, (k1 * radius, self.omega_bound * radius)
 
-    def _terminal(self, xs, ys, max_v, max_w, x, y, th, xv, yv, tv, steps):
+    def _terminal(self, xs, ys, max_v, max_w, x, y, th, xv, yv, tv, steps, inner):
         """The rest of the prediction in the terminal zone: v = k1 (p_v − p)·h, ω =
         k2 wrap(θ_v − θ) (the stabilizer's law there), for at most ``steps`` steps;
         it stops early once the robot is at rest (its translation along the heading
         and its heading error negligible: ρ can then only shrink, and the remaining
-        motion stays in the disk of the current ρ around p_v)."""
-        k1, k2, dt = self.gains.k1, self.gains.k2, self.params.step
+        motion stays in the disk of the current ρ around p_v). While ρ ≥ ``inner``
+        (m), the polar law's ω counts too: an estimate a little farther is outside
+        the zone."""
+        k1, k2, k3, dt = self.gains.k1, self.gains.k2, self.gains.k3, self.params.step
         for _ in range(steps):
             c, s_ = math.cos(th), math.sin(th)
             along = (xv - x) * c + (yv - y) * s_
             error = _wrap(tv - th)
+            if inner <= math.hypot(xv - x, yv - y):
+                max_w = max(max_w, abs(_polar_omega(x, y, th, xv, yv, tv, k1, k2, k3)))
             if abs(along) < REST_DISTANCE and abs(error) < REST_ANGLE:
                 break
             v, w = k1 * along, k2 * error
@@ -253,6 +271,13 @@ def _wrap(angle):
     """The angle in (−π, π] (inlined ``wrap_angle``)."""
     wrapped = math.remainder(angle, TAU)
     return math.pi if wrapped == -math.pi else wrapped
+
+
+def _polar_omega(x, y, th, xv, yv, tv, k1, k2, k3):
+    """The polar law's ω outside the terminal zone (``polar_control``, inlined)."""
+    _, a, b = _polar(x, y, th, xv, yv, tv)
+    sinc = math.sin(a) / a if abs(a) > 1e-8 else 1.0 - a * a / 6.0
+    return k2 * a + k1 * sinc * math.cos(a) * (a + k3 * b)
 
 
 def _polar(x, y, th, xv, yv, tv):
