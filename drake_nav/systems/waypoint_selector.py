@@ -6,6 +6,7 @@ import numpy as np
 from pydrake.common.value import AbstractValue
 from pydrake.systems.framework import EventStatus, LeafSystem
 
+from drake_nav.geometry import ObstacleSet
 from drake_nav.planning import Path
 
 
@@ -23,19 +24,31 @@ class WaypointSelector(LeafSystem):
     without turning back to it. The last waypoint is the goal and is held. A new path
     resets it to the path's first waypoint after the start.
 
+    Optional input ``obstacles`` (abstract :class:`~drake_nav.geometry.ObstacleSet`,
+    every obstacle, unmodelled ones included) with ``blocked_clearance`` = (radius,
+    clearance) (m): an intermediate waypoint where a disk of that radius has less than
+    that clearance — an unmodelled obstacle dropped onto the path, which the planner
+    did not see — cannot be reached, and is skipped for the next one (the governor
+    then goes round the obstacle towards it). The planner keeps its waypoints farther
+    than that from the modelled obstacles, so only unmodelled ones make it skip.
+
     Output ``local_goal`` [x, y, θ]: the waypoint, and the heading θ of the path
     segment that arrives at it (rad, world frame; the tracked heading if the path has
     no segment of non-zero length).
     """
 
-    def __init__(self, tolerance: float, period: float = 1 / 40, *, pass_plane: bool = False):
+    def __init__(self, tolerance: float, period: float = 1 / 40, *, pass_plane: bool = False,
+                 blocked_clearance: tuple | None = None):
         super().__init__()
         self.tolerance = float(tolerance)
         self.pass_plane = bool(pass_plane)
+        self.blocked_clearance = blocked_clearance
         self._path_port = self.DeclareAbstractInputPort(
             "path", AbstractValue.Make(Path(np.zeros((1, 2))))
         )
         self.DeclareVectorInputPort("tracked_pose", 3)
+        self._obstacles = self.DeclareAbstractInputPort(
+            "obstacles", AbstractValue.Make(ObstacleSet([])))
         # State: (path, index of the current waypoint).
         self._state = self.DeclareAbstractState(AbstractValue.Make((Path(np.zeros((1, 2))), 0)))
         self.DeclareInitializationUnrestrictedUpdateEvent(self._update)
@@ -49,17 +62,31 @@ class WaypointSelector(LeafSystem):
     def _update(self, context, state):
         path, index = self.current(context)
         new_path = self._path_port.Eval(context)
-        if new_path != path:
+        start, changed = index, new_path != path
+        if changed:
             path, index = new_path, min(1, len(new_path.waypoints) - 1)
         elif index < len(path.waypoints) - 1:
             tracked = self.get_input_port(1).Eval(context)[:2]
-            if not self._reached(path.waypoints, index, tracked):
-                return EventStatus.DidNothing()
-            index += 1
-        else:
+            if self._reached(path.waypoints, index, tracked):
+                index += 1
+        if index < len(path.waypoints) - 1:
+            blocked = self._blocked(context, path.waypoints)
+            while index < len(path.waypoints) - 1 and blocked[index]:
+                index += 1
+        if not changed and index == start:
             return EventStatus.DidNothing()
         state.get_mutable_abstract_state(self._state).set_value((path, index))
         return EventStatus.Succeeded()
+
+    def _blocked(self, context, waypoints) -> np.ndarray:
+        """(W,) whether each waypoint lies within ``blocked_clearance`` of an obstacle."""
+        if self.blocked_clearance is None or not self._obstacles.HasValue(context):
+            return np.zeros(len(waypoints), bool)
+        obstacles = self._obstacles.Eval(context)
+        if not len(obstacles):
+            return np.zeros(len(waypoints), bool)
+        radius, clearance = self.blocked_clearance
+        return obstacles.clearance(waypoints, radius) < clearance
 
     def _reached(self, waypoints, index, tracked) -> bool:
         """Whether the tracked position has reached waypoint ``index`` (an
