@@ -22,6 +22,8 @@ the station's ``pose``, which only the loggers (the referee) read.
 
 import dataclasses as dc
 
+import numpy as np
+
 from pydrake.common.value import AbstractValue
 from pydrake.systems.framework import Diagram, DiagramBuilder
 from pydrake.systems.primitives import ConstantValueSource, LogVectorOutput
@@ -48,29 +50,46 @@ from drake_nav.systems import (
 )
 from drake_nav.visualization.meshcat_drawer import MeshcatNavigationDrawer
 
-def _veshp(scenario, clearance):
+def _veshp(scenario, clearance, inside=0.0):
     """VESHP with one clearance (m), or the first of several (widest first) that has a
     path (:class:`~drake_nav.planning.FallbackPlanner`). A start inside a wider margin
     moves on to a narrower clearance (:class:`~drake_nav.planning.FreeStartPlanner`);
-    a goal inside it, and a start inside the narrowest, are joined to the free space."""
+    a goal inside it, and a start inside the narrowest, are joined to the free space.
+    ``inside`` (m, or [x, y]): the path keeps its positions this far inside the
+    bounds too."""
     if isinstance(clearance, (int, float)):
-        return VeshpPlanner.from_scenario(scenario, clearance=clearance, snap=clearance)
+        return VeshpPlanner.from_scenario(_inside(scenario, inside, clearance),
+                                          clearance=clearance, snap=clearance)
     narrowest = min(clearance)
 
     def make(c):
-        strict = VeshpPlanner.from_scenario(scenario, clearance=c)
+        strict = VeshpPlanner.from_scenario(_inside(scenario, inside, c), clearance=c)
         snapped = strict.with_snap(c)
         return snapped if c == narrowest else FreeStartPlanner(strict, snapped)
     return FallbackPlanner(make, clearance)
 
 
-#: Planner factories: (scenario, clearance) -> an object with
+def _inside(scenario, inside, clearance):
+    """The scenario with its bounds narrowed so that shrunk by the robot radius plus
+    ``clearance`` (as the planner does) they are at least ``inside`` (m, or per axis)
+    in."""
+    shrink = np.maximum(0.0, np.asarray(inside, float) - scenario.robot_model.radius
+                        - clearance)
+    if not shrink.any():
+        return scenario
+    lo, hi = np.asarray(scenario.bounds.min, float), np.asarray(scenario.bounds.max, float)
+    return dc.replace(scenario, bounds=dc.replace(
+        scenario.bounds, min=(lo + shrink).tolist(), max=(hi - shrink).tolist()))
+
+
+#: Planner factories: (scenario, clearance, inside=0) -> an object with
 #: ``plan(start_xy, goal_xy) -> Path``. ``clearance`` (m, or a sequence tried widest
 #: first) is kept beyond the robot radius from the modelled obstacles and the walls
 #: (:func:`waypoint_clearance`); a start or goal inside that margin (but clear of the
-#: robot radius) is joined to the free space by a short segment.
+#: robot radius) is joined to the free space by a short segment. ``inside`` (m): the
+#: path's positions stay that far inside the bounds (:func:`bounds_margin`).
 PLANNERS = {
-    "direct": lambda scenario, clearance: StraightLinePlanner(),
+    "direct": lambda scenario, clearance, inside=0.0: StraightLinePlanner(),
     "veshp": _veshp,
 }
 #: pd: the stabilizer does not follow the segments exactly (it curves as it turns at a
@@ -90,15 +109,33 @@ def waypoint_clearance(scenario: Scenario, controller: str):
     every obstacle, so a waypoint must be farther (δ_m + 1 cm, or δ_m + 5 mm where
     nothing wider passes); and the obstacle margin slows q_v within the cruise
     clearance (:meth:`GovernorParameters.cruise_clearance`, 0.53 m for the Husky), so
-    the planner keeps that where it can: (cruise clearance, δ_m + 1 cm, δ_m + 5 mm),
-    tried in that order (:class:`~drake_nav.planning.FallbackPlanner`)."""
+    the planner keeps that where it can: (cruise clearance, two thirds and one third
+    of the way from δ_m + 1 cm to it, δ_m + 1 cm, δ_m + 5 mm), tried in that order
+    (:class:`~drake_nav.planning.FallbackPlanner`). The intermediate steps matter: a
+    shortest path touches its inflated obstacles at every corner, so one narrow
+    passage planned at δ_m + 1 cm would have q_v crawl (at ~3 cm/s on the realistic
+    plant, whose margins are wider) round every corner of the path."""
     if controller == "erg":
         parameters = governor_parameters(scenario.robot_model)
         narrow = parameters.cancellation + 0.01
         cruise = parameters.cruise_clearance(scenario.robot_model.v_max)
-        return (*((cruise,) if cruise > narrow else ()), narrow,
-                parameters.cancellation + 0.005)
+        steps = (cruise, narrow + 2 * (cruise - narrow) / 3, narrow + (cruise - narrow) / 3)
+        return (*(steps if cruise > narrow else ()), narrow, parameters.cancellation + 0.005)
     return {"pd": PD_CLEARANCE, "nmpc": NMPC_CLEARANCE}[controller]
+
+
+def bounds_margin(scenario: Scenario, controller: str):
+    """How far inside the bounds (m, [x, y]) the planned positions must stay. erg: the
+    governor's position constraint is the bounds tightened by δ_p × half their range,
+    and its field keeps q_v a further δ_m off (as off an obstacle), so a path nearer
+    the bounds (the robot radius plus a narrow clearance is less than δ_p × 10 m in a
+    20 m yard) would lead q_v where it cannot go. Others: 0 (the bounds shrunk by the
+    robot radius and the clearance)."""
+    if controller != "erg":
+        return 0.0
+    parameters = governor_parameters(scenario.robot_model)
+    half = 0.5 * (np.asarray(scenario.bounds.max, float) - np.asarray(scenario.bounds.min, float))
+    return (parameters.delta_p * half + parameters.cancellation).tolist()
 
 
 CONTROL_PERIOD = 1 / 40  # s: the paper's 40 Hz governor; every discrete system runs at it
@@ -243,7 +280,8 @@ def MakeNavigationDiagram(
     )
     planner = builder.AddNamedSystem(
         "planner", PlannerSystem(
-            PLANNERS[planner_name](scenario, waypoint_clearance(scenario, controller)),
+            PLANNERS[planner_name](scenario, waypoint_clearance(scenario, controller),
+                                   bounds_margin(scenario, controller)),
             CONTROL_PERIOD)
     )
     selector = builder.AddNamedSystem(

@@ -229,7 +229,7 @@ def test_the_planner_clearances_for_the_governor_widest_first():
     from diagrams.navigation import PLANNERS, waypoint_clearance
 
     husky = load_scenario("two_rooms")
-    assert waypoint_clearance(husky, "erg") == pytest.approx((0.53, 0.16, 0.155))
+    assert waypoint_clearance(husky, "erg") == pytest.approx((0.53, 0.40, 0.29, 0.16, 0.155))
     assert waypoint_clearance(husky, "pd") == 0.05
     planner = PLANNERS["veshp"](husky, waypoint_clearance(husky, "erg"))
     path = planner.plan(husky.start[:2], husky.goals[0])
