@@ -15,6 +15,7 @@ import shapely
 
 from drake_nav.errors import DrakeNavError
 from drake_nav.geometry import ObstacleSet
+from drake_nav.governor.parameters import governor_parameters
 from drake_nav.planning import PlanningError, VeshpPlanner
 from drake_nav.scenario import (
     Bounds,
@@ -42,8 +43,12 @@ class SiteGenerationError(DrakeNavError):
 def random_construction_site(seed: int, *, robot: str = "husky_a200",
                              clearance: float = 0.2, attempts: int = 200) -> Scenario:
     """A random site (see the module docstring). ``clearance`` (m, beyond the robot's
-    radius) is kept by the start, the goal and the bucket from everything else, and by
-    the path that proves the goal reachable."""
+    radius) is kept by the bucket from everything else, and by the path that proves
+    the goal reachable; the start and the goal keep at least the governor's cruise
+    clearance (:meth:`~drake_nav.governor.parameters.GovernorParameters.cruise_clearance`,
+    0.53 m for the Husky) from the modelled obstacles, so the robot can leave at once
+    and arrive at speed: a robot parked against a wall is a start the governor handles
+    (slowly), not a site the campaign should sample."""
     rng = np.random.default_rng(seed)
     for _ in range(attempts):
         scenario = _attempt(rng, seed, robot, clearance)
@@ -61,7 +66,9 @@ def _attempt(rng, seed, robot_name, clearance):
                     time_limit=240.0)
     radius = base.robot_model.radius
     keep = radius + clearance
-    start, goal = _free_point(rng, obstacles, keep), _free_point(rng, obstacles, keep)
+    parameters = governor_parameters(base.robot_model)
+    ends = radius + max(clearance, parameters.cruise_clearance(base.robot_model.v_max))
+    start, goal = _free_point(rng, obstacles, ends), _free_point(rng, obstacles, ends)
     if start is None or goal is None or math.dist(start, goal) < MIN_START_GOAL:
         return None
     try:

@@ -196,7 +196,20 @@ class ReferenceGovernor:
             x, y = goal
         else:
             x, y = x + dx, y + dy
-        return (x, y, theta + ds * turn), latches
+        return (x, y, theta + self._turn_scale(state, pose) * turn), latches
+
+    def _turn_scale(self, state, pose) -> float:
+        """The step (s·m) that scales θ_v's turn: that of p_v, except where the robot
+        turns in place (within ρ_stop of p_v): there turning θ_v moves the robot's
+        disk nowhere, so the obstacle margin does not limit it, only the position and
+        input margins do (a robot started a few centimetres off a wall would
+        otherwise turn round at Δ_o × 2 rad/s and the stuck test end the run). The
+        step is still checked by the prediction like any other."""
+        dsm = state.dsm
+        if math.hypot(pose[0] - state.q_v[0], pose[1] - state.q_v[1]) < self.gains.rho_stop:
+            p, m = self.params, state.margins
+            dsm = max(dsm, min(p.kappa_p * m.position, p.kappa_u * m.input))
+        return self.period * dsm * state.step_scale
 
     def _alignment(self, error: float) -> float:
         """c(e): 1 within ``alignment_free`` of the field's direction, 0 beyond
