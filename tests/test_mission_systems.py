@@ -144,3 +144,36 @@ def test_waypoint_selector_resets_on_a_new_path():
 def test_waypoint_selector_with_a_single_point_keeps_the_tracked_heading():
     selector, context, _ = _selector(Path([[1.0, 1.0]]), [1.0, 1.0, 0.7])
     np.testing.assert_allclose(selector.GetOutputPort("local_goal").Eval(context), [1, 1, 0.7])
+
+
+def test_waypoint_selector_skips_waypoints_an_obstacle_has_made_unreachable():
+    """A bucket dropped onto the path next to waypoints 1 and 2: a 0.6 m disk there
+    has less than 0.15 m of clearance, so the selector skips to waypoint 3 (the goal
+    itself is never skipped); without the obstacles input it does not skip."""
+    from drake_nav.geometry import ObstacleSet
+    from drake_nav.scenario import Cylinder, Obstacle
+
+    path = Path([[0, 0], [2, 0], [2.5, 0.2], [4, 0], [6, 0]])
+    bucket = ObstacleSet([Obstacle(cylinder=Cylinder([2.2, -0.6], 0.3), modelled=False)])
+    assert (bucket.clearance(path.waypoints, 0.6)[1:3] < 0.15).all()
+    assert (bucket.clearance(path.waypoints, 0.6)[[3, 4]] > 0.15).all()
+    selector = WaypointSelector(tolerance=0.1, blocked_clearance=(0.6, 0.15))
+    context = selector.CreateDefaultContext()
+    selector.GetInputPort("path").FixValue(context, AbstractValue.Make(path))
+    selector.GetInputPort("tracked_pose").FixValue(context, [0.0, 0.0, 0.0])
+    selector.GetInputPort("obstacles").FixValue(context, AbstractValue.Make(bucket))
+    simulator = _simulator(selector, context)
+    context = simulator.get_mutable_context()
+    assert selector.current(context)[1] == 3
+    np.testing.assert_allclose(selector.GetOutputPort("local_goal").Eval(context)[:2], [4, 0])
+    # A goal inside the clearance is held: it is the mission's, not the planner's.
+    near_goal = ObstacleSet([Obstacle(cylinder=Cylinder([6.0, -1.0], 0.3), modelled=False)])
+    selector.GetInputPort("obstacles").FixValue(context, AbstractValue.Make(near_goal))
+    selector.GetInputPort("tracked_pose").FixValue(context, [4.0, 0.0, 0.0])
+    _step(simulator)
+    assert selector.current(context)[1] == 4
+    _step(simulator)
+    assert selector.current(context)[1] == 4
+    # Unconnected obstacles: nothing is skipped.
+    plain, plain_context, _ = _selector(path, [0.0, 0.0, 0.0])
+    assert plain.current(plain_context)[1] == 1

@@ -224,17 +224,19 @@ def test_p_v_leaves_the_robot_only_along_a_direction_the_robot_faces():
 
 
 def test_the_planner_clearances_for_the_governor_widest_first():
-    """erg: the cruise clearance, then δ_m + 1 cm, then δ_m + 5 mm (two_rooms' 2.2 m
-    doorway closes at the Husky's cruise clearance: 2 (0.6 + 0.53) > 2.2)."""
+    """erg: the cruise clearance, two steps towards δ_m + 1 cm, then δ_m + 1 cm and
+    δ_m + 5 mm (two_rooms' 2.2 m doorway closes at the Husky's cruise clearance,
+    2 (0.6 + 0.53) > 2.2, and opens at the first step, 2 (0.6 + 0.41) < 2.2)."""
     from diagrams.navigation import PLANNERS, waypoint_clearance
 
     husky = load_scenario("two_rooms")
-    assert waypoint_clearance(husky, "erg") == pytest.approx((0.53, 0.40, 0.29, 0.16, 0.155))
+    assert waypoint_clearance(husky, "erg") == pytest.approx(
+        (0.53, 0.4067, 0.2833, 0.16, 0.155), abs=1e-4)
     assert waypoint_clearance(husky, "pd") == 0.05
     planner = PLANNERS["veshp"](husky, waypoint_clearance(husky, "erg"))
     path = planner.plan(husky.start[:2], husky.goals[0])
-    assert planner.last_clearance == pytest.approx(0.16)
-    assert path.length == pytest.approx(8.544, abs=1e-3)
+    assert planner.last_clearance == pytest.approx(0.4067, abs=1e-4)
+    assert path.length == pytest.approx(8.545, abs=1e-3)
 
 
 def test_on_hardware_the_terminal_zone_is_sized_to_the_real_sensor():
@@ -286,3 +288,21 @@ def test_a_start_inside_the_cruise_margin_plans_with_a_narrower_clearance():
     back = planner.plan([-4.0, 0.0], [0.0, 0.0])  # the goal inside the cruise margin
     assert planner.last_clearance == pytest.approx(0.53)
     np.testing.assert_allclose(back.waypoints[-1], [0.0, 0.0])
+
+
+def test_a_robot_started_against_a_wall_turns_round_at_the_input_margins_rate():
+    """Robot 0.12 m from a wall (obstacle margin ~0.07 m, so Δ_T ~0.07), facing it,
+    the goal behind it: θ_v turns in place at the rate the input margin allows, not
+    at Δ_T × 2 rad/s (which would take ~20 s to turn round, and the stuck test ends
+    the run at 10 s), and p_v then leaves the wall."""
+    robot = load_scenario("lab_single_cube").robot_model
+    governor = ReferenceGovernor(robot, (-10, -10), (10, 10), follow_path=True)
+    wall = ObstacleSet([Obstacle(polygon=[[0.72, -3], [1.0, -3], [1.0, 3], [0.72, 3]])])
+    pose, goal = (0.0, 0.0, 0.0), (-4.0, 0.0)
+    state = governor.initial_state(pose, wall)
+    assert 0.0 < state.dsm < 0.1
+    for k in range(4 * 40):  # 4 s, the robot following θ_v
+        state = governor.update(state, pose, goal, wall, time=k / 40)
+        pose = (*state.q_v[:2], state.q_v[2])
+    assert abs(math.remainder(state.q_v[2] - math.pi, 2 * math.pi)) < 0.5
+    assert state.q_v[0] < -0.05 and not state.stuck
