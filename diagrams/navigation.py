@@ -55,26 +55,26 @@ def _veshp(scenario, clearance, inside=0.0):
     path (:class:`~drake_nav.planning.FallbackPlanner`). A start inside a wider margin
     moves on to a narrower clearance (:class:`~drake_nav.planning.FreeStartPlanner`);
     a goal inside it, and a start inside the narrowest, are joined to the free space.
-    ``inside`` (m, or [x, y]): the path keeps its positions this far inside the
-    bounds too."""
+    ``inside`` (m, or [x, y]): the path keeps the clearance from the bounds tightened
+    by that much too."""
     if isinstance(clearance, (int, float)):
-        return VeshpPlanner.from_scenario(_inside(scenario, inside, clearance),
-                                          clearance=clearance, snap=clearance)
+        return VeshpPlanner.from_scenario(_inside(scenario, inside), clearance=clearance,
+                                          snap=clearance)
     narrowest = min(clearance)
 
     def make(c):
-        strict = VeshpPlanner.from_scenario(_inside(scenario, inside, c), clearance=c)
+        strict = VeshpPlanner.from_scenario(_inside(scenario, inside), clearance=c)
         snapped = strict.with_snap(c)
         return snapped if c == narrowest else FreeStartPlanner(strict, snapped)
     return FallbackPlanner(make, clearance)
 
 
-def _inside(scenario, inside, clearance):
-    """The scenario with its bounds narrowed so that shrunk by the robot radius plus
-    ``clearance`` (as the planner does) they are at least ``inside`` (m, or per axis)
-    in."""
-    shrink = np.maximum(0.0, np.asarray(inside, float) - scenario.robot_model.radius
-                        - clearance)
+def _inside(scenario, inside):
+    """The scenario with its bounds narrowed so that shrunk by the robot radius (as
+    the planner does, plus its clearance) they are at least ``inside`` (m, or per
+    axis) in: the path then keeps its clearance from the bounds tightened by
+    ``inside``, as from the obstacles."""
+    shrink = np.maximum(0.0, np.asarray(inside, float) - scenario.robot_model.radius)
     if not shrink.any():
         return scenario
     lo, hi = np.asarray(scenario.bounds.min, float), np.asarray(scenario.bounds.max, float)
@@ -87,7 +87,7 @@ def _inside(scenario, inside, clearance):
 #: first) is kept beyond the robot radius from the modelled obstacles and the walls
 #: (:func:`waypoint_clearance`); a start or goal inside that margin (but clear of the
 #: robot radius) is joined to the free space by a short segment. ``inside`` (m): the
-#: path's positions stay that far inside the bounds (:func:`bounds_margin`).
+#: path keeps the clearance from the bounds tightened by that (:func:`bounds_margin`).
 PLANNERS = {
     "direct": lambda scenario, clearance, inside=0.0: StraightLinePlanner(),
     "veshp": _veshp,
@@ -125,17 +125,17 @@ def waypoint_clearance(scenario: Scenario, controller: str):
 
 
 def bounds_margin(scenario: Scenario, controller: str):
-    """How far inside the bounds (m, [x, y]) the planned positions must stay. erg: the
-    governor's position constraint is the bounds tightened by δ_p × half their range,
-    and its field keeps q_v a further δ_m off (as off an obstacle), so a path nearer
-    the bounds (the robot radius plus a narrow clearance is less than δ_p × 10 m in a
-    20 m yard) would lead q_v where it cannot go. Others: 0 (the bounds shrunk by the
-    robot radius and the clearance)."""
+    """How far (m, [x, y]) the bounds are tightened for the planned positions, which
+    keep the planner's clearance from them as from an obstacle. erg: the governor's
+    position constraint is the bounds tightened by δ_p × half their range (1 m in a
+    20 m yard, more than the robot radius by which the planner shrinks them), and
+    its field treats them as walls, so a path nearer would lead q_v where it cannot
+    go or only crawls. Others: 0 (the bounds shrunk by the robot radius)."""
     if controller != "erg":
         return 0.0
     parameters = governor_parameters(scenario.robot_model)
     half = 0.5 * (np.asarray(scenario.bounds.max, float) - np.asarray(scenario.bounds.min, float))
-    return (parameters.delta_p * half + parameters.cancellation).tolist()
+    return (parameters.delta_p * half).tolist()
 
 
 CONTROL_PERIOD = 1 / 40  # s: the paper's 40 Hz governor; every discrete system runs at it

@@ -41,10 +41,13 @@ class SiteGenerationError(DrakeNavError):
 
 
 def random_construction_site(seed: int, *, robot: str = "husky_a200",
-                             clearance: float = 0.2, attempts: int = 200) -> Scenario:
+                             clearance: float = 0.3, attempts: int = 200) -> Scenario:
     """A random site (see the module docstring). ``clearance`` (m, beyond the robot's
     radius) is kept by the bucket from everything else, and by the path that proves
-    the goal reachable; the start and the goal keep at least the governor's cruise
+    the goal reachable (:func:`proof_planner`: also from the governor's tightened
+    position bounds, which the robot cannot leave; 0.3 m, so that the governor, whose
+    margins on the realistic plant with sparse poses are ~0.12 m, passes every
+    corner of it at a walk rather than a crawl); the start and the goal keep at least the governor's cruise
     clearance (:meth:`~drake_nav.governor.parameters.GovernorParameters.cruise_clearance`,
     0.53 m for the Husky) from the modelled obstacles, so the robot can leave at once
     and arrive at speed: a robot parked against a wall is a start the governor handles
@@ -72,7 +75,7 @@ def _attempt(rng, seed, robot_name, clearance):
     if start is None or goal is None or math.dist(start, goal) < MIN_START_GOAL:
         return None
     try:
-        path = VeshpPlanner.from_scenario(base, clearance).plan(start, goal)
+        path = proof_planner(base, clearance).plan(start, goal)
     except PlanningError:
         return None
     bucket = _bucket_on(rng, path, obstacles, start, goal, keep)
@@ -82,11 +85,24 @@ def _attempt(rng, seed, robot_name, clearance):
                           goals=[list(goal)], obstacles=obstacles + [bucket])
     # The goal must stay reachable with the bucket in the way.
     try:
-        VeshpPlanner.from_obstacles(scenario.obstacles, base.bounds.min, base.bounds.max,
-                                    radius + clearance).plan(start, goal)
+        proof_planner(scenario, clearance, every_obstacle=True).plan(start, goal)
     except PlanningError:
         return None
     return scenario
+
+
+def proof_planner(scenario: Scenario, clearance: float, *,
+                  every_obstacle: bool = False) -> VeshpPlanner:
+    """The planner that proves a site solvable: the modelled obstacles (or
+    ``every_obstacle``, the bucket too) inflated by the robot radius plus
+    ``clearance`` (m), in the governor's tightened position bounds (δ_p × half the
+    range in from the yard's) shrunk by ``clearance``."""
+    radius = scenario.robot_model.radius
+    lo, hi = np.asarray(scenario.bounds.min, float), np.asarray(scenario.bounds.max, float)
+    tightening = governor_parameters(scenario.robot_model).delta_p * 0.5 * (hi - lo)
+    shrink = np.maximum(0.0, tightening - radius)  # the planner shrinks by radius + clearance
+    obstacles = scenario.obstacles if every_obstacle else scenario.modelled_obstacles
+    return VeshpPlanner.from_obstacles(obstacles, lo + shrink, hi - shrink, radius + clearance)
 
 
 def _clutter(rng) -> list:

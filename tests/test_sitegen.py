@@ -8,7 +8,7 @@ import shapely
 
 from drake_nav.geometry import ObstacleSet
 from drake_nav.planning import VeshpPlanner
-from drake_nav.sitegen import MIN_START_GOAL, random_construction_site
+from drake_nav.sitegen import MIN_START_GOAL, proof_planner, random_construction_site
 
 
 @pytest.fixture(scope="module")
@@ -45,7 +45,7 @@ def test_start_and_goal_are_apart_clear_and_connected(sites):
 def test_the_bucket_blocks_the_planners_path(sites):
     for site in sites:
         (bucket,) = [o for o in site.obstacles if not o.modelled]
-        path = VeshpPlanner.from_scenario(site, 0.2).plan(site.start[:2], site.goals[0])
+        path = proof_planner(site, 0.3).plan(site.start[:2], site.goals[0])
         distance = shapely.LineString(path.waypoints).distance(
             shapely.Point(bucket.cylinder.center))
         assert distance < 1e-6  # centred on the path: the planner drives into it
