@@ -4,7 +4,7 @@ A site is a 20 × 20 m yard with the clutter of a building site: long walls (som
 a doorway), shipping containers, pallets and columns, all modelled; a start and a goal
 at least 8 m apart with an admissible path between them; and one unmodelled cylinder (a
 concrete bucket) dropped onto that path, placed so that the goal stays reachable around
-it. The same seed gives the same site.
+it by a local detour (``DETOUR_FACTOR``). The same seed gives the same site.
 """
 
 import dataclasses as dc
@@ -31,6 +31,12 @@ HALF_SIZE = 10.0  # m: the yard is [-10, 10]²
 CONTAINER = (6.06, 2.44)  # m: a 20 ft container
 PALLET = (1.2, 1.0)  # m
 MIN_START_GOAL = 8.0  # m
+#: The bucket is an obstacle on the path that the governor goes round, not one that
+#: closes a passage (the planner never sees it, so it cannot find another way): with
+#: it known, a path must exist at most this many inflated bucket radii (bucket
+#: radius + robot radius + clearance) longer than without it. Round the inflated
+#: disk instead of across it costs (π − 2) of them; 2 leaves room for a squeeze.
+DETOUR_FACTOR = 2.0
 #: Sparse, noisy poses: half of the 60 Hz camera's samples are lost.
 SENSOR = SensorConfig(rate_hz=60.0, arrival_probability=0.5, noise_xy_m=0.02,
                       noise_theta_rad=0.02)
@@ -83,10 +89,12 @@ def _attempt(rng, seed, robot_name, clearance):
         return None
     scenario = dc.replace(base, start=[*start, float(rng.uniform(-math.pi, math.pi))],
                           goals=[list(goal)], obstacles=obstacles + [bucket])
-    # The goal must stay reachable with the bucket in the way.
+    # The goal must stay reachable with the bucket in the way, by a local detour.
     try:
-        proof_planner(scenario, clearance, every_obstacle=True).plan(start, goal)
+        detour = proof_planner(scenario, clearance, every_obstacle=True).plan(start, goal)
     except PlanningError:
+        return None
+    if detour.length > path.length + DETOUR_FACTOR * (bucket.cylinder.radius + keep):
         return None
     return scenario
 
