@@ -142,3 +142,27 @@ def test_prediction_matches_the_continuous_plant(q0, q_v):
     truth = log.FindLog(simulator.get_context()).data()[:2].T
     n = min(len(truth), len(prediction.positions))
     assert np.max(np.linalg.norm(truth[:n] - prediction.positions[:n], axis=1)) < 0.01
+
+
+def test_near_the_terminal_zones_boundary_both_laws_omega_count():
+    """Robot 0.95 ρ_stop from p_v, facing θ_v, its line of sight 0.5 rad off: the
+    terminal law commands ω = 0, but an estimate a few centimetres farther (outside
+    the zone) commands the polar law's ω ≈ 2.6 rad/s. With a noisy estimate (the band
+    covers 0.95 ρ_stop) the prediction counts it; with a perfect one it does not."""
+    from drake_nav.systems.polar_stabilizer import polar_control
+
+    robot = load_robot_model("husky_a200")
+    gains = StabilizerGains(rho_stop=0.1)
+    safety = SafetyMargin(robot, (-10, -10), (10, 10), gains=gains)
+    rho, alpha = 0.095, 0.5
+    q = (-rho * math.cos(alpha), -rho * math.sin(alpha), 0.0)  # p_v at the origin
+    q_v = (0.0, 0.0, 0.0)
+    outside = (-0.11 * math.cos(alpha), -0.11 * math.sin(alpha), 0.0)
+    polar_omega = abs(polar_control(*outside, *q_v, gains)[1])
+    assert polar_omega > robot.omega_max
+    assert safety.boundary_band(0.0) < 0.005 < safety.boundary_band(0.02)
+    perfect = safety.predict(q, q_v, ObstacleSet([]), position_std=0.0)
+    noisy = safety.predict(q, q_v, ObstacleSet([]), position_std=0.02)
+    assert perfect.max_abs_omega < 0.1
+    assert noisy.max_abs_omega > 0.9 * polar_omega
+    assert noisy.margins.input < 0 < perfect.margins.input

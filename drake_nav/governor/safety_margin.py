@@ -54,6 +54,24 @@ translation is the step's mid-point heading (exact for a constant-curvature
 step), which keeps the prediction within millimetres of the continuous plant
 (``tests/test_safety_margin.py``), far inside δ.
 
+Near the terminal zone's boundary both laws count. The stabilizer switches law on
+the *estimate's* ρ, and an estimate corrected by a new measurement (or a noisy one)
+moves across ρ = ρ_stop between two predictions: a robot predicted just outside may
+be commanded the terminal law's ω = k2 wrap(θ_v − θ), one predicted just inside the
+polar law's ω (with α, β of a few centimetres' line of sight). So within
+:meth:`SafetyMargin.boundary_band` of ρ_stop (``std_factor`` standard deviations of
+the estimate plus one step of the zone's speed) the largest |ω| of *both* laws is the
+one checked against the input margin. Without it, the Monte Carlo campaign
+(``drake-nav bench montecarlo``: sparse noisy poses, lagged base) commanded |ω| up
+to 2.16 rad/s > ω_max = 2 when the estimate crossed the boundary.
+
+The command is not saturated anywhere before the plant (decision; SPEC §10): the
+referee counts the stabilizer's command *before* the plant's saturation, so that an
+input the governor failed to keep within its limits is seen as a violation. A
+saturation in the stabilizer would hide exactly that (and break the prediction's
+model, which has none), so the guarantee must come from the prediction; the plant
+(and the Husky's own driver) still saturate, as the last line of defence.
+
 Obstacle distances are unsigned distances to boundaries, which equal the signed
 ones wherever the margin is positive: consecutive predicted points are at most
 v_max Δt apart, far less than the robot's radius, so a prediction cannot enter an
