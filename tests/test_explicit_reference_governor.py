@@ -85,7 +85,8 @@ def test_theta_v_turns_first_when_the_goal_is_behind():
 def test_stuck_is_not_hidden_by_jitter_turning_or_circling():
     """The stuck test: p_v jittering by 5 cm while θ_v spins is stuck after
     ``stuck_time``; p_v circling on a 0.8 m circle after ``loop_time``; p_v moving on is
-    not stuck."""
+    not stuck, nor is p_v crawling towards the goal at 1.5 cm/s (through a narrow
+    passage: it stays within ``loop_radius`` for more than ``loop_time``)."""
     from drake_nav.governor import GovernorParameters, GovernorState, ReferenceGovernor
     from drake_nav.scenario import load_robot_model
 
@@ -99,10 +100,11 @@ def test_stuck_is_not_hidden_by_jitter_turning_or_circling():
         times = np.arange(0.0, duration, 0.025)
         for t in times:
             q_v = path(t)
-            anchor, loop, stuck = governor._stuck_test(state, q_v, goal, t)
+            anchor, loop, stuck, closest = governor._stuck_test(state, q_v, goal, t)
             if stuck:
                 return t
-            state = dataclasses.replace(state, q_v=q_v, anchor=anchor, loop_anchor=loop)
+            state = dataclasses.replace(state, q_v=q_v, anchor=anchor, loop_anchor=loop,
+                                        closest=closest)
         return None
 
     rng = np.random.default_rng(0)
@@ -111,3 +113,4 @@ def test_stuck_is_not_hidden_by_jitter_turning_or_circling():
     circling = run(lambda t: (0.8 * math.cos(0.5 * t), 0.8 * math.sin(0.5 * t), 0.5 * t), 60.0)
     assert circling == pytest.approx(params.loop_time, abs=0.05)
     assert run(lambda t: (0.2 * t, 0.0, 0.0), 45.0) is None
+    assert run(lambda t: (0.015 * t, 0.0, 0.0), 60.0) is None

@@ -53,7 +53,8 @@ Stuck (a goal unreachable without a planner). If p_v has stayed within
 ``stuck_distance`` of one point for ``stuck_time`` (turning θ_v on the spot, or
 jittering with the estimate, does not count as moving), or within ``loop_radius``
 of one point for ``loop_time`` (circling in a trap), while
-away from the goal, the governor reports ``stuck``: a local minimum of the field
+away from the goal and without coming ``stuck_distance`` closer to it than ever
+before (a crawl through a narrow passage is progress), the governor reports ``stuck``: a local minimum of the field
 (a U-shaped trap), a goal inside an obstacle or outside the tightened bounds. It
 keeps the robot where it is, safe.
 """
@@ -85,7 +86,8 @@ class GovernorState:
     and when it last left a disk of ``loop_radius``, for the stuck test;
     ``step_scale``
     the fraction of the step tried; ``braked`` whether the last update had to stop
-    the robot; ``resting`` whether p_v stayed put in the last update."""
+    the robot; ``resting`` whether p_v stayed put in the last update; ``closest``
+    p_v's smallest distance (m) to the goal so far, for the stuck test."""
 
     q_v: tuple
     margins: Margins
@@ -98,6 +100,7 @@ class GovernorState:
     step_scale: float = 1.0
     braked: bool = False
     resting: bool = True
+    closest: float = math.inf
 
 
 class ReferenceGovernor:
@@ -135,7 +138,7 @@ class ReferenceGovernor:
         if goal != state.goal:  # a new goal: forget the directions and the stuck test
             state = dc.replace(state, latches=(), goal=goal, stuck=False,
                                anchor=(*state.q_v, float(time)),
-                               loop_anchor=(*state.q_v[:2], float(time)))
+                               loop_anchor=(*state.q_v[:2], float(time)), closest=math.inf)
         x_v, y_v, theta_v = state.q_v
         if (state.resting and (x_v, y_v) != goal
                 and math.hypot(pose[0] - x_v, pose[1] - y_v) < self.gains.rho_stop):
@@ -168,10 +171,10 @@ class ReferenceGovernor:
                 # margin): stop the robot where it is.
                 q_v, braked = tuple(float(c) for c in pose), True
                 margins = self.safety.margins(pose, q_v, obstacles, position_std)
-        anchor, loop_anchor, stuck = self._stuck_test(state, q_v, goal, time)
+        anchor, loop_anchor, stuck, closest = self._stuck_test(state, q_v, goal, time)
         return GovernorState(q_v, margins, margins.dsm(p), tuple(sorted(latches.items())),
                              goal, anchor, stuck, loop_anchor, step_scale, braked,
-                             q_v[:2] == state.q_v[:2])
+                             q_v[:2] == state.q_v[:2], closest)
 
     def _candidate(self, state, pose, goal, obstacles, position_std):
         """The stepped reference and the field's latches."""
@@ -221,16 +224,25 @@ class ReferenceGovernor:
         return min(1.0, max(0.0, (math.cos(error) - lo) / (hi - lo)))
 
     def _stuck_test(self, state, q_v, goal, time):
-        """(anchor, loop anchor, stuck): stuck when, away from the goal, p_v has
-        stayed within ``stuck_distance`` of a point for ``stuck_time`` (held,
+        """(anchor, loop anchor, stuck, closest): stuck when, away from the goal, p_v
+        has stayed within ``stuck_distance`` of a point for ``stuck_time`` (held,
         jittering with the estimate or turning on the spot), or within
-        ``loop_radius`` of a point for ``loop_time`` (circling in a trap)."""
+        ``loop_radius`` of a point for ``loop_time`` (circling in a trap). Coming
+        ``stuck_distance`` closer to the goal than ever before (for this goal) is
+        progress and restarts both clocks: a reference crawling through a narrow
+        passage (a few cm/s where the obstacle margin is small) is slow, not stuck,
+        while one circling in a trap never beats its best distance."""
         p = self.params
         anchor, loop = state.anchor, state.loop_anchor
+        distance = math.hypot(goal[0] - q_v[0], goal[1] - q_v[1])
+        closest = state.closest
+        if distance < closest - p.stuck_distance or closest == math.inf:
+            closest = distance
+            anchor, loop = (*q_v, float(time)), (*q_v[:2], float(time))
         if math.hypot(q_v[0] - anchor[0], q_v[1] - anchor[1]) > p.stuck_distance:
             anchor = (*q_v, float(time))
         if math.hypot(q_v[0] - loop[0], q_v[1] - loop[1]) > p.loop_radius:
             loop = (*q_v[:2], float(time))
-        away = math.hypot(goal[0] - q_v[0], goal[1] - q_v[1]) > 1e-6
+        away = distance > 1e-6
         stuck = away and (time - anchor[3] >= p.stuck_time or time - loop[2] >= p.loop_time)
-        return anchor, loop, stuck
+        return anchor, loop, stuck, closest
