@@ -50,30 +50,28 @@ from drake_nav.systems import (
 )
 from drake_nav.visualization.meshcat_drawer import MeshcatNavigationDrawer
 
-def _veshp(scenario, clearance, inside=0.0):
+def _veshp(scenario, clearance):
     """VESHP with one clearance (m), or the first of several (widest first) that has a
     path (:class:`~drake_nav.planning.FallbackPlanner`). A start inside a wider margin
     moves on to a narrower clearance (:class:`~drake_nav.planning.FreeStartPlanner`);
-    a goal inside it, and a start inside the narrowest, are joined to the free space.
-    ``inside`` (m, or [x, y]): the path keeps the clearance from the bounds tightened
-    by that much too."""
+    a goal inside it, and a start inside the narrowest, are joined to the free space."""
     if isinstance(clearance, (int, float)):
-        return VeshpPlanner.from_scenario(_inside(scenario, inside), clearance=clearance,
-                                          snap=clearance)
+        return VeshpPlanner.from_scenario(scenario, clearance=clearance, snap=clearance)
     narrowest = min(clearance)
 
     def make(c):
-        strict = VeshpPlanner.from_scenario(_inside(scenario, inside), clearance=c)
+        strict = VeshpPlanner.from_scenario(scenario, clearance=c)
         snapped = strict.with_snap(c)
         return snapped if c == narrowest else FreeStartPlanner(strict, snapped)
     return FallbackPlanner(make, clearance)
 
 
-def _inside(scenario, inside):
-    """The scenario with its bounds narrowed so that shrunk by the robot radius (as
-    the planner does, plus its clearance) they are at least ``inside`` (m, or per
-    axis) in: the path then keeps its clearance from the bounds tightened by
-    ``inside``, as from the obstacles."""
+def planning_scenario(scenario: Scenario, controller: str) -> Scenario:
+    """The scenario the planner sees: its bounds narrowed so that, shrunk by the robot
+    radius (as the planner does, plus its clearance), they are at least
+    :func:`bounds_margin` in: the path then keeps its clearance from the bounds
+    tightened by that, as from the obstacles."""
+    inside = bounds_margin(scenario, controller)
     shrink = np.maximum(0.0, np.asarray(inside, float) - scenario.robot_model.radius)
     if not shrink.any():
         return scenario
@@ -82,14 +80,14 @@ def _inside(scenario, inside):
         scenario.bounds, min=(lo + shrink).tolist(), max=(hi - shrink).tolist()))
 
 
-#: Planner factories: (scenario, clearance, inside=0) -> an object with
+#: Planner factories: (scenario, clearance) -> an object with
 #: ``plan(start_xy, goal_xy) -> Path``. ``clearance`` (m, or a sequence tried widest
 #: first) is kept beyond the robot radius from the modelled obstacles and the walls
 #: (:func:`waypoint_clearance`); a start or goal inside that margin (but clear of the
-#: robot radius) is joined to the free space by a short segment. ``inside`` (m): the
-#: path keeps the clearance from the bounds tightened by that (:func:`bounds_margin`).
+#: robot radius) is joined to the free space by a short segment. The scenario is the
+#: :func:`planning_scenario` (its bounds tightened for the controller).
 PLANNERS = {
-    "direct": lambda scenario, clearance, inside=0.0: StraightLinePlanner(),
+    "direct": lambda scenario, clearance: StraightLinePlanner(),
     "veshp": _veshp,
 }
 #: pd: the stabilizer does not follow the segments exactly (it curves as it turns at a
@@ -280,8 +278,8 @@ def MakeNavigationDiagram(
     )
     planner = builder.AddNamedSystem(
         "planner", PlannerSystem(
-            PLANNERS[planner_name](scenario, waypoint_clearance(scenario, controller),
-                                   bounds_margin(scenario, controller)),
+            PLANNERS[planner_name](planning_scenario(scenario, controller),
+                                   waypoint_clearance(scenario, controller)),
             CONTROL_PERIOD)
     )
     selector = builder.AddNamedSystem(
