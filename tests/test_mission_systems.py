@@ -148,8 +148,10 @@ def test_waypoint_selector_with_a_single_point_keeps_the_tracked_heading():
 
 def test_waypoint_selector_skips_waypoints_an_obstacle_has_made_unreachable():
     """A bucket dropped onto the path next to waypoints 1 and 2: a 0.6 m disk there
-    has less than 0.15 m of clearance, so the selector skips to waypoint 3 (the goal
-    itself is never skipped); without the obstacles input it does not skip."""
+    has less than 0.15 m of clearance, so the selector skips them; the local goal is
+    the first point of the segment to waypoint 3 with 0.3 m of clearance, then, once
+    that is passed, waypoint 3 (the goal itself is never skipped); without the
+    obstacles input it does not skip."""
     from drake_nav.geometry import ObstacleSet
     from drake_nav.scenario import Cylinder, Obstacle
 
@@ -165,6 +167,16 @@ def test_waypoint_selector_skips_waypoints_an_obstacle_has_made_unreachable():
     simulator = _simulator(selector, context)
     context = simulator.get_mutable_context()
     assert selector.current(context)[1] == 3
+    rejoin = selector.GetOutputPort("local_goal").Eval(context)[:2]
+    np.testing.assert_allclose(rejoin, selector.rejoin(context))
+    a, b = np.array([2.5, 0.2]), np.array([4.0, 0.0])
+    along = (rejoin - a) @ (b - a) / ((b - a) @ (b - a))
+    assert 0 < along < 1 and abs(np.cross(b - a, rejoin - a)) < 1e-9  # on the segment
+    assert bucket.clearance([rejoin], 0.6)[0] == pytest.approx(0.3, abs=0.05)
+    assert bucket.clearance([rejoin - 0.05 * (b - a) / np.hypot(*(b - a))], 0.6)[0] < 0.3
+    selector.GetInputPort("tracked_pose").FixValue(context, [*(rejoin + [0.01, 0.0]), 0.0])
+    _step(simulator)
+    assert selector.rejoin(context) is None
     np.testing.assert_allclose(selector.GetOutputPort("local_goal").Eval(context)[:2], [4, 0])
     # A goal inside the clearance is held: it is the mission's, not the planner's.
     near_goal = ObstacleSet([Obstacle(cylinder=Cylinder([6.0, -1.0], 0.3), modelled=False)])
