@@ -4,7 +4,8 @@ A site is a 20 × 20 m yard with the clutter of a building site: long walls (som
 a doorway), shipping containers, pallets and columns, all modelled; a start and a goal
 at least 8 m apart with an admissible path between them; and one unmodelled cylinder (a
 concrete bucket) dropped onto that path, placed so that the goal stays reachable around
-it by a local detour (``DETOUR_FACTOR``). The same seed gives the same site.
+it by a local detour (``DETOUR_FACTOR``) that passes it at the governor's cruise
+clearance. The same seed gives the same site.
 """
 
 import dataclasses as dc
@@ -89,9 +90,14 @@ def _attempt(rng, seed, robot_name, clearance):
         return None
     scenario = dc.replace(base, start=[*start, float(rng.uniform(-math.pi, math.pi))],
                           goals=[list(goal)], obstacles=obstacles + [bucket])
-    # The goal must stay reachable with the bucket in the way, by a local detour.
+    # The goal must stay reachable with the bucket in the way, by a local detour that
+    # passes the bucket at the governor's cruise clearance (a squeeze beside it, which
+    # the field's repulsion, felt from ε, closes, is not what the campaign tests).
+    wide = dc.replace(bucket, cylinder=Cylinder(
+        bucket.cylinder.center, bucket.cylinder.radius + max(0.0, ends - keep)))
     try:
-        detour = proof_planner(scenario, clearance, every_obstacle=True).plan(start, goal)
+        detour = proof_planner(dc.replace(scenario, obstacles=obstacles + [wide]), clearance,
+                               every_obstacle=True).plan(start, goal)
     except PlanningError:
         return None
     if detour.length > path.length + DETOUR_FACTOR * (bucket.cylinder.radius + keep):
