@@ -306,3 +306,21 @@ def test_a_robot_started_against_a_wall_turns_round_at_the_input_margins_rate():
         pose = (*state.q_v[:2], state.q_v[2])
     assert abs(math.remainder(state.q_v[2] - math.pi, 2 * math.pi)) < 0.5
     assert state.q_v[0] < -0.05 and not state.stuck
+
+
+def test_erg_paths_keep_their_clearance_from_the_governors_tightened_bounds():
+    """construction_site (20 m yard): the governor's position bounds are 1 m in, more
+    than the robot radius, so the erg planner's bounds are narrowed by 0.4 m and every
+    planned point keeps its clearance from the tightened bounds; pd's are not."""
+    from diagrams.navigation import bounds_margin, planning_scenario
+
+    site = load_scenario("construction_site")
+    assert bounds_margin(site, "erg") == pytest.approx([1.0, 1.0])
+    assert bounds_margin(site, "pd") == 0.0 and planning_scenario(site, "pd") is site
+    narrowed = planning_scenario(site, "erg")
+    assert narrowed.bounds.min == pytest.approx([-9.6, -9.6])
+    assert narrowed.bounds.max == pytest.approx([9.6, 9.6])
+    assert site.bounds.min == [-10.0, -10.0]  # the scenario itself is unchanged
+    planner = VeshpPlanner.from_scenario(narrowed, clearance=0.155)
+    path = planner.plan([-8.0, -6.0], [8.6, 8.6])
+    assert np.all(np.abs(path.waypoints) <= 9.0 - 0.155 + 1e-6)
