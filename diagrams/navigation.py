@@ -22,6 +22,8 @@ the station's ``pose``, which only the loggers (the referee) read.
 
 import dataclasses as dc
 
+import numpy as np
+
 from pydrake.common.value import AbstractValue
 from pydrake.systems.framework import Diagram, DiagramBuilder
 from pydrake.systems.primitives import ConstantValueSource, LogVectorOutput
@@ -64,11 +66,26 @@ def _veshp(scenario, clearance):
     return FallbackPlanner(make, clearance)
 
 
+def planning_scenario(scenario: Scenario, controller: str) -> Scenario:
+    """The scenario the planner sees: its bounds narrowed so that, shrunk by the robot
+    radius (as the planner does, plus its clearance), they are at least
+    :func:`bounds_margin` in: the path then keeps its clearance from the bounds
+    tightened by that, as from the obstacles."""
+    inside = bounds_margin(scenario, controller)
+    shrink = np.maximum(0.0, np.asarray(inside, float) - scenario.robot_model.radius)
+    if not shrink.any():
+        return scenario
+    lo, hi = np.asarray(scenario.bounds.min, float), np.asarray(scenario.bounds.max, float)
+    return dc.replace(scenario, bounds=dc.replace(
+        scenario.bounds, min=(lo + shrink).tolist(), max=(hi - shrink).tolist()))
+
+
 #: Planner factories: (scenario, clearance) -> an object with
 #: ``plan(start_xy, goal_xy) -> Path``. ``clearance`` (m, or a sequence tried widest
 #: first) is kept beyond the robot radius from the modelled obstacles and the walls
 #: (:func:`waypoint_clearance`); a start or goal inside that margin (but clear of the
-#: robot radius) is joined to the free space by a short segment.
+#: robot radius) is joined to the free space by a short segment. The scenario is the
+#: :func:`planning_scenario` (its bounds tightened for the controller).
 PLANNERS = {
     "direct": lambda scenario, clearance: StraightLinePlanner(),
     "veshp": _veshp,
@@ -90,15 +107,33 @@ def waypoint_clearance(scenario: Scenario, controller: str):
     every obstacle, so a waypoint must be farther (δ_m + 1 cm, or δ_m + 5 mm where
     nothing wider passes); and the obstacle margin slows q_v within the cruise
     clearance (:meth:`GovernorParameters.cruise_clearance`, 0.53 m for the Husky), so
-    the planner keeps that where it can: (cruise clearance, δ_m + 1 cm, δ_m + 5 mm),
-    tried in that order (:class:`~drake_nav.planning.FallbackPlanner`)."""
+    the planner keeps that where it can: (cruise clearance, two thirds and one third
+    of the way from δ_m + 1 cm to it, δ_m + 1 cm, δ_m + 5 mm), tried in that order
+    (:class:`~drake_nav.planning.FallbackPlanner`). The intermediate steps matter: a
+    shortest path touches its inflated obstacles at every corner, so one narrow
+    passage planned at δ_m + 1 cm would have q_v crawl (at ~3 cm/s on the realistic
+    plant, whose margins are wider) round every corner of the path."""
     if controller == "erg":
         parameters = governor_parameters(scenario.robot_model)
         narrow = parameters.cancellation + 0.01
         cruise = parameters.cruise_clearance(scenario.robot_model.v_max)
-        return (*((cruise,) if cruise > narrow else ()), narrow,
-                parameters.cancellation + 0.005)
+        steps = (cruise, narrow + 2 * (cruise - narrow) / 3, narrow + (cruise - narrow) / 3)
+        return (*(steps if cruise > narrow else ()), narrow, parameters.cancellation + 0.005)
     return {"pd": PD_CLEARANCE, "nmpc": NMPC_CLEARANCE}[controller]
+
+
+def bounds_margin(scenario: Scenario, controller: str):
+    """How far (m, [x, y]) the bounds are tightened for the planned positions, which
+    keep the planner's clearance from them as from an obstacle. erg: the governor's
+    position constraint is the bounds tightened by δ_p × half their range (1 m in a
+    20 m yard, more than the robot radius by which the planner shrinks them), and
+    its field treats them as walls, so a path nearer would lead q_v where it cannot
+    go or only crawls. Others: 0 (the bounds shrunk by the robot radius)."""
+    if controller != "erg":
+        return 0.0
+    parameters = governor_parameters(scenario.robot_model)
+    half = 0.5 * (np.asarray(scenario.bounds.max, float) - np.asarray(scenario.bounds.min, float))
+    return (parameters.delta_p * half).tolist()
 
 
 CONTROL_PERIOD = 1 / 40  # s: the paper's 40 Hz governor; every discrete system runs at it
@@ -140,9 +175,14 @@ def _wire_erg(builder, scenario, pose, selector):
         gains=stabilizer_gains(scenario), follow_path=planned))
     selector.tolerance = min(selector.tolerance, ERG_WAYPOINT_TOLERANCE)
     selector.pass_plane = True
+    # A waypoint closer to an (unmodelled) obstacle than the field lets q_v go is
+    # skipped: q_v could never reach it.
+    selector.blocked_clearance = (scenario.robot_model.radius,
+                                  governor.governor.params.cancellation)
     obstacles = builder.AddNamedSystem("obstacles", ConstantValueSource(
         AbstractValue.Make(ObstacleSet(scenario.obstacles))))
     builder.Connect(obstacles.get_output_port(), governor.GetInputPort("obstacles"))
+    builder.Connect(obstacles.get_output_port(), selector.GetInputPort("obstacles"))
     builder.Connect(pose, governor.GetInputPort("pose"))
     # The estimate's uncertainty widens the governor's safety margins.
     builder.Connect(builder.GetSubsystemByName("ekf").GetOutputPort("position_std"),
@@ -238,7 +278,8 @@ def MakeNavigationDiagram(
     )
     planner = builder.AddNamedSystem(
         "planner", PlannerSystem(
-            PLANNERS[planner_name](scenario, waypoint_clearance(scenario, controller)),
+            PLANNERS[planner_name](planning_scenario(scenario, controller),
+                                   waypoint_clearance(scenario, controller)),
             CONTROL_PERIOD)
     )
     selector = builder.AddNamedSystem(

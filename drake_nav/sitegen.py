@@ -4,7 +4,8 @@ A site is a 20 × 20 m yard with the clutter of a building site: long walls (som
 a doorway), shipping containers, pallets and columns, all modelled; a start and a goal
 at least 8 m apart with an admissible path between them; and one unmodelled cylinder (a
 concrete bucket) dropped onto that path, placed so that the goal stays reachable around
-it. The same seed gives the same site.
+it by a local detour (``DETOUR_FACTOR``) that passes it at the governor's cruise
+clearance. The same seed gives the same site.
 """
 
 import dataclasses as dc
@@ -15,6 +16,7 @@ import shapely
 
 from drake_nav.errors import DrakeNavError
 from drake_nav.geometry import ObstacleSet
+from drake_nav.governor.parameters import governor_parameters
 from drake_nav.planning import PlanningError, VeshpPlanner
 from drake_nav.scenario import (
     Bounds,
@@ -30,6 +32,12 @@ HALF_SIZE = 10.0  # m: the yard is [-10, 10]²
 CONTAINER = (6.06, 2.44)  # m: a 20 ft container
 PALLET = (1.2, 1.0)  # m
 MIN_START_GOAL = 8.0  # m
+#: The bucket is an obstacle on the path that the governor goes round, not one that
+#: closes a passage (the planner never sees it, so it cannot find another way): with
+#: it known, a path must exist at most this many inflated bucket radii (bucket
+#: radius + robot radius + clearance) longer than without it. Round the inflated
+#: disk instead of across it costs (π − 2) of them; 2 leaves room for a squeeze.
+DETOUR_FACTOR = 2.0
 #: Sparse, noisy poses: half of the 60 Hz camera's samples are lost.
 SENSOR = SensorConfig(rate_hz=60.0, arrival_probability=0.5, noise_xy_m=0.02,
                       noise_theta_rad=0.02)
@@ -40,10 +48,17 @@ class SiteGenerationError(DrakeNavError):
 
 
 def random_construction_site(seed: int, *, robot: str = "husky_a200",
-                             clearance: float = 0.2, attempts: int = 200) -> Scenario:
+                             clearance: float = 0.3, attempts: int = 200) -> Scenario:
     """A random site (see the module docstring). ``clearance`` (m, beyond the robot's
-    radius) is kept by the start, the goal and the bucket from everything else, and by
-    the path that proves the goal reachable."""
+    radius) is kept by the bucket from everything else, and by the path that proves
+    the goal reachable (:func:`proof_planner`: also from the governor's tightened
+    position bounds, which the robot cannot leave; 0.3 m, so that the governor, whose
+    margins on the realistic plant with sparse poses are ~0.12 m, passes every
+    corner of it at a walk rather than a crawl); the start and the goal keep at least the governor's cruise
+    clearance (:meth:`~drake_nav.governor.parameters.GovernorParameters.cruise_clearance`,
+    0.53 m for the Husky) from the modelled obstacles, so the robot can leave at once
+    and arrive at speed: a robot parked against a wall is a start the governor handles
+    (slowly), not a site the campaign should sample."""
     rng = np.random.default_rng(seed)
     for _ in range(attempts):
         scenario = _attempt(rng, seed, robot, clearance)
@@ -61,11 +76,13 @@ def _attempt(rng, seed, robot_name, clearance):
                     time_limit=240.0)
     radius = base.robot_model.radius
     keep = radius + clearance
-    start, goal = _free_point(rng, obstacles, keep), _free_point(rng, obstacles, keep)
+    parameters = governor_parameters(base.robot_model)
+    ends = radius + max(clearance, parameters.cruise_clearance(base.robot_model.v_max))
+    start, goal = _free_point(rng, obstacles, ends), _free_point(rng, obstacles, ends)
     if start is None or goal is None or math.dist(start, goal) < MIN_START_GOAL:
         return None
     try:
-        path = VeshpPlanner.from_scenario(base, clearance).plan(start, goal)
+        path = proof_planner(base, clearance).plan(start, goal)
     except PlanningError:
         return None
     bucket = _bucket_on(rng, path, obstacles, start, goal, keep)
@@ -73,13 +90,33 @@ def _attempt(rng, seed, robot_name, clearance):
         return None
     scenario = dc.replace(base, start=[*start, float(rng.uniform(-math.pi, math.pi))],
                           goals=[list(goal)], obstacles=obstacles + [bucket])
-    # The goal must stay reachable with the bucket in the way.
+    # The goal must stay reachable with the bucket in the way, by a local detour that
+    # passes the bucket at the governor's cruise clearance (a squeeze beside it, which
+    # the field's repulsion, felt from ε, closes, is not what the campaign tests).
+    wide = dc.replace(bucket, cylinder=Cylinder(
+        bucket.cylinder.center, bucket.cylinder.radius + max(0.0, ends - keep)))
     try:
-        VeshpPlanner.from_obstacles(scenario.obstacles, base.bounds.min, base.bounds.max,
-                                    radius + clearance).plan(start, goal)
+        detour = proof_planner(dc.replace(scenario, obstacles=obstacles + [wide]), clearance,
+                               every_obstacle=True).plan(start, goal)
     except PlanningError:
         return None
+    if detour.length > path.length + DETOUR_FACTOR * (bucket.cylinder.radius + keep):
+        return None
     return scenario
+
+
+def proof_planner(scenario: Scenario, clearance: float, *,
+                  every_obstacle: bool = False) -> VeshpPlanner:
+    """The planner that proves a site solvable: the modelled obstacles (or
+    ``every_obstacle``, the bucket too) inflated by the robot radius plus
+    ``clearance`` (m), in the governor's tightened position bounds (δ_p × half the
+    range in from the yard's) shrunk by ``clearance``."""
+    radius = scenario.robot_model.radius
+    lo, hi = np.asarray(scenario.bounds.min, float), np.asarray(scenario.bounds.max, float)
+    tightening = governor_parameters(scenario.robot_model).delta_p * 0.5 * (hi - lo)
+    shrink = np.maximum(0.0, tightening - radius)  # the planner shrinks by radius + clearance
+    obstacles = scenario.obstacles if every_obstacle else scenario.modelled_obstacles
+    return VeshpPlanner.from_obstacles(obstacles, lo + shrink, hi - shrink, radius + clearance)
 
 
 def _clutter(rng) -> list:
