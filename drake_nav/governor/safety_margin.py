@@ -2,7 +2,7 @@
 
 From the current state estimate q, the pre-stabilized closed loop — the unicycle
 (7) driven by the polar stabilizer (:func:`~drake_nav.systems.polar_stabilizer.polar_control`,
-its terminal turn-in-place included) towards a *held* reference q_v — is predicted over
+its terminal-zone law included) towards a *held* reference q_v — is predicted over
 the horizon T at step Δt. Each constraint gives a margin, the smallest distance of
 the prediction to its boundary:
 
