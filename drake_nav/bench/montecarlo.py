@@ -32,7 +32,7 @@ def run(args) -> dict:
     rows = map_parallel(run_site, [(args.seed + k, args.method) for k in range(args.runs)],
                         args.jobs, "montecarlo")
     counts = {key: int(sum(row[key] for row in rows))
-              for key in ("success", "collision", "violation", "timeout")}
+              for key in ("success", "collision", "violation", "timeout", "stuck")}
     return {"method": args.method, "runs": len(rows), **counts,
             "success_rate": counts["success"] / len(rows),
             "constraint_violations": int(sum(row["constraint_violations"] for row in rows)),
@@ -45,8 +45,8 @@ def run_site(seed: int, method: str) -> dict:
     from drake_nav.simulation import simulate
     from drake_nav.sitegen import random_construction_site
 
-    summary = simulate(random_construction_site(seed), method, plant="realistic",
-                       seed=seed).summary
+    result = simulate(random_construction_site(seed), method, plant="realistic", seed=seed)
+    summary = result.summary
     violation = summary["constraint_violations"] > 0
     success = summary["reached_goal"] and not violation
     return {
@@ -55,6 +55,7 @@ def run_site(seed: int, method: str) -> dict:
         "collision": summary["collision"],
         "violation": violation,
         "timeout": not summary["reached_goal"],
+        "stuck": result.stuck,  # the governor stopped the run (safe, at rest)
         "constraint_violations": summary["constraint_violations"],
         "time_s": summary["time_s"],
         "path_length_m": summary["path_length_m"],
