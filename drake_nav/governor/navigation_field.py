@@ -128,6 +128,10 @@ GOAL_RAMP = 0.3
 #: of clearance: 1/8 of the way from δ_m to δ it is 2, enough to hold the attraction
 #: (1) off; each further obstacle pushing p_v closer costs another 1/8.
 STIFFNESS = 8.0
+#: Following a path, a wall's radial term grows from 0 to 1 as the clearance falls
+#: from (1 + WALL_BAND) δ_m to δ_m (continuously: a term switched on at δ_m made the
+#: field's direction jump there and the reference stall along the bounds).
+WALL_BAND = 1.0
 #: Roll-outs whose costs differ by less than this (m) are a tie.
 TIE_TOLERANCE = 0.3
 
@@ -247,8 +251,12 @@ class NavigationField:
             d -= extra
             lowest = min(lowest, d)
             inner = self.cancellation(d_goal - extra, 0.0)
-            if d < eps:
-                walls.append((d, nx, ny, inner, min(d, d_goal - extra) < inner))
+            # Following a path, a wall is felt only near its δ_m: over a band of
+            # WALL_BAND δ_m that ends before r's own clearance, so r stays outside it.
+            outer = (min(inner * (1.0 + WALL_BAND), d_goal - extra)
+                     if self.follow_path else eps)
+            if d < outer:
+                walls.append((d, nx, ny, inner, outer))
         near = []
         boxes = obstacles.boxes if len(obstacles) else None
         reach = self.radius + extra + eps
@@ -265,9 +273,8 @@ class NavigationField:
         if self.follow_path:
             engaged = [o for o in near
                        if not self.clear_way(obstacles, x, y, gx, gy, o[0], extra, o[0] in latches)]
-            walls = [w for w in walls if w[-1]]
-        for d, nx, ny, inner, _ in walls:
-            b = _profile(d, eps, inner, steep)
+        for d, nx, ny, inner, outer in walls:
+            b = _profile(d, outer, inner, steep)
             fx, fy = fx + b * nx, fy + b * ny
         seen = set()
         terms = (ax, ay, attraction, to_goal, x, y, hx, hy, context, latches, decide, seen)
