@@ -132,6 +132,11 @@ STIFFNESS = 8.0
 #: from (1 + WALL_BAND) δ_m to δ_m (continuously: a term switched on at δ_m made the
 #: field's direction jump there and the reference stall along the bounds).
 WALL_BAND = 1.0
+#: A latched obstacle is released once the way keeps the release clearance, capped at
+#: r's own clearance less this (m): the way ends at r, so it can never keep more than
+#: r's clearance, and without the slack rounding (or p_v a hair inside r's clearance)
+#: kept the obstacle engaged, its radial term holding p_v off r at a crawl.
+RELEASE_SLACK = 0.01
 #: Roll-outs whose costs differ by less than this (m) are a tie.
 TIE_TOLERANCE = 0.3
 
@@ -339,11 +344,13 @@ class NavigationField:
         clear (``follow_path``: the field then ignores it): the robot's disk swept
         along the segment stays its cancellation clearance δ_m,i from it, or, once
         the field goes round it (``latched``), ``release_clearance`` (capped at the
-        goal's own clearance from it): a hysteresis, so that p_v leaves the obstacle
+        goal's own clearance from it, less ``RELEASE_SLACK``): a hysteresis, so that
+        p_v leaves the obstacle
         on a way clear enough not to slow it (a way grazing it at δ_m would)."""
         need = self._dm(i, extra)
         if latched:
-            need = max(need, min(self.release_clearance, self._goal_clearance[i] - extra))
+            need = max(need, min(self.release_clearance,
+                                 self._goal_clearance[i] - extra - RELEASE_SLACK))
         gap = obstacles.segment_distance(x, y, gx, gy, i)
         return gap - self.radius - extra >= need
 
