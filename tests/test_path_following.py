@@ -324,3 +324,35 @@ def test_erg_paths_keep_their_clearance_from_the_governors_tightened_bounds():
     planner = VeshpPlanner.from_scenario(narrowed, clearance=0.155)
     path = planner.plan([-8.0, -6.0], [8.6, 8.6])
     assert np.all(np.abs(path.waypoints) <= 9.0 - 0.155 + 1e-6)
+
+
+def test_a_wall_is_felt_continuously_near_its_cancellation_clearance():
+    """Following a path along the tightened bound y = 9: no wall term beyond 2 δ_m
+    (the path is not pushed off), and none that switches on at δ_m: the field's
+    direction is continuous there (a jump from 0 to 1 made q_v stall along the bounds
+    between it and a bucket's vortex)."""
+    field, obstacles = _follower([])
+    goal, dm = (-5.0, 8.0), PARAMS.cancellation
+    (fx, fy), _ = field.evaluate((0.0, 9.0 - 2.0 * dm - 1e-3), goal, obstacles, {})
+    a = np.subtract(goal, (0.0, 9.0 - 2.0 * dm - 1e-3))
+    assert (fx, fy) == pytest.approx(a / np.linalg.norm(a))
+    above, _ = field.evaluate((0.0, 9.0 - dm - 1e-4), goal, obstacles, {})
+    below, _ = field.evaluate((0.0, 9.0 - dm + 1e-4), goal, obstacles, {})
+    assert np.linalg.norm(np.subtract(above, below)) < 0.01
+    inside, _ = field.evaluate((0.0, 9.0 - 0.5 * dm), goal, obstacles, {})
+    assert inside[1] < above[1] - 0.1  # and it does push back
+
+
+def test_a_latched_obstacle_is_released_beside_a_goal_nearer_than_the_cruise_clearance():
+    """A goal 0.3 m from the cube's side (below the cruise clearance, so the release
+    is capped at the goal's clearance), p_v 5 mm closer to the cube just beside it:
+    the way can never keep more than the goal's clearance, so the cube is released
+    and p_v goes straight to the goal instead of being held off it by the radial
+    term."""
+    field, obstacles = _follower([CUBE])
+    goal = (-2.0, 0.45 + RADIUS + 0.3)
+    p_v = (-1.99, goal[1] - 0.005)
+    (fx, fy), latches = field.evaluate(p_v, goal, obstacles, {0: 1}, heading=math.pi)
+    assert latches == {}
+    a = np.subtract(goal, p_v)
+    assert (fx, fy) == pytest.approx(a / np.linalg.norm(a))

@@ -104,8 +104,10 @@ corners. So here an obstacle acts only when it is *in the way*:
 
 The vortex side is chosen as above (roll-outs of this same field), so the wrong-side
 vortices of the full field near the path's own obstacles cannot occur: they are not
-engaged. The workspace walls engage likewise (only when r is closer to them than
-their δ_m). Every step is still checked by the prediction (``reference_governor``),
+engaged. The workspace walls act only near their δ_m: the radial term grows from 0 at
+(1 + ``WALL_BAND``) δ_m (capped at r's own clearance) to 1 at δ_m, continuously, so a
+path along the bounds is not pushed off and p_v squeezed between a vortex and a bound
+slides along it instead of chattering. Every step is still checked by the prediction (``reference_governor``),
 so ignoring an obstacle here never makes the motion unsafe, only straighter.
 """
 
