@@ -4,8 +4,8 @@ A site is a 20 × 20 m yard with the clutter of a building site: long walls (som
 a doorway), shipping containers, pallets and columns, all modelled; a start and a goal
 at least 8 m apart with an admissible path between them; and one unmodelled cylinder (a
 concrete bucket) dropped onto that path, placed so that the goal stays reachable around
-it by a local detour (``DETOUR_FACTOR``) that passes it at the governor's cruise
-clearance. The same seed gives the same site.
+it by a local detour (``DETOUR_FACTOR``, :func:`goes_round`) that passes it at the
+governor's cruise clearance. The same seed gives the same site.
 """
 
 import dataclasses as dc
@@ -38,6 +38,8 @@ MIN_START_GOAL = 8.0  # m
 #: radius + robot radius + clearance) longer than without it. Round the inflated
 #: disk instead of across it costs (π − 2) of them; 2 leaves room for a squeeze.
 DETOUR_FACTOR = 2.0
+#: A detour within this (m) of the inflated bucket goes round it (:func:`goes_round`).
+TOUCH = 0.01
 #: Sparse, noisy poses: half of the 60 Hz camera's samples are lost.
 SENSOR = SensorConfig(rate_hz=60.0, arrival_probability=0.5, noise_xy_m=0.02,
                       noise_theta_rad=0.02)
@@ -102,7 +104,22 @@ def _attempt(rng, seed, robot_name, clearance):
         return None
     if detour.length > path.length + DETOUR_FACTOR * (bucket.cylinder.radius + keep):
         return None
+    if not goes_round(detour, wide, keep):
+        return None
     return scenario
+
+
+def goes_round(path, disk: Obstacle, keep: float) -> bool:
+    """Whether ``path`` (planned with ``disk`` inflated by ``keep``, m) goes round
+    ``disk``: a shortest path that detours round an obstacle wraps round its inflated
+    boundary, so it touches it (within ``TOUCH``). One that keeps off it takes another
+    way — through a doorway, round a wall — because the disk closes the passage the
+    path went through: the governor, which alone sees the bucket and only goes round
+    it locally, cannot find that way."""
+    around = ObstacleSet([disk])
+    w = np.asarray(path.waypoints, float)
+    gaps = [around.segment_distance(a[0], a[1], b[0], b[1], 0) for a, b in zip(w[:-1], w[1:])]
+    return bool(gaps) and min(gaps) <= keep + TOUCH
 
 
 def proof_planner(scenario: Scenario, clearance: float, *,

@@ -7,8 +7,10 @@ import pytest
 import shapely
 
 from drake_nav.geometry import ObstacleSet
-from drake_nav.planning import VeshpPlanner
-from drake_nav.sitegen import MIN_START_GOAL, proof_planner, random_construction_site
+from drake_nav.planning import Path, VeshpPlanner
+from drake_nav.scenario import Cylinder, Obstacle
+from drake_nav.sitegen import (MIN_START_GOAL, goes_round, proof_planner,
+                               random_construction_site)
 
 
 @pytest.fixture(scope="module")
@@ -50,3 +52,13 @@ def test_the_bucket_blocks_the_planners_path(sites):
             shapely.Point(bucket.cylinder.center))
         assert distance < 1e-6  # centred on the path: the planner drives into it
         assert np.all(np.isfinite(path.waypoints))
+
+
+def test_a_detour_goes_round_the_bucket_only_if_it_touches_its_inflated_disk():
+    """The locality test of the bucket's detour: a shortest path round the disk wraps
+    its inflated boundary; one that keeps off it took another way (through a doorway
+    elsewhere), which the governor, going round the bucket locally, cannot find."""
+    disk, keep = Obstacle(cylinder=Cylinder([0.0, 0.0], 0.5), modelled=False), 0.9
+    assert goes_round(Path(np.array([[-3.0, 0.0], [-1.0, 1.4], [1.0, 1.4], [3.0, 0.0]])),
+                      disk, keep)
+    assert not goes_round(Path(np.array([[-3.0, 0.0], [0.0, 3.0], [3.0, 0.0]])), disk, keep)
