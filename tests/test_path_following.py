@@ -356,3 +356,22 @@ def test_a_latched_obstacle_is_released_beside_a_goal_nearer_than_the_cruise_cle
     assert latches == {}
     a = np.subtract(goal, p_v)
     assert (fx, fy) == pytest.approx(a / np.linalg.norm(a))
+
+
+def test_the_side_round_an_obstacle_is_not_a_squeeze_when_the_other_is_free():
+    """A bucket in the way, a column north of it leaving a gap the field can pass but
+    narrower than the cruise clearance (0.35 m of clearance in all), the south free;
+    the goal leans north, so north is the shorter way: the field still goes south (in
+    the squeeze its direction swings at every step and q_v stalls)."""
+    bucket = Obstacle(cylinder=Cylinder([0.0, 0.0], 0.4))
+    column = Obstacle(cylinder=Cylinder([0.0, 0.4 + 0.3 + 2 * RADIUS + 0.35], 0.3))
+    goal, p_v = (4.0, 0.4), (-1.6, 0.2)
+    field, obstacles = _follower([bucket, column])
+    gap = 2 * RADIUS + 0.35  # > 2 (r + δ_m): the field could go through it
+    assert 2 * (RADIUS + PARAMS.cancellation) < gap
+    _, latches = field.evaluate(p_v, goal, obstacles, {}, heading=0.0)
+    assert latches.get(0) == 1  # counter-clockwise from the west: south
+    # Without the column, north (clockwise) is the shorter way it takes.
+    alone, bucket_only = _follower([bucket])
+    _, latches = alone.evaluate(p_v, goal, bucket_only, {}, heading=0.0)
+    assert latches.get(0) == -1

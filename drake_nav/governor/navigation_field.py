@@ -102,7 +102,11 @@ corners. So here an obstacle acts only when it is *in the way*:
   engaged ones, over ε) comes within δ_m,j of them, so a detour never pushes p_v into
   an obstacle beside it (two_rooms: round the drum, into the doorway's partition).
 
-The vortex side is chosen as above (roll-outs of this same field), so the wrong-side
+The vortex side is chosen as above (roll-outs of this same field), except that a side
+whose roll-out squeezes through a gap narrower than ``release_clearance`` (the least sum
+of p_v's clearances from two things facing each other, :func:`_passage`) loses to one
+that does not, if that one gets on: in such a squeeze the field swings at every step
+and q_v stalls, though the way is the shorter. The wrong-side
 vortices of the full field near the path's own obstacles cannot occur: they are not
 engaged. The workspace walls act only near their δ_m: the radial term grows from 0 at
 (1 + ``WALL_BAND``) δ_m (capped at r's own clearance) to 1 at δ_m, continuously, so a
@@ -234,13 +238,16 @@ class NavigationField:
         latches = dict(latches)
         decide = self._decide_by_lookahead if lookahead else None
         context = (float(goal[0]), float(goal[1]), obstacles, extra, candidates)
-        fx, fy, _ = self._field(x, y, context, latches, math.cos(heading), math.sin(heading),
-                                decide)
+        fx, fy, _, _ = self._field(x, y, context, latches, math.cos(heading),
+                                   math.sin(heading), decide)
         return (fx, fy), latches
 
     def _field(self, x, y, context, latches, hx, hy, decide):
-        """(F_x, F_y, the smallest clearance less its safety margin) at (x, y);
-        updates ``latches`` in place. ``decide(i, x, y, latches, hx, hy, context,
+        """(F_x, F_y, the smallest clearance less its safety margin, the narrowest
+        passage) at (x, y); updates ``latches`` in place. The passage is the least sum
+        of the clearances of two things within ε (obstacles, walls) facing each other
+        (outward normals more than 120° apart): how wide a gap p_v is in, less the
+        robot's diameter (inf in the open). ``decide(i, x, y, latches, hx, hy, context,
         sides)`` chooses a new direction (None: the local rule)."""
         gx, gy, obstacles, extra, candidates = context
         p = self.params
@@ -253,7 +260,7 @@ class NavigationField:
         attraction = math.hypot(ax, ay)
         fx, fy = ax, ay
         lowest = math.inf
-        walls = []
+        walls, sides = [], []
         for (d, nx, ny), (d_goal, _, _) in zip(self._walls(x, y), self._goal_walls):
             d -= extra
             lowest = min(lowest, d)
@@ -264,6 +271,8 @@ class NavigationField:
                      if self.follow_path else eps)
             if d < outer:
                 walls.append((d, nx, ny, inner, outer))
+            if d < eps:
+                sides.append((d, nx, ny))
         near = []
         boxes = obstacles.boxes if len(obstacles) else None
         reach = self.radius + extra + eps
@@ -275,7 +284,9 @@ class NavigationField:
             d = sd - self.radius - extra
             if d < eps:
                 near.append((i, d, nx, ny))
+                sides.append((d, nx, ny))
                 lowest = min(lowest, d - p.obstacle_margin)
+        passage = _passage(sides)
         engaged = near
         if self.follow_path:
             engaged = [o for o in near
@@ -303,7 +314,7 @@ class NavigationField:
         norm = math.hypot(fx, fy)
         if norm > 1.0:
             fx, fy = fx / norm, fy / norm
-        return fx, fy, lowest
+        return fx, fy, lowest, passage
 
     def _obstacle_term(self, i, d, nx, ny, ax, ay, attraction, to_goal, x, y, hx, hy,
                        context, latches, decide, seen):
@@ -369,18 +380,35 @@ class NavigationField:
     # -- choosing a direction by roll-outs (defect 3) ------------------------------
 
     def _decide_by_lookahead(self, index, x, y, latches, hx, hy, context, sides) -> int:
-        costs = {side: self.rollout_cost(context, x, y, {**latches, index: side}, hx, hy)
-                 for side in (1, -1)}
-        if abs(costs[1] - costs[-1]) > TIE_TOLERANCE:
-            return 1 if costs[1] < costs[-1] else -1
+        outcomes = {side: self.rollout(context, x, y, {**latches, index: side}, hx, hy)
+                    for side in (1, -1)}
+        (cost_ccw, narrow_ccw), (cost_cw, narrow_cw) = outcomes[1], outcomes[-1]
+        # Following a path, a side that squeezes through a gap narrower than the
+        # release clearance (between the obstacle and a wall, the bounds or another
+        # obstacle) loses to a side that does not, if that one gets on: in the
+        # squeeze the field swings round at every step and the reference stalls.
+        squeeze = self.release_clearance
+        free_ccw, free_cw = narrow_ccw >= squeeze, narrow_cw >= squeeze
+        if free_ccw != free_cw:
+            free, cost = (1, cost_ccw) if free_ccw else (-1, cost_cw)
+            if cost < 2.0 * self.params.lookahead_length:
+                return free
+        if abs(cost_ccw - cost_cw) > TIE_TOLERANCE:
+            return 1 if cost_ccw < cost_cw else -1
         return self._local_rule(*sides)
 
     def rollout_cost(self, context, x, y, latches, hx, hy) -> float:
-        """Cost of following the field from (x, y) with ``latches``: the length
-        travelled if it reaches the goal within ``lookahead_length``; else that
-        length plus the remaining distance to the goal, plus the length again if it
-        stalls: the field vanishes, p_v circles, or p_v is pulled where the robot does
-        not fit (a clearance below the safety margin: the governor would stop there)."""
+        """The cost of :meth:`rollout`."""
+        return self.rollout(context, x, y, latches, hx, hy)[0]
+
+    def rollout(self, context, x, y, latches, hx, hy):
+        """(cost, narrowest passage) of following the field from (x, y) with
+        ``latches``. The cost is the length travelled if it reaches the goal within
+        ``lookahead_length``; else that length plus the remaining distance to the
+        goal, plus the length again if it stalls: the field vanishes, p_v circles, or
+        p_v is pulled where the robot does not fit (a clearance below the safety
+        margin: the governor would stop there). The narrowest passage (m, see
+        :meth:`_field`) is the least along the way."""
         gx, gy, obstacles, extra, _ = context
         p = self.params
         h, steps = p.lookahead_step, max(1, round(p.lookahead_length / p.lookahead_step))
@@ -388,23 +416,39 @@ class NavigationField:
         window = max(2, round(1.0 / h))  # stall test over the last metre
         reach = window * h + self.radius + extra + p.influence
         trail = [(x, y)]
+        narrowest = math.inf
         for k in range(steps):
             if k % window == 0:  # the obstacles the next metre can meet
                 candidates = obstacles.near((x, y), (x, y), reach) if len(obstacles) else ()
                 context = (gx, gy, obstacles, extra, candidates)
             remaining = math.hypot(gx - x, gy - y)
             if remaining <= h:
-                return k * h + remaining
-            fx, fy, lowest = self._field(x, y, context, latches, hx, hy, None)
+                return k * h + remaining, narrowest
+            fx, fy, lowest, passage = self._field(x, y, context, latches, hx, hy, None)
+            narrowest = min(narrowest, passage)
             norm = math.hypot(fx, fy)
             if norm < 1e-3 or lowest < 0.0:
-                return 2 * p.lookahead_length + remaining  # stalled or blocked
+                return 2 * p.lookahead_length + remaining, narrowest  # stalled or blocked
             hx, hy = fx / norm, fy / norm
             x, y = x + h * hx, y + h * hy
             trail.append((x, y))
             if k >= window and math.dist(trail[-1], trail[-1 - window]) < 0.3 * window * h:
-                return 2 * p.lookahead_length + math.hypot(gx - x, gy - y)  # circling
-        return p.lookahead_length + math.hypot(gx - x, gy - y)
+                # circling
+                return 2 * p.lookahead_length + math.hypot(gx - x, gy - y), narrowest
+        return p.lookahead_length + math.hypot(gx - x, gy - y), narrowest
+
+
+def _passage(sides) -> float:
+    """The least d_i + d_j over pairs of (clearance d, outward normal n) with
+    n_i·n_j < −1/2: the width of the gap between two things facing each other, less
+    the robot's diameter. Touching pieces of one wall (parallel normals) and a corner
+    (perpendicular ones) are not a gap."""
+    narrowest = math.inf
+    for k, (d, nx, ny) in enumerate(sides):
+        for e, mx, my in sides[k + 1:]:
+            if nx * mx + ny * my < -0.5:
+                narrowest = min(narrowest, d + e)
+    return narrowest
 
 
 def _profile(d: float, outer: float, inner: float, steep: float) -> float:
