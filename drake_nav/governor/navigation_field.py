@@ -102,10 +102,16 @@ corners. So here an obstacle acts only when it is *in the way*:
   engaged ones, over ε) comes within δ_m,j of them, so a detour never pushes p_v into
   an obstacle beside it (two_rooms: round the drum, into the doorway's partition).
 
-The vortex side is chosen as above (roll-outs of this same field), so the wrong-side
+The vortex side is chosen as above (roll-outs of this same field), except that a side
+whose roll-out squeezes through a gap narrower than ``release_clearance`` (the least sum
+of p_v's clearances from two things facing each other, :func:`_passage`) loses to one
+that does not, if that one gets on: in such a squeeze the field swings at every step
+and q_v stalls, though the way is the shorter. The wrong-side
 vortices of the full field near the path's own obstacles cannot occur: they are not
-engaged. The workspace walls engage likewise (only when r is closer to them than
-their δ_m). Every step is still checked by the prediction (``reference_governor``),
+engaged. The workspace walls act only near their δ_m: the radial term grows from 0 at
+(1 + ``WALL_BAND``) δ_m (capped at r's own clearance) to 1 at δ_m, continuously, so a
+path along the bounds is not pushed off and p_v squeezed between a vortex and a bound
+slides along it instead of chattering. Every step is still checked by the prediction (``reference_governor``),
 so ignoring an obstacle here never makes the motion unsafe, only straighter.
 """
 
@@ -128,6 +134,15 @@ GOAL_RAMP = 0.3
 #: of clearance: 1/8 of the way from δ_m to δ it is 2, enough to hold the attraction
 #: (1) off; each further obstacle pushing p_v closer costs another 1/8.
 STIFFNESS = 8.0
+#: Following a path, a wall's radial term grows from 0 to 1 as the clearance falls
+#: from (1 + WALL_BAND) δ_m to δ_m (continuously: a term switched on at δ_m made the
+#: field's direction jump there and the reference stall along the bounds).
+WALL_BAND = 1.0
+#: A latched obstacle is released once the way keeps the release clearance, capped at
+#: r's own clearance less this (m): the way ends at r, so it can never keep more than
+#: r's clearance, and without the slack rounding (or p_v a hair inside r's clearance)
+#: kept the obstacle engaged, its radial term holding p_v off r at a crawl.
+RELEASE_SLACK = 0.01
 #: Roll-outs whose costs differ by less than this (m) are a tie.
 TIE_TOLERANCE = 0.3
 
@@ -223,13 +238,16 @@ class NavigationField:
         latches = dict(latches)
         decide = self._decide_by_lookahead if lookahead else None
         context = (float(goal[0]), float(goal[1]), obstacles, extra, candidates)
-        fx, fy, _ = self._field(x, y, context, latches, math.cos(heading), math.sin(heading),
-                                decide)
+        fx, fy, _, _ = self._field(x, y, context, latches, math.cos(heading),
+                                   math.sin(heading), decide)
         return (fx, fy), latches
 
     def _field(self, x, y, context, latches, hx, hy, decide):
-        """(F_x, F_y, the smallest clearance less its safety margin) at (x, y);
-        updates ``latches`` in place. ``decide(i, x, y, latches, hx, hy, context,
+        """(F_x, F_y, the smallest clearance less its safety margin, the narrowest
+        passage) at (x, y); updates ``latches`` in place. The passage is the least sum
+        of the clearances of two things within ε (obstacles, walls) facing each other
+        (outward normals more than 120° apart): how wide a gap p_v is in, less the
+        robot's diameter (inf in the open). ``decide(i, x, y, latches, hx, hy, context,
         sides)`` chooses a new direction (None: the local rule)."""
         gx, gy, obstacles, extra, candidates = context
         p = self.params
@@ -242,13 +260,19 @@ class NavigationField:
         attraction = math.hypot(ax, ay)
         fx, fy = ax, ay
         lowest = math.inf
-        walls = []
+        walls, sides = [], []
         for (d, nx, ny), (d_goal, _, _) in zip(self._walls(x, y), self._goal_walls):
             d -= extra
             lowest = min(lowest, d)
             inner = self.cancellation(d_goal - extra, 0.0)
+            # Following a path, a wall is felt only near its δ_m: over a band of
+            # WALL_BAND δ_m that ends before r's own clearance, so r stays outside it.
+            outer = (min(inner * (1.0 + WALL_BAND), d_goal - extra)
+                     if self.follow_path else eps)
+            if d < outer:
+                walls.append((d, nx, ny, inner, outer))
             if d < eps:
-                walls.append((d, nx, ny, inner, min(d, d_goal - extra) < inner))
+                sides.append((d, nx, ny))
         near = []
         boxes = obstacles.boxes if len(obstacles) else None
         reach = self.radius + extra + eps
@@ -260,14 +284,15 @@ class NavigationField:
             d = sd - self.radius - extra
             if d < eps:
                 near.append((i, d, nx, ny))
+                sides.append((d, nx, ny))
                 lowest = min(lowest, d - p.obstacle_margin)
+        passage = _passage(sides)
         engaged = near
         if self.follow_path:
             engaged = [o for o in near
                        if not self.clear_way(obstacles, x, y, gx, gy, o[0], extra, o[0] in latches)]
-            walls = [w for w in walls if w[-1]]
-        for d, nx, ny, inner, _ in walls:
-            b = _profile(d, eps, inner, steep)
+        for d, nx, ny, inner, outer in walls:
+            b = _profile(d, outer, inner, steep)
             fx, fy = fx + b * nx, fy + b * ny
         seen = set()
         terms = (ax, ay, attraction, to_goal, x, y, hx, hy, context, latches, decide, seen)
@@ -289,7 +314,7 @@ class NavigationField:
         norm = math.hypot(fx, fy)
         if norm > 1.0:
             fx, fy = fx / norm, fy / norm
-        return fx, fy, lowest
+        return fx, fy, lowest, passage
 
     def _obstacle_term(self, i, d, nx, ny, ax, ay, attraction, to_goal, x, y, hx, hy,
                        context, latches, decide, seen):
@@ -332,11 +357,13 @@ class NavigationField:
         clear (``follow_path``: the field then ignores it): the robot's disk swept
         along the segment stays its cancellation clearance δ_m,i from it, or, once
         the field goes round it (``latched``), ``release_clearance`` (capped at the
-        goal's own clearance from it): a hysteresis, so that p_v leaves the obstacle
+        goal's own clearance from it, less ``RELEASE_SLACK``): a hysteresis, so that
+        p_v leaves the obstacle
         on a way clear enough not to slow it (a way grazing it at δ_m would)."""
         need = self._dm(i, extra)
         if latched:
-            need = max(need, min(self.release_clearance, self._goal_clearance[i] - extra))
+            need = max(need, min(self.release_clearance,
+                                 self._goal_clearance[i] - extra - RELEASE_SLACK))
         gap = obstacles.segment_distance(x, y, gx, gy, i)
         return gap - self.radius - extra >= need
 
@@ -353,18 +380,35 @@ class NavigationField:
     # -- choosing a direction by roll-outs (defect 3) ------------------------------
 
     def _decide_by_lookahead(self, index, x, y, latches, hx, hy, context, sides) -> int:
-        costs = {side: self.rollout_cost(context, x, y, {**latches, index: side}, hx, hy)
-                 for side in (1, -1)}
-        if abs(costs[1] - costs[-1]) > TIE_TOLERANCE:
-            return 1 if costs[1] < costs[-1] else -1
+        outcomes = {side: self.rollout(context, x, y, {**latches, index: side}, hx, hy)
+                    for side in (1, -1)}
+        (cost_ccw, narrow_ccw), (cost_cw, narrow_cw) = outcomes[1], outcomes[-1]
+        # Following a path, a side that squeezes through a gap narrower than the
+        # release clearance (between the obstacle and a wall, the bounds or another
+        # obstacle) loses to a side that does not, if that one gets on: in the
+        # squeeze the field swings round at every step and the reference stalls.
+        squeeze = self.release_clearance
+        free_ccw, free_cw = narrow_ccw >= squeeze, narrow_cw >= squeeze
+        if free_ccw != free_cw:
+            free, cost = (1, cost_ccw) if free_ccw else (-1, cost_cw)
+            if cost < 2.0 * self.params.lookahead_length:
+                return free
+        if abs(cost_ccw - cost_cw) > TIE_TOLERANCE:
+            return 1 if cost_ccw < cost_cw else -1
         return self._local_rule(*sides)
 
     def rollout_cost(self, context, x, y, latches, hx, hy) -> float:
-        """Cost of following the field from (x, y) with ``latches``: the length
-        travelled if it reaches the goal within ``lookahead_length``; else that
-        length plus the remaining distance to the goal, plus the length again if it
-        stalls: the field vanishes, p_v circles, or p_v is pulled where the robot does
-        not fit (a clearance below the safety margin: the governor would stop there)."""
+        """The cost of :meth:`rollout`."""
+        return self.rollout(context, x, y, latches, hx, hy)[0]
+
+    def rollout(self, context, x, y, latches, hx, hy):
+        """(cost, narrowest passage) of following the field from (x, y) with
+        ``latches``. The cost is the length travelled if it reaches the goal within
+        ``lookahead_length``; else that length plus the remaining distance to the
+        goal, plus the length again if it stalls: the field vanishes, p_v circles, or
+        p_v is pulled where the robot does not fit (a clearance below the safety
+        margin: the governor would stop there). The narrowest passage (m, see
+        :meth:`_field`) is the least along the way."""
         gx, gy, obstacles, extra, _ = context
         p = self.params
         h, steps = p.lookahead_step, max(1, round(p.lookahead_length / p.lookahead_step))
@@ -372,23 +416,39 @@ class NavigationField:
         window = max(2, round(1.0 / h))  # stall test over the last metre
         reach = window * h + self.radius + extra + p.influence
         trail = [(x, y)]
+        narrowest = math.inf
         for k in range(steps):
             if k % window == 0:  # the obstacles the next metre can meet
                 candidates = obstacles.near((x, y), (x, y), reach) if len(obstacles) else ()
                 context = (gx, gy, obstacles, extra, candidates)
             remaining = math.hypot(gx - x, gy - y)
             if remaining <= h:
-                return k * h + remaining
-            fx, fy, lowest = self._field(x, y, context, latches, hx, hy, None)
+                return k * h + remaining, narrowest
+            fx, fy, lowest, passage = self._field(x, y, context, latches, hx, hy, None)
+            narrowest = min(narrowest, passage)
             norm = math.hypot(fx, fy)
             if norm < 1e-3 or lowest < 0.0:
-                return 2 * p.lookahead_length + remaining  # stalled or blocked
+                return 2 * p.lookahead_length + remaining, narrowest  # stalled or blocked
             hx, hy = fx / norm, fy / norm
             x, y = x + h * hx, y + h * hy
             trail.append((x, y))
             if k >= window and math.dist(trail[-1], trail[-1 - window]) < 0.3 * window * h:
-                return 2 * p.lookahead_length + math.hypot(gx - x, gy - y)  # circling
-        return p.lookahead_length + math.hypot(gx - x, gy - y)
+                # circling
+                return 2 * p.lookahead_length + math.hypot(gx - x, gy - y), narrowest
+        return p.lookahead_length + math.hypot(gx - x, gy - y), narrowest
+
+
+def _passage(sides) -> float:
+    """The least d_i + d_j over pairs of (clearance d, outward normal n) with
+    n_i·n_j < −1/2: the width of the gap between two things facing each other, less
+    the robot's diameter. Touching pieces of one wall (parallel normals) and a corner
+    (perpendicular ones) are not a gap."""
+    narrowest = math.inf
+    for k, (d, nx, ny) in enumerate(sides):
+        for e, mx, my in sides[k + 1:]:
+            if nx * mx + ny * my < -0.5:
+                narrowest = min(narrowest, d + e)
+    return narrowest
 
 
 def _profile(d: float, outer: float, inner: float, steep: float) -> float:
