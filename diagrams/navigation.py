@@ -226,11 +226,12 @@ METHODS = tuple(
 )
 
 
-def parse_method(method: str) -> tuple[str, str]:
-    """``"veshp+erg"`` -> (``"veshp"``, ``"erg"``); ``"pd"`` -> (``"direct"``, ``"pd"``)."""
+def parse_method(method: str, field: str = "--method") -> tuple[str, str]:
+    """``"veshp+erg"`` -> (``"veshp"``, ``"erg"``); ``"pd"`` -> (``"direct"``, ``"pd"``).
+    An unknown method is an InputError naming ``field``."""
     if method not in METHODS:
         raise InputError(f"unknown method {method!r} (choose from {', '.join(METHODS)})",
-                         field="--method")
+                         field=field)
     planner, _, controller = method.rpartition("+")
     return planner or "direct", controller
 

@@ -51,6 +51,12 @@ def test_the_default_method_is_the_papers_stack(tmp_path):
     ],
 )
 def test_bad_input_exits_2_with_one_line(argv, message):
+    assert_exits_2_with_one_line(argv, message)
+
+
+def assert_exits_2_with_one_line(argv, message):
+    """``drake-nav ARGV`` in a fresh process exits 2 with ``message`` on one line of
+    stderr and no traceback."""
     process = subprocess.run([sys.executable, "-m", "drake_nav.cli", *argv],
                              capture_output=True, text=True)
     assert process.returncode == 2

@@ -1,12 +1,11 @@
 """``drake-nav plan`` and ``drake-nav bench planner`` (SPEC §10)."""
 
 import json
-import subprocess
-import sys
 
 import pytest
 
 from drake_nav.cli import main
+from test_cli import assert_exits_2_with_one_line
 
 
 def test_plan_one_query(tmp_path):
@@ -43,11 +42,7 @@ def test_plan_a_queries_file_reports_each_failure(tmp_path):
     (["plan", "no_such_site", "--start", "0", "0", "--goal", "1", "1"], "file not found"),
 ])
 def test_plan_bad_input_exits_2_with_one_line(argv, message):
-    process = subprocess.run([sys.executable, "-m", "drake_nav.cli", *argv],
-                             capture_output=True, text=True)
-    assert process.returncode == 2
-    assert process.stderr.count("\n") == 1 and "Traceback" not in process.stderr
-    assert message in process.stderr
+    assert_exits_2_with_one_line(argv, message)
 
 
 @pytest.mark.parametrize("content, message", [

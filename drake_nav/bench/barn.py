@@ -23,11 +23,9 @@ def add_arguments(parser) -> None:
 
 
 def run(args) -> dict:
-    from diagrams import METHODS
+    from diagrams import parse_method
 
-    if args.method not in METHODS:
-        raise InputError(f"unknown method {args.method!r} (choose from {', '.join(METHODS)})",
-                         field="--method")
+    parse_method(args.method)
     check_jobs(args.jobs)
     if args.limit is not None and args.limit < 1:
         raise InputError(f"must be at least 1, got {args.limit}", field="--limit")

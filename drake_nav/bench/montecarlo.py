@@ -22,11 +22,9 @@ def add_arguments(parser) -> None:
 
 
 def run(args) -> dict:
-    from diagrams import METHODS
+    from diagrams import parse_method
 
-    if args.method not in METHODS:
-        raise InputError(f"unknown method {args.method!r} (choose from {', '.join(METHODS)})",
-                         field="--method")
+    parse_method(args.method)
     if args.runs < 1:
         raise InputError(f"must be at least 1, got {args.runs}", field="--runs")
     rows = map_parallel(run_site, [(args.seed + k, args.method) for k in range(args.runs)],

@@ -11,7 +11,6 @@ the README's table (markdown) and returns a row per run.
 import dataclasses as dc
 
 from drake_nav.bench.parallel import default_jobs, map_parallel
-from drake_nav.errors import InputError
 
 #: (scenario, with its unmodelled obstacles, camera arrival probability or None).
 CASES = (
@@ -36,12 +35,10 @@ def add_arguments(parser) -> None:
 
 
 def run(args) -> dict:
-    from diagrams import METHODS
+    from diagrams import parse_method
 
     for method in args.methods:
-        if method not in METHODS:
-            raise InputError(f"unknown method {method!r} (choose from {', '.join(METHODS)})",
-                             field="--methods")
+        parse_method(method, field="--methods")
     jobs = [(*case, method, plant, args.seed)
             for plant in PLANTS for method in args.methods for case in CASES]
     rows = map_parallel(run_case, jobs, args.jobs, "scenarios")
