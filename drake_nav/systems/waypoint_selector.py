@@ -53,6 +53,11 @@ class WaypointSelector(LeafSystem):
         self.tolerance = float(tolerance)
         self.pass_plane = bool(pass_plane)
         self.blocked_clearance = blocked_clearance
+        # (waypoints, obstacles, blocked flags) of the last check, recomputed only for
+        # other waypoints (by value: the state's path is a copy after each update) or
+        # another obstacle set (immutable: pydrake's copies of it are the set itself),
+        # not every period: a clearance query costs ~0.1 ms, a third of a governor update.
+        self._blocked_memo = (None, None, None)
         self._path_port = self.DeclareAbstractInputPort(
             "path", AbstractValue.Make(Path(np.zeros((1, 2))))
         )
@@ -91,15 +96,29 @@ class WaypointSelector(LeafSystem):
             elif index < last and self._reached(waypoints, index, tracked):
                 index += 1
         if index < last and rejoin is None:
-            clearance = self._clearance(context, waypoints)
-            if clearance is not None and clearance[index] < self.blocked_clearance[1]:
-                while index < last and clearance[index] < self.blocked_clearance[1]:
+            blocked = self._blocked(context, waypoints)
+            if blocked is not None and blocked[index]:
+                while index < last and blocked[index]:
                     index += 1
                 rejoin = self._rejoin_point(context, waypoints[index - 1], waypoints[index])
         if not changed and (index, rejoin) == before:
             return EventStatus.DidNothing()
         state.get_mutable_abstract_state(self._state).set_value((path, index, rejoin))
         return EventStatus.Succeeded()
+
+    def _blocked(self, context, waypoints):
+        """(P,) whether the ``blocked_clearance`` disk at each waypoint has less than
+        its clearance, or None without obstacles."""
+        if self.blocked_clearance is None or not self._obstacles.HasValue(context):
+            return None
+        obstacles = self._obstacles.Eval(context)
+        memo_waypoints, memo_obstacles, blocked = self._blocked_memo
+        same = memo_waypoints is not None and np.array_equal(waypoints, memo_waypoints)
+        if not same or obstacles is not memo_obstacles:
+            clearance = self._clearance(context, waypoints)
+            blocked = None if clearance is None else clearance < self.blocked_clearance[1]
+            self._blocked_memo = (waypoints, obstacles, blocked)
+        return blocked
 
     def _clearance(self, context, points):
         """(P,) clearance (m) of the ``blocked_clearance`` disk at each point, or None
