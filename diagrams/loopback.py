@@ -34,17 +34,20 @@ def MakeLcmLoopbackDiagram(
     log_period: float = 0.01,
     meshcat=None,
     faults=(),
+    perception: str | None = None,
 ) -> Diagram:
     """``method`` on ``scenario`` over ``lcm`` (default: a new ``DrakeLcm("memq://")``,
     which never leaves the process). The fake Husky's pose sensor is the scenario's
     (``sensor``), or :data:`~drake_nav.hardware.DEFAULT_SENSOR`; ``seed`` seeds it.
     ``meshcat``: see :func:`~diagrams.navigation.MakeNavigationDiagram`. ``faults``:
     :class:`~drake_nav.hardware.faults.LinkFault` s on the links between the fake
-    Husky and the bridge."""
+    Husky and the bridge. ``perception``: see MakeNavigationDiagram (the hardware
+    station's: ``oracle``)."""
     lcm = DrakeLcm("memq://") if lcm is None else lcm
     builder = DiagramBuilder()
     builder.AddNamedSystem("navigation", MakeNavigationDiagram(
-        scenario, method, hardware=True, lcm=lcm, log_period=log_period, meshcat=meshcat))
+        scenario, method, hardware=True, lcm=lcm, log_period=log_period, meshcat=meshcat,
+        perception=perception))
     side = ROBOT_SIDE if faults else ""
     robot = builder.AddNamedSystem("fake_husky", FakeHusky(
         scenario.robot_model, lcm, initial_pose=scenario.start, sensor=scenario.sensor,

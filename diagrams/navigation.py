@@ -24,15 +24,14 @@ import dataclasses as dc
 
 import numpy as np
 
-from pydrake.common.value import AbstractValue
 from pydrake.systems.framework import Diagram, DiagramBuilder
-from pydrake.systems.primitives import ConstantValueSource, LogVectorOutput
+from pydrake.systems.primitives import LogVectorOutput
 
 from diagrams.estimation import AddPoseEstimator
+from diagrams.perception import AddPerception, check_perception
 from diagrams.station import MakeRobotStation
 from drake_nav.errors import InputError
 from drake_nav.estimation import scenario_sensor
-from drake_nav.geometry import ObstacleSet
 from drake_nav.governor.parameters import governor_parameters
 from drake_nav.hardware import DEFAULT_SENSOR
 from drake_nav.options import check_nonnegative
@@ -146,7 +145,7 @@ def stabilizer_gains(scenario: Scenario) -> StabilizerGains:
                                       scenario.robot_model)
 
 
-def _wire_pd(builder, scenario, pose, selector):
+def _wire_pd(builder, scenario, pose, selector, obstacles):
     """pd: the stabilizer tracks the waypoint itself, and the robot must reach it.
     Returns the port of the reference the stabilizer tracks."""
     builder.Connect(pose, selector.GetInputPort("tracked_pose"))
@@ -159,7 +158,7 @@ def _wire_pd(builder, scenario, pose, selector):
 ERG_WAYPOINT_TOLERANCE = 1e-3
 
 
-def _wire_erg(builder, scenario, pose, selector):
+def _wire_erg(builder, scenario, pose, selector, obstacles):
     """erg: the governor moves q_v towards the selector's waypoint, seeing every
     obstacle (unmodelled ones included); the selector advances when q_v, not the
     robot, reaches a waypoint or passes its bisector plane (SPEC §7). Behind a planner
@@ -179,10 +178,8 @@ def _wire_erg(builder, scenario, pose, selector):
     # skipped: q_v could never reach it.
     selector.blocked_clearance = (scenario.robot_model.radius,
                                   governor.governor.params.cancellation)
-    obstacles = builder.AddNamedSystem("obstacles", ConstantValueSource(
-        AbstractValue.Make(ObstacleSet(scenario.obstacles))))
-    builder.Connect(obstacles.get_output_port(), governor.GetInputPort("obstacles"))
-    builder.Connect(obstacles.get_output_port(), selector.GetInputPort("obstacles"))
+    builder.Connect(obstacles, governor.GetInputPort("obstacles"))
+    builder.Connect(obstacles, selector.GetInputPort("obstacles"))
     builder.Connect(pose, governor.GetInputPort("pose"))
     # The estimate's uncertainty widens the governor's safety margins.
     builder.Connect(builder.GetSubsystemByName("ekf").GetOutputPort("position_std"),
@@ -190,6 +187,8 @@ def _wire_erg(builder, scenario, pose, selector):
     builder.Connect(selector.GetOutputPort("local_goal"), governor.GetInputPort("local_goal"))
     reference = governor.GetOutputPort("reference")
     builder.Connect(reference, selector.GetInputPort("tracked_pose"))
+    # A replan starts at q_v: the selector then takes the new path without a jump.
+    builder.Connect(reference, builder.GetSubsystemByName("planner").GetInputPort("start"))
     for name, log in (("margins", "margins_log"), ("dsm", "dsm_log"),
                       ("stuck", "stuck_log"), ("update_ms", "controller_log")):
         LogVectorOutput(governor.GetOutputPort(name), builder, CONTROL_PERIOD).set_name(log)
@@ -202,7 +201,7 @@ def _wire_erg(builder, scenario, pose, selector):
 NMPC_WAYPOINT_TOLERANCE = 0.3
 
 
-def _wire_nmpc(builder, scenario, pose, selector):
+def _wire_nmpc(builder, scenario, pose, selector, obstacles):
     """nmpc: the controller drives the robot to the waypoint and outputs the command.
     Returns (command port, reference port to log: the local goal)."""
     nmpc = builder.AddNamedSystem("nmpc", NmpcController(
@@ -216,7 +215,8 @@ def _wire_nmpc(builder, scenario, pose, selector):
     return nmpc.GetOutputPort("command"), selector.GetOutputPort("local_goal")
 
 
-#: Controller wiring: (builder, scenario, pose port, waypoint selector) -> the port of
+#: Controller wiring: (builder, scenario, pose port, waypoint selector, port of the
+#: obstacles the stack knows (abstract ObstacleSet)) -> the port of
 #: the reference q_v the stabilizer tracks (the builder adds the ``stabilizer``), or a
 #: (command port, reference port) pair for a controller that outputs u = [v, ω]
 #: itself. Each also connects the selector's ``tracked_pose``.
@@ -247,6 +247,7 @@ def MakeNavigationDiagram(
     seed: int = 0,
     meshcat=None,
     goal_request: bool = False,
+    perception: str | None = None,
 ) -> Diagram:
     """The closed loop of ``method`` on ``scenario`` with the station's ``plant`` model
     (``kinematic`` or ``realistic``); logs at 1/``log_period`` Hz; ``seed`` seeds the
@@ -260,16 +261,29 @@ def MakeNavigationDiagram(
     ``goal_request`` [x, y] (world, m) instead of the scenario's goal sequence: the
     planner plans whenever the value on that port changes.
 
+    ``perception`` (:mod:`diagrams.perception`): ``lidar`` (the default in simulation)
+    senses the unmodelled obstacles and replans round them; ``oracle`` (the default on
+    hardware, which has no laser driver yet) gives the governor every obstacle from
+    t = 0.
+
     The scenario and the options are checked first (typed InputErrors)."""
     validate_scenario(scenario, source=getattr(scenario, "name", "") or "<scenario>")
     check_nonnegative(log_period, "log_period")
     planner_name, controller = parse_method(method)
+    perception = check_perception(perception or ("oracle" if hardware else "lidar"),
+                                  "perception")
+    if hardware and perception == "lidar":
+        raise InputError("the hardware station has no laser driver yet: use oracle",
+                         field="perception")
     builder = DiagramBuilder()
     station = builder.AddNamedSystem("station", MakeRobotStation(
         scenario, hardware=hardware, plant=plant, seed=seed, lcm=lcm))
     true_pose = station.GetOutputPort("pose")  # for the loggers only
     ekf = AddPoseEstimator(builder, scenario, station, CONTROL_PERIOD)
     pose = ekf.GetOutputPort("estimated_pose")  # what the stack reads
+    perceived = AddPerception(builder, scenario, perception, true_pose, pose,
+                              ekf.GetOutputPort("position_std"), seed=seed,
+                              period=CONTROL_PERIOD)
 
     # The robot is where the controller believes it is within this radius, so it
     # advances once within half the scoring tolerance of the goal.
@@ -277,11 +291,12 @@ def MakeNavigationDiagram(
         "goal_sequencer",
         GoalSequencer(scenario.goals, 0.5 * scenario.goal_tolerance, CONTROL_PERIOD),
     )
+    clearance = waypoint_clearance(scenario, controller)
     planner = builder.AddNamedSystem(
         "planner", PlannerSystem(
-            PLANNERS[planner_name](planning_scenario(scenario, controller),
-                                   waypoint_clearance(scenario, controller)),
-            CONTROL_PERIOD)
+            PLANNERS[planner_name](planning_scenario(scenario, controller), clearance),
+            CONTROL_PERIOD,
+            blocking_radius=scenario.robot_model.radius + float(np.min(clearance)))
     )
     selector = builder.AddNamedSystem(
         "waypoint_selector", WaypointSelector(scenario.goal_tolerance, CONTROL_PERIOD)
@@ -293,12 +308,14 @@ def MakeNavigationDiagram(
         builder.Connect(goals.GetOutputPort("goal"), planner.GetInputPort("goal"))
     builder.Connect(pose, planner.GetInputPort("pose"))
     builder.Connect(planner.GetOutputPort("path"), selector.GetInputPort("path"))
+    if perceived.detections is not None:
+        builder.Connect(perceived.detections, planner.GetInputPort("detections"))
 
     # The terminal zone of the stabilizer (and of the governor's prediction) is sized
     # to the pose sensor's noise: on hardware, the real sensor's, not a perfect one.
     control = (dc.replace(scenario, sensor=DEFAULT_SENSOR)
                if hardware and scenario.sensor is None else scenario)
-    wired = CONTROLLERS[controller](builder, control, pose, selector)
+    wired = CONTROLLERS[controller](builder, control, pose, selector, perceived.obstacles)
     if isinstance(wired, tuple):
         command, reference = wired
     else:

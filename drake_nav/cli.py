@@ -69,6 +69,9 @@ def _add_simulate(commands) -> None:
                    help="simulated seconds before giving up (default: the scenario's)")
     p.add_argument("--via-lcm", action="store_true",
                    help="run the hardware diagram against the fake Husky over LCM memq://")
+    p.add_argument("--perception", default=None, choices=("lidar", "oracle"),
+                   help="lidar (default; oracle with --via-lcm): sense the unmodelled "
+                        "obstacles and replan; oracle: the governor knows them from t = 0")
     p.add_argument("--meshcat", action="store_true",
                    help="show the run live in Meshcat, in real time (prints the URL)")
     p.add_argument("--html", type=_output_file("--html"), default=None,
@@ -96,8 +99,11 @@ def _simulate(args) -> int:
         include_unmodelled=not args.no_unmodelled, time_limit=args.time_limit,
         plant=args.plant, seed=args.seed, via_lcm=args.via_lcm,
         meshcat=meshcat, realtime_rate=1.0 if args.meshcat else 0.0,
+        perception=args.perception,
     )
     summary = result.summary
+    if summary.get("blocked"):
+        print(f"drake-nav: blocked: {summary['blocked']}".splitlines()[0], file=sys.stderr)
     if args.html is not None:
         meshcat_view.write_replay(meshcat, args.html)
     if args.plots is not None:

@@ -67,6 +67,7 @@ def simulate(
     stop_on_collision: bool = False,
     stop_when_reached: bool = False,
     lcm_faults=(),
+    perception: str | None = None,
 ) -> SimulationResult:
     """Simulates ``method`` on ``scenario`` until every goal is reached (as the robot
     believes) or ``time_limit`` (default: the scenario's) passes, and scores the run
@@ -87,6 +88,16 @@ def simulate(
     reached every goal in order within the scenario's ``goal_tolerance`` (rather than
     when the robot believes it has).
 
+    ``perception`` is ``lidar`` (the default: the unmodelled obstacles are sensed,
+    mapped and replanned round) or ``oracle`` (the governor knows them from t = 0);
+    over LCM only ``oracle``.
+
+    The summary's ``outcome`` (docs/replanning.md): ``collision`` if the true robot
+    touched an obstacle, else ``reached`` (every goal, in order), ``blocked`` (the
+    planner found no path in the known map: the robot held its place; ``blocked``
+    in the summary says which goal), ``stuck`` (a path exists but the governor made
+    no progress: a defect) or ``timeout``.
+
     Bad arguments raise an :class:`~drake_nav.errors.InputError` naming them, before
     anything runs."""
     time_limit = check_seconds(time_limit, "time_limit")
@@ -97,11 +108,12 @@ def simulate(
         scenario = scenario.without_unmodelled()
     if via_lcm:
         diagram = MakeLcmLoopbackDiagram(scenario, method, seed=seed, meshcat=meshcat,
-                                         faults=lcm_faults)
+                                         faults=lcm_faults, perception=perception)
         navigation = diagram.GetSubsystemByName("navigation")
     else:
         diagram = navigation = MakeNavigationDiagram(
-            scenario, method, plant=plant, seed=seed, meshcat=meshcat)
+            scenario, method, plant=plant, seed=seed, meshcat=meshcat,
+            perception=perception)
     simulator = Simulator(diagram)
     context = simulator.get_mutable_context()
     goals = navigation.GetSubsystemByName("goal_sequencer")
@@ -110,6 +122,8 @@ def simulate(
     governor = navigation.GetSubsystemByName("governor") if navigation.HasSubsystemNamed(
         "governor") else None
     governor_context = governor.GetMyContextFromRoot(context) if governor else None
+    planner = navigation.GetSubsystemByName("planner")
+    planner_context = planner.GetMyContextFromRoot(context)
 
     # The truth: the station's pose in simulation, the fake Husky's over LCM.
     station = diagram.GetSubsystemByName("fake_husky") if via_lcm else (
@@ -133,6 +147,8 @@ def simulate(
                     return EventStatus.ReachedTermination(station, "every goal reached")
         if goals.mission_complete(goals_context):
             return EventStatus.ReachedTermination(goals, "every goal reached")
+        if planner.blocked(planner_context):
+            return EventStatus.ReachedTermination(planner, "no path to the goal")
         if governor is not None and governor.memory(governor_context).stuck:
             return EventStatus.ReachedTermination(governor, "the governor is stuck")
         return EventStatus.DidNothing()
@@ -162,14 +178,18 @@ def simulate(
     )
     if via_lcm:  # the station's pose is the robot's report: score the fake's truth
         poses = log("true_pose_log", diagram).data().T
-    planner = navigation.GetSubsystemByName("planner")
-    paths = list(planner.planned_paths(planner.GetMyContextFromRoot(context)))
+    paths = planner.planned_paths(planner_context)
     summary = score_run(
         scenario, method, times, poses, commands,
         planned_lengths=[p.length for p in paths], estimates=estimates,
         wall_time_s=wall_time,
     )
     summary["time_s"] = float(context.get_time())
+    blocked = planner.blocked(planner_context)
+    stuck = governor is not None and bool(governor.memory(governor_context).stuck)
+    summary["outcome"] = run_outcome(summary, bool(blocked), stuck)
+    summary["blocked"] = blocked
+    summary["replans"] = int(planner.memory(planner_context).replans)
     ekf = navigation.GetSubsystemByName("ekf")
     counts = ekf.measurement_counts(ekf.GetMyContextFromRoot(context))
     result = SimulationResult(scenario, summary, times, poses, commands, references, paths,
@@ -178,7 +198,22 @@ def simulate(
         result.margin_times = log("margins_log").sample_times()
         result.margins = log("margins_log").data().T
         result.dsm = log("dsm_log").data()[0]
-        result.stuck = bool(governor.memory(governor_context).stuck)
+        result.stuck = stuck
     if navigation.HasSubsystemNamed("controller_log"):
         result.controller_log = log("controller_log").data().T
     return result
+
+
+OUTCOMES = ("reached", "blocked", "stuck", "timeout", "collision")
+
+
+def run_outcome(summary: dict, blocked: bool, stuck: bool) -> str:
+    """The outcome of a scored run (one of OUTCOMES): a collision first, then whether
+    every goal was reached (by the true pose, in order), then why the run ended."""
+    if summary["collision"]:
+        return "collision"
+    if summary["reached_goal"]:
+        return "reached"
+    if blocked:
+        return "blocked"
+    return "stuck" if stuck else "timeout"

@@ -1,62 +1,169 @@
-"""A global planner in the diagram, as a discrete event source."""
+"""A global planner in the diagram, as a discrete event source (docs/replanning.md)."""
+
+from __future__ import annotations
+
+import dataclasses as dc
 
 import numpy as np
+import shapely
+import shapely.ops
 from pydrake.common.value import AbstractValue
 from pydrake.systems.framework import EventStatus, LeafSystem
 
-from drake_nav.planning import Path, PlanningError
+from drake_nav.planning import NoPathError, Path, PlanningError
+
+
+@dc.dataclass(frozen=True)
+class PlannerState:
+    """What the planner remembers (immutable; a new value replaces it).
+
+    ``goal`` the goal planned for; ``paths`` every path planned, in order (the last is
+    the current one); ``errors`` the planning errors' messages; ``detections`` the
+    key of the detections the current path was checked against; ``blocked`` the
+    message saying why ``goal`` is unreachable in the known map, or ``""``."""
+
+    goal: tuple | None = None
+    paths: tuple = ()
+    errors: tuple = ()
+    detections: tuple = ()
+    blocked: str = ""
+    replans: int = 0
+
+    def __deepcopy__(self, memo):
+        return self  # immutable: pydrake copies abstract state at every update
 
 
 class PlannerSystem(LeafSystem):
-    """Plans a path whenever a new goal arrives, and only then.
+    """Plans a path when a new goal arrives, and replans when a detection blocks it.
 
-    ``planner`` is any object with ``plan(start_xy, goal_xy) -> Path`` (a
-    :class:`~drake_nav.planning.StraightLinePlanner`, a VESHP planner, ...).
-    Inputs ``goal`` [x, y] and ``pose`` [x, y, θ] (the robot's estimate, the start of
-    the new path). Output ``path``: the current :class:`~drake_nav.planning.Path`
-    (abstract). The goal is checked at initialization and every ``period`` s; the
-    state keeps every path planned so far (:meth:`planned_paths`).
+    ``planner`` is any object with ``plan(start_xy, goal_xy) -> Path`` and
+    ``with_obstacles(obstacles) -> planner`` (the same map plus run-time obstacles,
+    the static part shared: :class:`~drake_nav.planning.VeshpPlanner`,
+    :class:`~drake_nav.planning.StraightLinePlanner`, ...).
 
-    If the planner raises :class:`~drake_nav.planning.PlanningError` (e.g. the
-    estimate has drifted into an inflated obstacle), the path falls back to the
-    straight line to the goal and the error is kept (:meth:`errors`): the governor
-    downstream still enforces every constraint.
+    Inputs:
+
+    * ``goal`` [x, y] (world, m): the current goal;
+    * ``pose`` [x, y, θ]: the robot's estimate;
+    * ``start`` (optional) [x, y, θ]: where a new path starts, the governor's applied
+      reference q_v (unconnected, and for the first plan: ``pose``), so the waypoint
+      selector takes a new path without a jump of q_v;
+    * ``detections`` (optional, abstract list of
+      :class:`~drake_nav.scenario.Obstacle`): obstacles sensed at run time, which
+      only grow. When they change and the remaining path (from the point of the path
+      nearest ``start`` on) comes within ``blocking_radius`` (m: the robot radius plus
+      the planner's narrowest clearance) of one of them, the planner replans from
+      ``start`` on the map plus every detection.
+
+    Outputs: ``path`` (abstract :class:`~drake_nav.planning.Path`), the current one;
+    ``blocked`` [1] while no path to the goal exists in the known map (the path is
+    then ``start`` alone: the robot holds where it is), else [0].
+
+    Checked at initialization and every ``period`` s. A planning error other than a
+    missing path (e.g. the start drifted into an inflated obstacle) keeps the straight
+    line to the goal (a fresh goal) or the current path (a replan), and the message
+    (:meth:`errors`): the governor downstream still enforces every constraint.
     """
 
-    def __init__(self, planner, period: float = 1 / 40):
+    def __init__(self, planner, period: float = 1 / 40, *, blocking_radius: float = 0.0):
         super().__init__()
         self.planner = planner
-        self.DeclareVectorInputPort("goal", 2)
-        self.DeclareVectorInputPort("pose", 3)
-        # State: (goal planned for, list of paths, list of error messages).
-        self._state = self.DeclareAbstractState(AbstractValue.Make((None, [], [])))
-        self.DeclareInitializationUnrestrictedUpdateEvent(self._replan)
-        self.DeclarePeriodicUnrestrictedUpdateEvent(period, 0.0, self._replan)
+        self.blocking_radius = float(blocking_radius)
+        self._goal = self.DeclareVectorInputPort("goal", 2)
+        self._pose = self.DeclareVectorInputPort("pose", 3)
+        self._start = self.DeclareVectorInputPort("start", 3)
+        self._detections = self.DeclareAbstractInputPort("detections", AbstractValue.Make([]))
+        self._state = self.DeclareAbstractState(AbstractValue.Make(PlannerState()))
+        self.DeclareInitializationUnrestrictedUpdateEvent(self._update)
+        self.DeclarePeriodicUnrestrictedUpdateEvent(period, 0.0, self._update)
         self.DeclareAbstractOutputPort(
-            "path", lambda: AbstractValue.Make(Path(np.zeros((1, 2)))), self._calc_path
-        )
+            "path", lambda: AbstractValue.Make(Path(np.zeros((1, 2)))), self._calc_path,
+            prerequisites_of_calc={self.all_state_ticket(), self._pose.ticket()})
+        self.DeclareVectorOutputPort("blocked", 1, self._calc_blocked,
+                                     prerequisites_of_calc={self.all_state_ticket()})
+
+    # -- queries on a context -------------------------------------------------------------
+
+    def memory(self, context) -> PlannerState:
+        return context.get_abstract_state(self._state).get_value()
 
     def planned_paths(self, context) -> list:
-        return context.get_abstract_state(self._state).get_value()[1]
+        return list(self.memory(context).paths)
 
     def errors(self, context) -> list:
-        return context.get_abstract_state(self._state).get_value()[2]
+        return list(self.memory(context).errors)
 
-    def _replan(self, context, state):
-        planned_for, paths, errors = context.get_abstract_state(self._state).get_value()
-        goal = self.get_input_port(0).Eval(context)
-        if planned_for is not None and np.array_equal(goal, planned_for):
-            return EventStatus.DidNothing()
-        start = self.get_input_port(1).Eval(context)[:2]
-        try:
-            path = self.planner.plan(start, goal)
-        except PlanningError as error:
-            path, errors = Path(np.array([start, goal])), errors + [str(error)]
-        state.get_mutable_abstract_state(self._state).set_value(
-            (np.array(goal), paths + [path], errors)
-        )
+    def blocked(self, context) -> str:
+        """Why the current goal is unreachable in the known map, or ``""``."""
+        return self.memory(context).blocked
+
+    # -- the update -----------------------------------------------------------------------
+
+    def _update(self, context, state):
+        memory = self.memory(context)
+        goal = tuple(float(c) for c in self._goal.Eval(context))
+        # The first plan starts at the estimate: q_v is initialised at it in the same
+        # initialization, perhaps after this event.
+        use_start = self._start.HasValue(context) and memory.goal is not None
+        start = (self._start if use_start else self._pose).Eval(context)
+        detections = (list(self._detections.Eval(context))
+                      if self._detections.HasValue(context) else [])
+        key = _key(detections)
+        if goal == memory.goal and (key == memory.detections or memory.blocked):
+            return EventStatus.DidNothing()  # the map only grows: blocked stays blocked
+        if goal == memory.goal and not self._blocks(memory.paths[-1], start, detections):
+            new = dc.replace(memory, detections=key)
+        else:
+            new = self._plan(memory, goal, start[:2], detections, key)
+        state.get_mutable_abstract_state(self._state).set_value(new)
         return EventStatus.Succeeded()
 
+    def _plan(self, memory, goal, start, detections, key) -> PlannerState:
+        replan = goal == memory.goal
+        planner = self.planner.with_obstacles(detections) if detections else self.planner
+        try:
+            path = planner.plan(start, goal)
+        except NoPathError as error:
+            return dc.replace(memory, goal=goal, detections=key,
+                              paths=memory.paths + (Path(np.array([start])),),
+                              blocked=f"goal {_point(goal)} is unreachable: {error}")
+        except PlanningError as error:
+            fallback = memory.paths[-1] if replan else Path(np.array([start, goal]))
+            return dc.replace(memory, goal=goal, detections=key,
+                              paths=memory.paths + (fallback,),
+                              errors=memory.errors + (str(error),), blocked="")
+        return dc.replace(memory, goal=goal, detections=key, paths=memory.paths + (path,),
+                          blocked="", replans=memory.replans + replan)
+
+    def _blocks(self, path: Path, start, detections) -> bool:
+        """Whether the part of ``path`` from its point nearest ``start`` on comes within
+        ``blocking_radius`` of a detection."""
+        if not detections or len(path.waypoints) < 2:
+            return False
+        return path_blocked(path.waypoints, start[:2], detections, self.blocking_radius)
+
     def _calc_path(self, context, output):
-        paths = self.planned_paths(context)
-        output.set_value(paths[-1] if paths else Path(self.get_input_port(1).Eval(context)[:2]))
+        paths = self.memory(context).paths
+        output.set_value(paths[-1] if paths else Path(self._pose.Eval(context)[None, :2]))
+
+    def _calc_blocked(self, context, output):
+        output.SetFromVector([1.0 if self.memory(context).blocked else 0.0])
+
+
+def path_blocked(waypoints, start, obstacles, radius: float) -> bool:
+    """Whether the polyline ``waypoints`` (P, 2), from its point nearest ``start`` on,
+    comes closer than ``radius`` (m) to any of ``obstacles`` (Obstacle objects)."""
+    line = shapely.LineString(np.asarray(waypoints, float))
+    remaining = shapely.ops.substring(line, line.project(shapely.Point(start)), line.length)
+    shapes = [o.shape() for o in obstacles]
+    return bool(np.any(shapely.distance(remaining, shapes) < radius))
+
+
+def _key(detections) -> tuple:
+    """A value key of the detections (their shapes), to tell when they changed."""
+    return tuple(repr(o.polygon) if o.polygon is not None
+                 else repr((o.cylinder.center, o.cylinder.radius)) for o in detections)
+
+
+def _point(xy) -> str:
+    return f"[{xy[0]:.2f}, {xy[1]:.2f}]"
