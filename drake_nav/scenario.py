@@ -488,15 +488,33 @@ def validate_scenario(scenario: Scenario, source: str = "<scenario>") -> None:
         _check_placement(scenario, goal, source, f"goals[{i}]", robot.radius, lo, hi)
     _check_reachable(scenario, robot.radius, lo, hi, source)
     if scenario.sensor is not None:
-        sensor = scenario.sensor
-        _check_positive(sensor.rate_hz, source, "sensor.rate_hz", at_most=MAX_RATE_HZ)
-        if not 0.0 < sensor.arrival_probability <= 1.0:
-            raise ScenarioError(f"must be in (0, 1], got {sensor.arrival_probability}",
-                                source=source, field="sensor.arrival_probability")
-        for key in ("noise_xy_m", "noise_theta_rad"):
-            if getattr(sensor, key) < 0:
-                raise ScenarioError(f"must not be negative, got {getattr(sensor, key)}",
-                                    source=source, field=f"sensor.{key}")
+        _check_sensor(scenario.sensor, source)
+    _check_governable(scenario, source)
+
+
+def _check_governable(scenario: Scenario, source: str) -> None:
+    """The governor can hold the robot at rest at the start and at every goal
+    (:mod:`drake_nav.governor.admissible`): else the robot never leaves, or never
+    arrives."""
+    from drake_nav.governor.admissible import rest_problem
+
+    places = [("start", scenario.start[:2], scenario.start[2])]
+    places += [(f"goals[{i}]", goal, 0.0) for i, goal in enumerate(scenario.goals)]
+    for field, point, theta in places:
+        if problem := rest_problem(scenario, point, theta):
+            raise ScenarioError(f"{list(map(float, point))} cannot be {field.split('[')[0]}: "
+                                f"{problem}", source=source, field=field)
+
+
+def _check_sensor(sensor: SensorConfig, source: str) -> None:
+    _check_positive(sensor.rate_hz, source, "sensor.rate_hz", at_most=MAX_RATE_HZ)
+    if not 0.0 < sensor.arrival_probability <= 1.0:
+        raise ScenarioError(f"must be in (0, 1], got {sensor.arrival_probability}",
+                            source=source, field="sensor.arrival_probability")
+    for key in ("noise_xy_m", "noise_theta_rad"):
+        if getattr(sensor, key) < 0:
+            raise ScenarioError(f"must not be negative, got {getattr(sensor, key)}",
+                                source=source, field=f"sensor.{key}")
 
 
 def _check_obstacle(obstacle: Obstacle, source: str, field: str) -> None:

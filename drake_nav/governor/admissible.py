@@ -1,0 +1,56 @@
+"""Where the governor can bring the robot to rest (docs/design.md, "Admissible scenes").
+
+The governor applies a reference q_v only where its dynamic safety margin Δ_T is
+positive (``reference_governor``). At rest at a point p with q_v = p, the prediction
+stays at p, so Δ_T there is the margins of the point itself: it lies inside the
+bounds tightened by δ_p × half their range, and its clearance exceeds the safety
+margin δ plus ``std_factor`` σ of the estimate and the model margin. A start with
+Δ_T ≤ 0 never moves, a goal with Δ_T ≤ 0 is never reached: the scenario loader
+rejects both with the failing margin, rather than letting a run find out.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from drake_nav.geometry import ObstacleSet
+from drake_nav.governor.parameters import governor_parameters
+from drake_nav.governor.safety_margin import SafetyMargin
+
+
+def rest_margins(scenario, point, theta: float = 0.0):
+    """The governor's raw :class:`~drake_nav.governor.safety_margin.Margins` of the
+    robot at rest at ``point`` [x, y] (world, m) with q_v there, every obstacle
+    (unmodelled ones included) known, and the estimate's σ that of the scenario's pose
+    sensor; and its Δ_T."""
+    from drake_nav.estimation import scenario_sensor
+    from drake_nav.systems.polar_stabilizer import StabilizerGains
+
+    robot = scenario.robot_model
+    sensor = scenario_sensor(scenario)
+    params = governor_parameters(robot)
+    safety = SafetyMargin(robot, scenario.bounds.min, scenario.bounds.max, params,
+                          StabilizerGains.for_sensor(sensor.noise_xy_m, robot))
+    pose = (float(point[0]), float(point[1]), float(theta))
+    margins = safety.margins(np.array(pose), pose, ObstacleSet(scenario.obstacles),
+                             sensor.noise_xy_m)
+    return margins, margins.dsm(params)
+
+
+def rest_problem(scenario, point, theta: float = 0.0) -> str:
+    """Why the governor cannot hold the robot at rest at ``point`` (a sentence), or
+    ``""`` if it can."""
+    margins, dsm = rest_margins(scenario, point, theta)
+    if dsm > 0.0:
+        return ""
+    params = governor_parameters(scenario.robot_model)
+    if margins.position <= 0.0:
+        half = 0.5 * (np.asarray(scenario.bounds.max, float)
+                      - np.asarray(scenario.bounds.min, float))
+        return (f"the governor keeps the robot {np.min(params.delta_p * half):.2f} m "
+                f"(delta_p x half the bounds' range) inside the bounds, and more for the "
+                f"estimate's uncertainty: {-margins.position:.3f} m short")
+    return (f"the governor keeps the robot's disk {params.obstacle_margin:g} m (its safety "
+            f"margin) plus the estimate's uncertainty and the model margin "
+            f"({params.model_margin:g} m) clear of every obstacle: "
+            f"{-margins.obstacle:.3f} m short")
