@@ -3,9 +3,10 @@
 A site is a 20 × 20 m yard with the clutter of a building site: long walls (some with
 a doorway), shipping containers, pallets and columns, all modelled; a start and a goal
 at least 8 m apart with an admissible path between them; and one unmodelled cylinder (a
-concrete bucket) dropped onto that path, placed so that the goal stays reachable around
-it by a local detour (``DETOUR_FACTOR``, :func:`goes_round`) that passes it at the
-governor's cruise clearance. The same seed gives the same site.
+concrete bucket) dropped onto that path. The bucket may close a passage: the robot must
+sense it and replan another way, or, where no other way exists
+(:func:`route_exists` is False), report the goal ``blocked``. The same seed gives the
+same site.
 """
 
 import dataclasses as dc
@@ -32,14 +33,6 @@ HALF_SIZE = 10.0  # m: the yard is [-10, 10]²
 CONTAINER = (6.06, 2.44)  # m: a 20 ft container
 PALLET = (1.2, 1.0)  # m
 MIN_START_GOAL = 8.0  # m
-#: The bucket is an obstacle on the path that the governor goes round, not one that
-#: closes a passage (the planner never sees it, so it cannot find another way): with
-#: it known, a path must exist at most this many inflated bucket radii (bucket
-#: radius + robot radius + clearance) longer than without it. Round the inflated
-#: disk instead of across it costs (π − 2) of them; 2 leaves room for a squeeze.
-DETOUR_FACTOR = 2.0
-#: A detour within this (m) of the inflated bucket goes round it (:func:`goes_round`).
-TOUCH = 0.01
 #: Sparse, noisy poses: half of the 60 Hz camera's samples are lost.
 SENSOR = SensorConfig(rate_hz=60.0, arrival_probability=0.5, noise_xy_m=0.02,
                       noise_theta_rad=0.02)
@@ -90,36 +83,26 @@ def _attempt(rng, seed, robot_name, clearance):
     bucket = _bucket_on(rng, path, obstacles, start, goal, keep)
     if bucket is None:
         return None
-    scenario = dc.replace(base, start=[*start, float(rng.uniform(-math.pi, math.pi))],
-                          goals=[list(goal)], obstacles=obstacles + [bucket])
-    # The goal must stay reachable with the bucket in the way, by a local detour that
-    # passes the bucket at the governor's cruise clearance (a squeeze beside it, which
-    # the field's repulsion, felt from ε, closes, is not what the campaign tests).
-    wide = dc.replace(bucket, cylinder=Cylinder(
-        bucket.cylinder.center, bucket.cylinder.radius + max(0.0, ends - keep)))
+    return dc.replace(base, start=[*start, float(rng.uniform(-math.pi, math.pi))],
+                      goals=[list(goal)], obstacles=obstacles + [bucket])
+
+
+def route_exists(scenario: Scenario, clearance: float | None = None) -> bool:
+    """Whether every goal, in order, is reachable in the *true* map (the unmodelled
+    obstacles included) with the planner's narrowest clearance for the governor
+    (``clearance``, default: its cancellation clearance δ_m + 5 mm, as
+    ``diagrams.navigation.waypoint_clearance``): where it is not, a run's right outcome
+    is ``blocked``."""
+    if clearance is None:
+        clearance = governor_parameters(scenario.robot_model).cancellation + 0.005
+    planner = proof_planner(scenario, clearance, every_obstacle=True)
+    points = [scenario.start[:2], *scenario.goals]
     try:
-        detour = proof_planner(dc.replace(scenario, obstacles=obstacles + [wide]), clearance,
-                               every_obstacle=True).plan(start, goal)
+        for a, b in zip(points[:-1], points[1:]):
+            planner.plan(a, b)
     except PlanningError:
-        return None
-    if detour.length > path.length + DETOUR_FACTOR * (bucket.cylinder.radius + keep):
-        return None
-    if not goes_round(detour, wide, keep):
-        return None
-    return scenario
-
-
-def goes_round(path, disk: Obstacle, keep: float) -> bool:
-    """Whether ``path`` (planned with ``disk`` inflated by ``keep``, m) goes round
-    ``disk``: a shortest path that detours round an obstacle wraps round its inflated
-    boundary, so it touches it (within ``TOUCH``). One that keeps off it takes another
-    way — through a doorway, round a wall — because the disk closes the passage the
-    path went through: the governor, which alone sees the bucket and only goes round
-    it locally, cannot find that way."""
-    around = ObstacleSet([disk])
-    w = np.asarray(path.waypoints, float)
-    gaps = [around.segment_distance(a[0], a[1], b[0], b[1], 0) for a, b in zip(w[:-1], w[1:])]
-    return bool(gaps) and min(gaps) <= keep + TOUCH
+        return False
+    return True
 
 
 def proof_planner(scenario: Scenario, clearance: float, *,

@@ -6,11 +6,12 @@ import numpy as np
 import pytest
 import shapely
 
+import dataclasses as dc
+
 from drake_nav.geometry import ObstacleSet
-from drake_nav.planning import Path, VeshpPlanner
-from drake_nav.scenario import Cylinder, Obstacle
-from drake_nav.sitegen import (MIN_START_GOAL, goes_round, proof_planner,
-                               random_construction_site)
+from drake_nav.scenario import Cylinder, Obstacle, load_scenario
+from drake_nav.sitegen import (MIN_START_GOAL, proof_planner, random_construction_site,
+                               route_exists)
 
 
 @pytest.fixture(scope="module")
@@ -38,9 +39,8 @@ def test_start_and_goal_are_apart_clear_and_connected(sites):
         assert math.dist(start, goal) >= MIN_START_GOAL
         radius = site.robot_model.radius
         assert (ObstacleSet(site.obstacles).clearance([start, goal], radius) > 0).all()
-        # Reachable around the bucket too (as if it were known).
-        path = VeshpPlanner.from_obstacles(site.obstacles, site.bounds.min, site.bounds.max,
-                                           radius).plan(start, goal)
+        # Reachable round the modelled obstacles (the bucket may close the way).
+        path = proof_planner(site, 0.3).plan(start, goal)
         assert path.length >= math.dist(start, goal) - 1e-9
 
 
@@ -54,11 +54,11 @@ def test_the_bucket_blocks_the_planners_path(sites):
         assert np.all(np.isfinite(path.waypoints))
 
 
-def test_a_detour_goes_round_the_bucket_only_if_it_touches_its_inflated_disk():
-    """The locality test of the bucket's detour: a shortest path round the disk wraps
-    its inflated boundary; one that keeps off it took another way (through a doorway
-    elsewhere), which the governor, going round the bucket locally, cannot find."""
-    disk, keep = Obstacle(cylinder=Cylinder([0.0, 0.0], 0.5), modelled=False), 0.9
-    assert goes_round(Path(np.array([[-3.0, 0.0], [-1.0, 1.4], [1.0, 1.4], [3.0, 0.0]])),
-                      disk, keep)
-    assert not goes_round(Path(np.array([[-3.0, 0.0], [0.0, 3.0], [3.0, 0.0]])), disk, keep)
+def test_route_exists_tells_a_bucket_that_closes_the_only_passage():
+    """two_rooms has one 2.2 m doorway: a drum in it closes the way, one beside the
+    straight line does not (the true map decides, unmodelled obstacles included)."""
+    rooms = load_scenario("two_rooms")
+    assert route_exists(rooms)
+    plug = Obstacle(cylinder=Cylinder([0.0, 0.0], 0.6), modelled=False, name="plug")
+    assert not route_exists(dc.replace(rooms, obstacles=rooms.obstacles + [plug]))
+    assert route_exists(rooms.without_unmodelled())
