@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import dataclasses as dc
+import math
 import time
 
 import numpy as np
@@ -16,6 +17,7 @@ from drake_nav.metrics import score_run
 from drake_nav.options import check_nonnegative, check_seconds
 from drake_nav.planning import Path
 from drake_nav.scenario import Scenario
+from drake_nav.time_bound import executed_path, time_bound
 from drake_nav.visualization.meshcat_view import recording
 
 
@@ -190,6 +192,14 @@ def simulate(
     summary["outcome"] = run_outcome(summary, bool(blocked), stuck)
     summary["blocked"] = blocked
     summary["replans"] = int(planner.memory(planner_context).replans)
+    robot = scenario.robot_model
+    realistic = plant == "realistic"
+    bound = time_bound(executed_path(paths), robot.v_max, robot.omega_max,
+                       heading=scenario.start[2],
+                       accel_max=robot.accel_max if realistic else math.inf,
+                       alpha_max=robot.alpha_max if realistic else math.inf)
+    summary["t_bound_s"] = bound
+    summary["time_ratio"] = summary["time_s"] / bound if bound > 0 else None
     ekf = navigation.GetSubsystemByName("ekf")
     counts = ekf.measurement_counts(ekf.GetMyContextFromRoot(context))
     result = SimulationResult(scenario, summary, times, poses, commands, references, paths,
