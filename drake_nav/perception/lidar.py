@@ -1,0 +1,168 @@
+"""A planar LiDAR: its configuration and exact, vectorised ray casting.
+
+Frames and units: a pose is [x, y, θ] in the world frame W (m, rad); beam angles are
+in the robot's body frame (rad, 0 = straight ahead, counter-clockwise positive), so
+beam b points along θ + angles[b] in W. Ranges are metres from the robot's centre
+(the laser is taken to sit there).
+
+A range is the distance to the first point of the ray that lies in an obstacle
+(its closed shape: a ray that starts inside or on an obstacle measures 0), exact for
+cylinders and polygons. **No return is ``inf``**: nothing within ``range_max``, or the
+first obstacle closer than ``range_min`` (a real laser cannot measure that close; the
+obstacle still hides what lies behind it). The workspace bounds are not walls: they
+constrain where the robot may go, they do not reflect.
+"""
+
+from __future__ import annotations
+
+import dataclasses as dc
+import math
+
+import numpy as np
+
+from drake_nav.errors import InputError
+from drake_nav.geometry import ObstacleSet
+
+#: The most beams a configuration may have (a 360° laser at 0.0036°).
+MAX_BEAMS = 100_000
+#: The fastest scan rate (Hz), as for the pose sensor.
+MAX_RATE_HZ = 1000.0
+
+
+@dc.dataclass
+class LidarConfig:
+    """A planar laser scanner (the ``lidar:`` block of a robot-model or scenario file).
+
+    ``fov_deg`` field of view (degrees, centred on the heading), ``resolution_deg``
+    nominal angle between beams (degrees), ``range_max`` / ``range_min`` (m),
+    ``rate_hz`` scans per second, ``noise_m`` 1-σ Gaussian range noise (m).
+    """
+
+    fov_deg: float = 270.0
+    resolution_deg: float = 0.5
+    range_max: float = 20.0
+    rate_hz: float = 20.0
+    noise_m: float = 0.01
+    range_min: float = 0.0
+
+    @property
+    def beam_count(self) -> int:
+        """B: the beams span the field of view end to end (``fov/resolution + 1``
+        beams, rounded), or the full circle without repeating its first beam."""
+        steps = round(self.fov_deg / self.resolution_deg)
+        return max(1, steps if self.fov_deg >= 360.0 else steps + 1)
+
+    @property
+    def spacing(self) -> float:
+        """The actual angle between consecutive beams (rad): the field of view split
+        evenly, within rounding of ``resolution_deg``."""
+        b = self.beam_count
+        if self.fov_deg >= 360.0:
+            return 2 * math.pi / b
+        return math.radians(self.fov_deg) / max(b - 1, 1)
+
+    @property
+    def period(self) -> float:
+        """1 / rate_hz (s)."""
+        return 1.0 / self.rate_hz
+
+    def angles(self) -> np.ndarray:
+        """(B,) beam angles in the body frame (rad), increasing, centred on 0."""
+        b = self.beam_count
+        if self.fov_deg >= 360.0:
+            return -math.pi + self.spacing * np.arange(b)
+        return (np.arange(b) - (b - 1) / 2.0) * self.spacing
+
+    def check(self) -> "LidarConfig":
+        """Raises :class:`~drake_nav.errors.InputError` (``field`` = the bad field)
+        unless every value is usable; returns self."""
+        for key in ("fov_deg", "resolution_deg", "range_max", "rate_hz", "noise_m",
+                    "range_min"):
+            value = getattr(self, key)
+            if isinstance(value, bool) or not isinstance(value, (int, float)) \
+                    or not math.isfinite(value):
+                raise InputError(f"must be a finite number, got {value!r}", field=key)
+        for key in ("fov_deg", "resolution_deg", "range_max", "rate_hz"):
+            if getattr(self, key) <= 0:
+                raise InputError(f"must be positive, got {getattr(self, key)}", field=key)
+        if self.fov_deg > 360.0:
+            raise InputError(f"must be at most 360, got {self.fov_deg}", field="fov_deg")
+        if self.rate_hz > MAX_RATE_HZ:
+            raise InputError(f"must be at most {MAX_RATE_HZ:g}, got {self.rate_hz}",
+                             field="rate_hz")
+        if self.fov_deg / self.resolution_deg > MAX_BEAMS:
+            raise InputError(f"{self.fov_deg} / {self.resolution_deg} gives more than "
+                             f"{MAX_BEAMS} beams", field="resolution_deg")
+        for key in ("noise_m", "range_min"):
+            if getattr(self, key) < 0:
+                raise InputError(f"must not be negative, got {getattr(self, key)}", field=key)
+        if self.range_min >= self.range_max:
+            raise InputError(f"must be below range_max ({self.range_max}), got "
+                             f"{self.range_min}", field="range_min")
+        return self
+
+
+def cast_rays(pose, angles_body, obstacles, range_max: float,
+              range_min: float = 0.0) -> np.ndarray:
+    """(B,) exact ranges (m) of the rays from ``pose`` [x, y, θ] (W) along θ +
+    ``angles_body`` (rad) to ``obstacles`` (an :class:`ObstacleSet` or a list of
+    :class:`~drake_nav.scenario.Obstacle`); ``inf`` where there is no return (see the
+    module docstring; ``range_min`` as there).
+
+    Obstacles whose bounding box lies farther than ``range_max`` are dropped first;
+    then every ray meets every cylinder (a quadratic) and every polygon edge (a 2×2
+    solve) at once, as (B, N) and (B, E) arrays: no Python loop over rays or edges.
+    """
+    p = np.asarray(pose, float).reshape(3)
+    alpha = p[2] + np.asarray(angles_body, float).reshape(-1)
+    out = np.full(alpha.shape, np.inf)
+    if not isinstance(obstacles, ObstacleSet):
+        obstacles = ObstacleSet(obstacles)
+    near = obstacles.near(p[:2], p[:2], margin=range_max)
+    if alpha.size == 0 or near.size == 0:
+        return out
+    s = obstacles.subset(near)
+    dx, dy = np.cos(alpha), np.sin(alpha)
+    first = np.full(alpha.shape, np.inf)
+    if s.radii.size:
+        # |p + t d - c|² = r²: t² + 2 b t + q = 0 with b = d·(p - c), q = |p - c|² - r².
+        ox, oy = p[0] - s.centers[:, 0], p[1] - s.centers[:, 1]
+        q = ox * ox + oy * oy - s.radii ** 2
+        b = dx[:, None] * ox + dy[:, None] * oy
+        disc = b * b - q
+        root = np.sqrt(np.maximum(disc, 0.0))
+        near_root = -b - root
+        t = np.where(q <= 0.0, 0.0, np.where((disc >= 0.0) & (near_root >= 0.0),
+                                               near_root, np.inf))
+        first = np.minimum(first, t.min(axis=1))
+    if s._a.size:
+        # Edges a + u e, u in [0, 1]; ray p + t d: t = (w × e)/(d × e), u = (w × d)/(d × e).
+        valid = s._valid.ravel()
+        ax, ay = s._a[..., 0].ravel()[valid], s._a[..., 1].ravel()[valid]
+        ex, ey = s._ab[..., 0].ravel()[valid], s._ab[..., 1].ravel()[valid]
+        wx, wy = ax - p[0], ay - p[1]
+        den = dx[:, None] * ey - dy[:, None] * ex
+        with np.errstate(divide="ignore", invalid="ignore"):
+            t = (wx * ey - wy * ex) / den
+            u = (wx * dy[:, None] - wy * dx[:, None]) / den
+        eps = 1e-12
+        hit = (den != 0.0) & (u >= -eps) & (u <= 1.0 + eps) & (t >= 0.0)
+        first = np.minimum(first, np.where(hit, t, np.inf).min(axis=1))
+        # A ray from inside (or on) a polygon returns 0.
+        polygons = np.flatnonzero(~s._is_cylinder)
+        if np.any(s.signed_distance(p[:2])[0, polygons] <= 0.0):
+            first[:] = 0.0
+    ok = (first >= range_min) & (first <= range_max)
+    out[ok] = first[ok]
+    return out
+
+
+def scan_points(pose, angles_body, ranges) -> tuple[np.ndarray, np.ndarray]:
+    """The returns of a scan as points in W: ((M, 2) points, (M,) indices of the beams
+    with a finite range), from ``pose`` [x, y, θ]."""
+    p = np.asarray(pose, float).reshape(3)
+    r = np.asarray(ranges, float).reshape(-1)
+    index = np.flatnonzero(np.isfinite(r))
+    alpha = p[2] + np.asarray(angles_body, float).reshape(-1)[index]
+    points = p[:2] + r[index, None] * np.c_[np.cos(alpha), np.sin(alpha)]
+    return points, index
