@@ -5,5 +5,6 @@ obstacles detected from its scans (:mod:`.mapping`). Plain numpy, scipy and shap
 See ``docs/perception.md``."""
 
 from drake_nav.perception.lidar import LidarConfig, cast_rays, scan_points
+from drake_nav.perception.mapping import MapperSettings, ObstacleMap
 
-__all__ = ["LidarConfig", "cast_rays", "scan_points"]
+__all__ = ["LidarConfig", "MapperSettings", "ObstacleMap", "cast_rays", "scan_points"]

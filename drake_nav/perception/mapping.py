@@ -1,0 +1,368 @@
+"""The obstacles the stack knows: the modelled map plus obstacles detected in scans.
+
+:class:`ObstacleMap` is a value: :meth:`ObstacleMap.update` with one scan returns a
+new map (or the same object when the scan taught nothing), never changes the old
+one. World frame W, metres and radians throughout.
+
+One update:
+
+1. The returns (:func:`~drake_nav.perception.lidar.scan_points` at the pose
+   estimate) closer than the robot's radius are ignored (the robot itself, or an
+   obstacle already in contact: no detection may cover the robot's own disk), and so
+   is every ``inf`` (no return).
+2. A return within ``u + explain_margin`` of a modelled obstacle's boundary, or inside
+   one, is explained; ``u = 3 σ_range + 3 σ_position + 3 σ_heading · range`` bounds
+   (at 3 σ) how far a measured point lies from the true surface point it saw.
+3. The rest are linked to each other and to the points of existing detections when
+   closer than the link distance ``link_factor · range · Δα + 6 σ_range + 6 σ_position
+   + 6 σ_heading · range + link_floor`` (Δα the beam spacing): scipy's k-d tree and
+   connected components. A component becomes a detection; detections it touches are
+   merged into it (they persist and grow).
+4. Each detection keeps at most one point per ``voxel`` (its points, downsampled) and
+   is drawn as one or more convex polygons: the convex hull of its points, split
+   recursively at the median of its principal axis (pieces overlap by a link
+   distance) until every point of each hull lies within ``split_tolerance`` of a
+   return (sampled on a grid of ``split_tolerance / 2``) and no hull meets the
+   robot's disk at the scan pose, so that an L- or U-shaped wall does not fill a
+   doorway or the space round the robot. Each hull is grown by the detection's
+   margin (next paragraph). Detections whose polygons come to overlap merge.
+
+Why a detection contains the part of the obstacle it saw: the true point h_i seen
+by a beam is within u_i of the measured point m_i (3 σ). Between two consecutive
+hits on one obstacle the true boundary stays within c/2 of the chord h_i h_(i+1)
+(c its length) when it is an arc of at most a half circle or has one corner of at
+least 90° there (Thales); the chord is within max(u) of the measured chord, which the
+hull contains, and c ≤ c_measured + 2·3 σ_range (the pose error moves the whole scan
+rigidly, which keeps lengths). A voxel drops a point only within a voxel diagonal of
+a kept one. So the margin ``max(u + c_measured / 2 + 3 σ_range) + voxel diagonal``
+(over the detection's points and their linked neighbours), applied as a
+circumscribing buffer, covers every hit and the boundary between consecutive hits.
+"""
+
+from __future__ import annotations
+
+import dataclasses as dc
+import math
+from collections.abc import Sequence
+
+import numpy as np
+import shapely
+from scipy.sparse import coo_matrix
+from scipy.sparse.csgraph import connected_components
+from scipy.spatial import cKDTree
+
+from drake_nav.geometry import ObstacleSet
+from drake_nav.perception.lidar import LidarConfig, scan_points
+
+
+@dc.dataclass(frozen=True)
+class MapperSettings:
+    """How scans become detections (see the module docstring for each term).
+
+    ``robot_radius`` (m); ``range_noise`` σ_range (m); ``beam_spacing`` Δα (rad);
+    ``range_max`` (m); ``explain_margin`` (m) added to the explain tolerance;
+    ``link_factor``, ``link_floor`` (m) of the link distance; ``split_tolerance`` (m);
+    ``voxel`` (m); ``quad_segs``: segments per quarter circle of the grown corners;
+    ``max_depth`` of the recursive split.
+    """
+
+    robot_radius: float
+    range_noise: float = 0.01
+    beam_spacing: float = math.radians(0.5)
+    range_max: float = 20.0
+    explain_margin: float = 0.03
+    link_factor: float = 3.0
+    link_floor: float = 0.05
+    split_tolerance: float = 0.15
+    voxel: float = 0.02
+    quad_segs: int = 2
+    max_depth: int = 10
+
+    @classmethod
+    def for_lidar(cls, config: LidarConfig, robot_radius: float, **overrides) -> "MapperSettings":
+        """Settings for a laser ``config`` and a robot of ``robot_radius`` (m)."""
+        return cls(robot_radius=float(robot_radius), range_noise=config.noise_m,
+                   beam_spacing=config.spacing, range_max=config.range_max, **overrides)
+
+
+@dc.dataclass(frozen=True)
+class Detection:
+    """One detected obstacle: its kept points (n, 2) and their link distances (n,)
+    and margins before the voxel term (n,), its voxel keys (n,) (complex kx + i ky),
+    the grown margin (m) and its convex ``pieces`` (shapely polygons)."""
+
+    id: int
+    points: np.ndarray
+    link: np.ndarray
+    weight: np.ndarray
+    keys: np.ndarray
+    margin: float
+    pieces: tuple
+    box: np.ndarray  # [x_min, y_min, x_max, y_max] of the pieces
+
+
+class ObstacleMap:
+    """The modelled obstacles plus the detections, as an immutable value.
+
+    ``ObstacleMap(modelled_obstacles, settings)`` is the map before any scan. Attributes:
+    ``version`` (starts at 0, +1 for every update that changes the detections; equal
+    versions of one lineage mean equal detections), ``detections`` (a tuple of
+    :class:`Detection`). :meth:`obstacles` lists the detections as
+    :class:`~drake_nav.scenario.Obstacle` polygons, :meth:`obstacle_set` is the
+    :class:`~drake_nav.geometry.ObstacleSet` of the modelled obstacles and the
+    detections, built once per map.
+    """
+
+    def __init__(self, modelled_obstacles: Sequence = (), settings: MapperSettings | None = None):
+        self.settings = settings if settings is not None else MapperSettings(robot_radius=0.0)
+        self.modelled = list(modelled_obstacles)
+        self._modelled_set = ObstacleSet(self.modelled)
+        self.detections: tuple[Detection, ...] = ()
+        self.version = 0
+        self._next_id = 0
+        self._keys = np.zeros(0, complex)  # every detection's voxel keys, sorted
+        self._owner_margin = np.zeros(0)   # the owning detection's margin, per key
+        self._obstacles = None
+        self._set = None
+
+    # Immutable: copies are the object itself (pydrake copies abstract values).
+    def __deepcopy__(self, memo) -> "ObstacleMap":
+        return self
+
+    def __copy__(self) -> "ObstacleMap":
+        return self
+
+    @property
+    def fingerprint(self) -> int:
+        """Identifies the detections by value (their polygons)."""
+        return hash(tuple(np.asarray(p.exterior.coords).tobytes()
+                          for d in self.detections for p in d.pieces))
+
+    def obstacles(self) -> list:
+        """The detections as :class:`~drake_nav.scenario.Obstacle` polygons
+        (``modelled=False``, named ``detection_K``, K = 0, 1, … in map order), one per
+        convex piece."""
+        if self._obstacles is None:
+            from drake_nav.scenario import Obstacle  # scenario.py imports pydrake
+            shapes = [p for d in self.detections for p in d.pieces]
+            self._obstacles = [
+                Obstacle(polygon=np.asarray(p.exterior.coords)[:-1].tolist(), modelled=False,
+                         name=f"detection_{k}") for k, p in enumerate(shapes)]
+        return list(self._obstacles)
+
+    def obstacle_set(self) -> ObstacleSet:
+        """The modelled obstacles, then the detections (:meth:`obstacles`)."""
+        if self._set is None:
+            self._set = (self._modelled_set if not self.detections
+                         else ObstacleSet(self.modelled + self.obstacles()))
+        return self._set
+
+    # ------------------------------------------------------------------
+    def update(self, ranges, angles, pose, position_std: float = 0.0,
+               heading_std: float = 0.0) -> "ObstacleMap":
+        """The map after one scan: ``ranges`` (B,) (m, ``inf`` = no return) along the
+        body-frame ``angles`` (B,) (rad), taken at the pose estimate ``pose`` [x, y, θ]
+        whose position and heading standard deviations are ``position_std`` (m) and
+        ``heading_std`` (rad). Returns ``self`` when nothing new was seen."""
+        s = self.settings
+        pose = np.asarray(pose, float).reshape(3)
+        ranges = np.asarray(ranges, float).reshape(-1)
+        points, beams = scan_points(pose, angles, ranges)
+        r = ranges[beams]
+        keep = (r >= s.robot_radius) & (r <= s.range_max)
+        points, beams, r = points[keep], beams[keep], r[keep]
+        if not len(points):
+            return self
+        sp, sh = max(float(position_std), 0.0), max(float(heading_std), 0.0)
+        u = 3.0 * (s.range_noise + sp + sh * r)
+        # 2. Explained by the modelled map.
+        free = np.ones(len(points), bool)
+        if len(self.modelled):
+            near = self._modelled_set.near(points.min(0), points.max(0),
+                                           margin=float(u.max()) + s.explain_margin)
+            if near.size:
+                gap = self._modelled_set.min_boundary_distance(points, near)
+                free = gap > u + s.explain_margin
+                if free.any():
+                    inside = self._modelled_set.subset(near).signed_distance(points[free])
+                    free[np.flatnonzero(free)[inside.min(axis=1) <= 0.0]] = False
+        if not free.any():
+            return self
+        points, beams, r, u = points[free], beams[free], r[free], u[free]
+        link = s.link_factor * r * s.beam_spacing + 6.0 * (s.range_noise + sp + sh * r) \
+            + s.link_floor
+        # Half the chord to each consecutive linked hit.
+        chord = np.linalg.norm(np.diff(points, axis=0), axis=1)
+        linked = (np.diff(beams) == 1) & (chord <= np.maximum(link[:-1], link[1:]))
+        half = np.where(linked, chord / 2.0, 0.0)
+        uu = np.maximum(u[:-1], u[1:])
+        g = np.zeros(len(points))
+        g[:-1] = np.maximum(g[:-1], np.where(linked, half, 0.0))
+        g[1:] = np.maximum(g[1:], np.where(linked, half, 0.0))
+        ulink = u.copy()
+        ulink[:-1] = np.maximum(ulink[:-1], np.where(linked, uu, 0.0))
+        ulink[1:] = np.maximum(ulink[1:], np.where(linked, uu, 0.0))
+        # The chord's true length exceeds the measured one by at most 2·3 σ_range
+        # (the pose error moves a whole scan rigidly).
+        weight = ulink + g + np.where(g > 0, 3.0 * s.range_noise, 0.0)
+        keys = self._voxel_keys(points)
+        # One point per voxel (the largest weight), then drop those an existing
+        # detection already covers.
+        order = np.lexsort((-weight, keys.imag, keys.real))
+        first = np.r_[True, keys[order][1:] != keys[order][:-1]]
+        pick = order[first]
+        if len(self._keys):
+            at = np.clip(np.searchsorted(self._keys, keys[pick]), 0, len(self._keys) - 1)
+            known = self._keys[at] == keys[pick]
+            covered = known & (weight[pick] + s.voxel * math.sqrt(2) <= self._owner_margin[at]
+                               + 1e-12)
+            pick = pick[~covered]
+        if not len(pick):
+            return self
+        pick.sort()
+        new = (points[pick], link[pick], weight[pick], keys[pick])
+        return self._with_new_points(new, pose)
+
+    # ------------------------------------------------------------------
+    def _voxel_keys(self, points: np.ndarray) -> np.ndarray:
+        k = np.floor(points / self.settings.voxel)
+        return k[:, 0] + 1j * k[:, 1]
+
+    def _with_new_points(self, new, pose) -> "ObstacleMap":
+        points, link, weight, keys = new
+        reach = float(link.max())
+        lo, hi = points.min(0) - reach, points.max(0) + reach
+        near = [d for d in self.detections if d.box[0] <= hi[0] + d.margin + reach
+                and d.box[2] >= lo[0] - d.margin - reach and d.box[1] <= hi[1] + d.margin
+                + reach and d.box[3] >= lo[1] - d.margin - reach]
+        far = [d for d in self.detections if not any(d is n for n in near)]
+        all_points = np.concatenate([*(d.points for d in near), points])
+        all_link = np.concatenate([*(d.link for d in near), link])
+        owner = np.concatenate([*(np.full(len(d.points), k) for k, d in enumerate(near)),
+                                np.full(len(points), -1)])
+        tree = cKDTree(all_points)
+        pairs = tree.query_pairs(float(all_link.max()), output_type="ndarray").reshape(-1, 2)
+        length = np.linalg.norm(all_points[pairs[:, 0]] - all_points[pairs[:, 1]], axis=1)
+        pairs = pairs[length <= np.maximum(all_link[pairs[:, 0]], all_link[pairs[:, 1]])]
+        # Each existing detection stays in one piece: chain its points.
+        same = np.flatnonzero(owner[:-1] == owner[1:])
+        chain = np.c_[same, same + 1][owner[same] >= 0]
+        edges = np.concatenate([pairs, chain])
+        n = len(all_points)
+        graph = coo_matrix((np.ones(len(edges)), (edges[:, 0], edges[:, 1])), shape=(n, n))
+        _, label = connected_components(graph, directed=False)
+        fresh = np.flatnonzero(owner < 0)
+        changed_labels = np.unique(label[fresh])
+        untouched = [d for k, d in enumerate(near)
+                     if not np.isin(label[owner == k][:1], changed_labels).any()]
+        next_id = self._next_id
+        made = []
+        all_weight = np.concatenate([*(d.weight for d in near), weight])
+        all_keys = np.concatenate([*(d.keys for d in near), keys])
+        for lab in changed_labels:
+            members = np.flatnonzero(label == lab)
+            olds = np.unique(owner[members][owner[members] >= 0])
+            if olds.size:
+                ident = min(near[k].id for k in olds)
+            else:
+                ident, next_id = next_id, next_id + 1
+            made.append((ident, all_points[members], all_link[members], all_weight[members],
+                         all_keys[members]))
+        kept = far + untouched
+        detections = [self._detection(*m, pose) for m in made]
+        # Detections whose polygons overlap merge (until none do).
+        result = list(kept)
+        while detections:
+            d = detections.pop()
+            other = next((o for o in result + detections if _overlap(d, o)), None)
+            if other is None:
+                result.append(d)
+                continue
+            if any(o is other for o in result):
+                result = [o for o in result if o is not other]
+            else:
+                detections = [o for o in detections if o is not other]
+            detections.append(self._detection(
+                min(d.id, other.id), np.r_[d.points, other.points], np.r_[d.link, other.link],
+                np.r_[d.weight, other.weight], np.r_[d.keys, other.keys], pose))
+        result.sort(key=lambda d: d.id)
+        return self._replaced(tuple(result), next_id)
+
+    def _detection(self, ident, points, link, weight, keys, pose) -> Detection:
+        s = self.settings
+        order = np.lexsort((-weight, keys.imag, keys.real))
+        first = np.r_[True, keys[order][1:] != keys[order][:-1]]
+        pick = np.sort(order[first])
+        points, link, weight, keys = points[pick], link[pick], weight[pick], keys[pick]
+        margin = float(weight.max()) + s.voxel * math.sqrt(2)
+        grow = margin / math.cos(math.pi / (4 * s.quad_segs))  # circumscribes the disk
+        pieces = tuple(
+            shapely.MultiPoint(points[i]).convex_hull.buffer(grow, quad_segs=s.quad_segs)
+            for i in _split(points, link, s, np.asarray(pose[:2], float), s.max_depth))
+        box = np.array(shapely.total_bounds(np.array(pieces)))
+        return Detection(int(ident), points, link, weight, keys, margin, pieces, box)
+
+    def _replaced(self, detections, next_id) -> "ObstacleMap":
+        new = object.__new__(ObstacleMap)
+        new.settings, new.modelled, new._modelled_set = self.settings, self.modelled, \
+            self._modelled_set
+        new.detections, new.version, new._next_id = detections, self.version + 1, next_id
+        keys = np.concatenate([np.zeros(0, complex), *(d.keys for d in detections)])
+        margins = np.concatenate([np.zeros(0), *(np.full(len(d.keys), d.margin)
+                                                  for d in detections)])
+        order = np.lexsort((keys.imag, keys.real))
+        new._keys, new._owner_margin = keys[order], margins[order]
+        new._obstacles = new._set = None
+        return new
+
+
+def _overlap(a: Detection, b: Detection) -> bool:
+    if a.box[0] > b.box[2] or b.box[0] > a.box[2] or a.box[1] > b.box[3] or b.box[1] > a.box[3]:
+        return False
+    return bool(np.any(shapely.intersects(np.array(a.pieces)[:, None],
+                                          np.array(b.pieces)[None, :])))
+
+
+def _split(points, link, s: MapperSettings, robot, depth) -> list[np.ndarray]:
+    """Index arrays of the convex pieces of ``points`` (see the module docstring)."""
+    index = np.arange(len(points))
+    if len(points) <= 2 or depth <= 0 or _hull_fits(points, s, robot):
+        return [index]
+    centred = points - points.mean(axis=0)
+    _, vectors = np.linalg.eigh(centred.T @ centred)
+    along = centred @ vectors[:, -1]  # the principal axis
+    cut = float(np.median(along))
+    band = float(link.max()) / 2.0
+    left, right = index[along <= cut + band], index[along >= cut - band]
+    if len(left) == len(points) or len(right) == len(points):
+        left, right = index[along <= cut], index[along > cut]
+        if not len(left) or not len(right):
+            return [index]
+    return [part[i] for part in (left, right)
+            for i in _split(points[part], link[part], s, robot, depth - 1)]
+
+
+def _hull_fits(points, s: MapperSettings, robot) -> bool:
+    """Whether every point of the hull of ``points`` is within the split tolerance of
+    one of them (on a grid of half the tolerance) and the hull keeps off the robot's
+    disk at ``robot`` [x, y]."""
+    hull = shapely.MultiPoint(points).convex_hull
+    if s.robot_radius > 0 and hull.distance(shapely.Point(robot)) < s.robot_radius:
+        return False
+    if not isinstance(hull, shapely.Polygon):
+        return True  # collinear: within half the largest link of a point
+    centred = points - points.mean(axis=0)
+    _, vectors = np.linalg.eigh(centred.T @ centred)
+    local = centred @ vectors
+    h = s.split_tolerance / 2.0
+    lo, hi = local.min(axis=0), local.max(axis=0)
+    gx, gy = np.meshgrid(np.arange(lo[0] + h / 2, hi[0], h), np.arange(lo[1] + h / 2, hi[1], h))
+    grid = np.c_[gx.ravel(), gy.ravel()]
+    if not len(grid):
+        return True
+    local_hull = shapely.MultiPoint(local).convex_hull
+    grid = grid[shapely.contains_xy(local_hull, grid[:, 0], grid[:, 1])]
+    if not len(grid):
+        return True
+    gap, _ = cKDTree(local).query(grid, distance_upper_bound=s.split_tolerance)
+    return bool(np.all(np.isfinite(gap)))

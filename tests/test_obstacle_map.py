@@ -1,0 +1,220 @@
+"""ObstacleMap (drake_nav.perception.mapping): detections contain what the scans saw,
+do not fill free space, persist, grow and merge; modelled returns are explained."""
+
+import math
+import time
+
+import numpy as np
+import pytest
+import shapely
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+from drake_nav.perception import LidarConfig, MapperSettings, ObstacleMap, cast_rays, scan_points
+from drake_nav.scenario import Cylinder, Obstacle
+
+LIDAR = LidarConfig()  # the Husky's: 270°, 0.5°, 20 m, 1 cm
+RADIUS = 0.6
+
+
+def _map(modelled=(), **overrides):
+    return ObstacleMap(list(modelled), MapperSettings.for_lidar(LIDAR, RADIUS, **overrides))
+
+
+def _union(obstacle_map):
+    return shapely.union_all([shapely.Polygon(o.polygon) for o in obstacle_map.obstacles()])
+
+
+def _rectangle(cx, cy, length, width, angle):
+    c, s = math.cos(angle), math.sin(angle)
+    corners = np.array([[-1, -1], [1, -1], [1, 1], [-1, 1]]) * [length / 2, width / 2]
+    return Obstacle(polygon=(corners @ [[c, s], [-s, c]] + [cx, cy]).tolist(), modelled=False)
+
+
+def _seen_boundary(pose, obstacle, world, factor=8):
+    """The noise-free hits of the scan on ``obstacle`` (M, 2), and the visible boundary
+    between consecutive beams that both hit it, closer together than the noise-free
+    link distance (see drake_nav.perception.mapping): the hits of a ``factor`` times
+    finer scan between them."""
+    s = MapperSettings.for_lidar(LIDAR, RADIUS)
+    angles = LIDAR.angles()
+    ranges = cast_rays(pose, angles, world, LIDAR.range_max)
+    points, beams = scan_points(pose, angles, ranges)
+    on = np.abs(_distance(obstacle, points)) < 1e-6
+    hits = points[on]
+    everywhere = np.full((len(angles), 2), np.nan)
+    everywhere[beams[on]] = points[on]
+    chord = np.linalg.norm(np.diff(everywhere, axis=0), axis=1)
+    link = s.link_factor * ranges[:-1] * s.beam_spacing + s.link_floor
+    linked = np.r_[chord <= link, False]  # beam k and k + 1 both hit it, close enough
+    fine = np.linspace(angles[0], angles[-1], (len(angles) - 1) * factor + 1)
+    fine_points, fine_beams = scan_points(pose, fine, cast_rays(pose, fine, world,
+                                                                LIDAR.range_max))
+    return hits, fine_points[linked[fine_beams // factor]]
+
+
+def _distance(obstacle, points):
+    from drake_nav.geometry import ObstacleSet
+    return ObstacleSet([obstacle]).signed_distance(points)[:, 0]
+
+
+def _inside(geometry, points):
+    return shapely.covers(geometry, shapely.points(points))
+
+
+shapes = st.one_of(
+    st.builds(lambda x, y, r: Obstacle(cylinder=Cylinder([x, y], r), modelled=False),
+              st.floats(-6, 6), st.floats(-6, 6), st.floats(0.1, 1.0)),
+    st.builds(_rectangle, st.floats(-6, 6), st.floats(-6, 6), st.floats(0.2, 5.0),
+              st.floats(0.1, 2.0), st.floats(0, math.pi)))
+
+
+@settings(max_examples=40, deadline=None)
+@given(shapes, st.floats(-math.pi, math.pi), st.booleans())
+def test_a_detection_contains_what_it_saw(obstacle, heading, noisy):
+    """Every noise-free hit, and the visible boundary between consecutive hits, lies in
+    the detections, also with every error at 3 σ (ranges, position and heading of the
+    estimate)."""
+    pose = np.array([0.0, -8.0, heading])
+    world = [obstacle]
+    if _distance(obstacle, pose[:2])[0] < RADIUS + 0.05:
+        return
+    angles = LIDAR.angles()
+    ranges = cast_rays(pose, angles, world, LIDAR.range_max)
+    sp, sh = (0.05, 0.005) if noisy else (0.0, 0.0)
+    estimate = pose.copy()
+    if noisy:  # the worst case the margin allows: every error at 3 σ
+        rng = np.random.default_rng(int(abs(heading) * 1e6))
+        ranges = ranges + rng.choice([-3.0, 3.0], len(ranges)) * LIDAR.noise_m
+        way = rng.uniform(0, 2 * math.pi)
+        estimate += [3 * sp * math.cos(way), 3 * sp * math.sin(way), rng.choice([-3, 3]) * sh]
+    m = _map().update(ranges, angles, estimate, sp, sh)
+    hits, between = _seen_boundary(pose, obstacle, world)
+    if not len(hits):
+        assert m.version == 0 and not m.obstacles()
+        return
+    union = _union(m)
+    assert np.all(_inside(union, hits))
+    assert np.all(_inside(union, between))
+    assert not union.intersects(shapely.Point(pose[:2]))
+    for o in m.obstacles():
+        assert o.modelled is False and o.name.startswith("detection_")
+        polygon = shapely.Polygon(o.polygon)
+        assert polygon.is_valid and polygon.convex_hull.area - polygon.area < 1e-9
+
+
+def test_modelled_returns_are_explained_and_close_returns_ignored():
+    box = Obstacle(polygon=[[2, -1], [3, -1], [3, 1], [2, 1]])
+    wall = Obstacle(cylinder=Cylinder([0, 3], 0.5))
+    angles = LIDAR.angles()
+    ranges = cast_rays([0, 0, 0], angles, [box, wall], LIDAR.range_max)
+    rng = np.random.default_rng(1)
+    m = _map([box, wall])
+    for _ in range(10):
+        noisy = ranges + rng.normal(0, LIDAR.noise_m, ranges.shape)
+        pose = [0.0, 0.0, 0.0] + rng.normal(0, [0.01, 0.01, 0.002])
+        assert m.update(noisy, angles, pose, 0.01, 0.002) is m  # nothing new
+    assert m.version == 0 and m.obstacles() == [] and len(m.obstacle_set()) == 2
+    # An unmodelled obstacle inside the robot's disk is ignored (the robot's own body).
+    close = cast_rays([0, 0, 0], angles, [Obstacle(cylinder=Cylinder([0.4, 0], 0.1))], 20.0)
+    assert np.isfinite(close).any() and _map().update(close, angles, [0, 0, 0]).version == 0
+
+
+def test_an_l_or_u_shaped_wall_does_not_fill_free_space():
+    """The hull of an L around the robot would cover the robot and the room: the
+    split keeps each piece within the tolerance of the returns."""
+    l_wall = Obstacle(polygon=[[-3, 2], [3, 2], [3, -3], [2.9, -3], [2.9, 1.9], [-3, 1.9]],
+                      modelled=False)
+    u_room = Obstacle(polygon=[[-3, 2], [3, 2], [3, -2], [2.9, -2], [2.9, 1.9], [-2.9, 1.9],
+                               [-2.9, -2], [-3, -2]], modelled=False)
+    angles = LIDAR.angles()
+    for wall in (l_wall, u_room):
+        pose = [0.0, 0.0, math.pi / 2 if wall is u_room else math.pi / 4]
+        m = _map().update(cast_rays(pose, angles, [wall], 20.0), angles, pose, 0.01, 0.001)
+        union = _union(m)
+        assert not union.intersects(shapely.Point(pose[:2]).buffer(RADIUS))
+        assert not union.contains(shapely.Point(1.5, 0.5))  # the room stays free
+        assert union.difference(wall.shape().buffer(0.15 + 0.1)).area < 0.05
+        assert len(m.obstacles()) > 1
+
+
+def test_a_doorway_between_two_walls_stays_open():
+    left = Obstacle(polygon=[[-4, 3], [-0.5, 3], [-0.5, 3.1], [-4, 3.1]], modelled=False)
+    right = Obstacle(polygon=[[0.5, 3], [4, 3], [4, 3.1], [0.5, 3.1]], modelled=False)
+    angles = LIDAR.angles()
+    pose = [0.0, 0.0, math.pi / 2]
+    m = _map().update(cast_rays(pose, angles, [left, right], 20.0), angles, pose)
+    assert len(m.detections) == 2
+    assert _union(m).distance(shapely.Point(0.0, 3.05)) > 0.3
+
+
+def test_detections_persist_grow_and_merge():
+    wall = Obstacle(polygon=[[-4, 3], [4, 3], [4, 3.2], [-4, 3.2]], modelled=False)
+    angles = LIDAR.angles()
+    narrow = np.abs(angles) < math.radians(20)  # a laser that sees a sector only
+    m = _map()
+    seen = []
+    for x, heading in ((-2.5, math.pi / 2), (2.5, math.pi / 2)):
+        pose = [x, 0.0, heading]
+        ranges = np.where(narrow, cast_rays(pose, angles, [wall], 20.0), np.inf)
+        seen.append(scan_points(pose, angles, ranges)[0])
+        m = m.update(ranges, angles, pose)
+    assert len(m.detections) == 2 and m.version == 2
+    union = _union(m)
+    assert np.all(_inside(union, np.concatenate(seen)))  # the first detection persisted
+    # The middle, seen from between, joins the two into one detection.
+    pose = [0.0, 0.0, math.pi / 2]
+    middle = m.update(cast_rays(pose, angles, [wall], 20.0), angles, pose)
+    assert len(middle.detections) == 1 and middle.version == 3
+    assert np.all(_inside(_union(middle), np.concatenate(seen)))
+    assert middle.detections[0].id == 0
+    # The old map is unchanged (a value), and the same scan again teaches nothing.
+    assert len(m.detections) == 2 and m.version == 2
+    again = middle.update(cast_rays(pose, angles, [wall], 20.0), angles, pose)
+    assert again is middle and again.fingerprint == middle.fingerprint
+    # One point per voxel: the point set stays bounded under noise.
+    rng = np.random.default_rng(0)
+    ranges = cast_rays(pose, angles, [wall], 20.0)
+    for _ in range(50):
+        middle = middle.update(ranges + rng.normal(0, 0.01, ranges.shape), angles, pose)
+    d = middle.detections[0]
+    assert len(np.unique(d.keys)) == len(d.keys) < 8.5 / 0.02 * 4
+
+
+def test_obstacle_set_lists_modelled_then_detections():
+    box = Obstacle(polygon=[[2, -1], [3, -1], [3, 1], [2, 1]])
+    stranger = Obstacle(cylinder=Cylinder([0.5, 2.0], 0.3), modelled=False)
+    angles = LIDAR.angles()
+    m = _map([box]).update(cast_rays([0, 0, 0], angles, [box, stranger], 20.0), angles,
+                           [0, 0, 0])
+    names = [o.name for o in m.obstacle_set().obstacles]
+    assert names == ["", "detection_0"] and m.obstacle_set() is m.obstacle_set()
+    seen = np.array([0.5, 2.0]) * (1 - 0.3 / math.hypot(0.5, 2.0))  # the nearest hit
+    assert m.obstacle_set().signed_distance(seen)[0, 1] < -0.03
+
+
+def test_update_time_of_a_541_beam_scan(capsys):
+    """Steady state (an unmodelled pallet and a modelled wall in view, noise on the
+    ranges and the estimate): the update is fast. Measured, reported, loosely bounded
+    (the test machine is shared)."""
+    wall = Obstacle(polygon=[[-5, 4], [5, 4], [5, 4.2], [-5, 4.2]])
+    pallet = _rectangle(2.0, 1.0, 1.2, 0.8, 0.3)
+    post = Obstacle(cylinder=Cylinder([-2.0, 1.5], 0.15), modelled=False)
+    angles = LIDAR.angles()
+    truth = cast_rays([0, 0, math.pi / 2], angles, [wall, pallet, post], 20.0)
+    rng = np.random.default_rng(3)
+    m = _map([wall])
+    times = []
+    for k in range(300):
+        ranges = truth + rng.normal(0, 0.01, truth.shape)
+        pose = [0, 0, math.pi / 2] + rng.normal(0, [0.01, 0.01, 0.002])
+        start = time.perf_counter()
+        m = m.update(ranges, angles, pose, 0.01, 0.002)
+        times.append(time.perf_counter() - start)
+    times = np.array(times[100:]) * 1e3
+    with capsys.disabled():
+        print(f"\nObstacleMap.update, 541 beams: median {np.median(times):.2f} ms, "
+              f"p90 {np.percentile(times, 90):.2f} ms, max {times.max():.2f} ms; "
+              f"{len(m.detections)} detections, version {m.version}")
+    assert len(m.detections) == 2
+    assert np.median(times) < 10.0
