@@ -53,6 +53,7 @@ from pydrake.common.yaml import yaml_load_typed
 from drake_nav import MODELS_DIR
 from drake_nav.errors import InputError, ScenarioError
 from drake_nav.geometry import ObstacleSet
+from drake_nav.perception.lidar import LidarConfig
 
 ROBOTS_DIR = MODELS_DIR / "robots"
 #: The largest magnitude of any number in a scenario or robot-model file.
@@ -81,7 +82,8 @@ class RobotModel:
     overrides fields of :class:`~drake_nav.governor.GovernorParameters` for this robot
     (see :func:`~drake_nav.governor.parameters.governor_parameters`); ``stabilizer``
     overrides the polar law's gains k1, k2, k3
-    (:meth:`~drake_nav.systems.StabilizerGains.for_sensor`).
+    (:meth:`~drake_nav.systems.StabilizerGains.for_sensor`). ``lidar`` is the planar
+    laser the robot carries (:class:`~drake_nav.perception.LidarConfig`), if any.
     """
 
     name: str = ""
@@ -97,6 +99,7 @@ class RobotModel:
     velocity_lag: float = 0.1
     governor: dict[str, float] | None = None
     stabilizer: dict[str, float] | None = None
+    lidar: LidarConfig | None = None
 
     @property
     def input_limits(self) -> np.ndarray:
@@ -163,7 +166,11 @@ class SensorConfig:
 
 @dc.dataclass
 class Scenario:
-    """A site, a robot and a mission (SPEC §9)."""
+    """A site, a robot and a mission (SPEC §9).
+
+    ``lidar`` (optional, a :class:`~drake_nav.perception.LidarConfig` mapping) replaces
+    the robot model's laser as a whole (:attr:`robot_model`).
+    """
 
     name: str = ""
     robot: RobotChoice = dc.field(default_factory=RobotChoice)
@@ -174,16 +181,20 @@ class Scenario:
     sensor: SensorConfig | None = None
     goal_tolerance: float = 0.1
     time_limit: float = 120.0
+    lidar: LidarConfig | None = None
 
     @property
     def robot_model(self) -> RobotModel:
-        """The robot model file with the scenario's overrides applied."""
+        """The robot model file with the scenario's overrides applied (``robot``'s
+        keys, and ``lidar`` when given)."""
         base = load_robot_model(self.robot.model)
         overrides = {
             key: value
             for key in ("radius", "v_max", "omega_max")
             if (value := getattr(self.robot, key)) is not None
         }
+        if self.lidar is not None:
+            overrides["lidar"] = self.lidar
         return dc.replace(base, **overrides)
 
     @property
@@ -281,6 +292,8 @@ def _load_robot_file(path: Path) -> RobotModel:
         except InputError as error:
             raise ScenarioError(error.reason, source=source,
                                 field=f"governor.{error.field}") from None
+    if model.lidar is not None:
+        _check_lidar(model.lidar, source)
     if model.stabilizer is not None:
         from drake_nav.systems.polar_stabilizer import StabilizerGains
         try:
@@ -487,6 +500,8 @@ def validate_scenario(scenario: Scenario, source: str = "<scenario>") -> None:
         _check_point(goal, source, f"goals[{i}]")
         _check_placement(scenario, goal, source, f"goals[{i}]", robot.radius, lo, hi)
     _check_reachable(scenario, robot.radius, lo, hi, source)
+    if scenario.lidar is not None:
+        _check_lidar(scenario.lidar, source)
     if scenario.sensor is not None:
         sensor = scenario.sensor
         _check_positive(sensor.rate_hz, source, "sensor.rate_hz", at_most=MAX_RATE_HZ)
@@ -497,6 +512,13 @@ def validate_scenario(scenario: Scenario, source: str = "<scenario>") -> None:
             if getattr(sensor, key) < 0:
                 raise ScenarioError(f"must not be negative, got {getattr(sensor, key)}",
                                     source=source, field=f"sensor.{key}")
+
+
+def _check_lidar(config: LidarConfig, source: str) -> None:
+    try:
+        config.check()
+    except InputError as error:
+        raise ScenarioError(error.reason, source=source, field=f"lidar.{error.field}") from None
 
 
 def _check_obstacle(obstacle: Obstacle, source: str, field: str) -> None:

@@ -13,8 +13,6 @@ obstacle still hides what lies behind it). The workspace bounds are not walls: t
 constrain where the robot may go, they do not reflect.
 """
 
-from __future__ import annotations
-
 import dataclasses as dc
 import math
 

@@ -14,3 +14,11 @@ velocity_lag: 0.1          # time constant of the base's velocity response (s), 
 # velocity lag (2 tau^2 k1 2 v_lim = 2.9 cm, drake_nav/governor/safety_margin.py).
 governor:
   model_margin: 0.03       # (m)
+# The planar laser (drake_nav.perception.LidarConfig): a 270-degree scanner on the top
+# plate, 0.5-degree beams (541), 20 m, 20 Hz, 1 cm (1 sigma) range noise.
+lidar:
+  fov_deg: 270.0
+  resolution_deg: 0.5
+  range_max: 20.0          # (m)
+  rate_hz: 20.0
+  noise_m: 0.01            # (m, 1 sigma)

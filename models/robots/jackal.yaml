@@ -44,3 +44,14 @@ governor:
 stabilizer:
   k1: 3.0
   k3: 0.5
+# The front laser of the BARN challenge's Jackal (Xiao et al., "Autonomous Ground
+# Navigation in Highly Constrained Spaces: Lessons Learned From the BARN Challenge at
+# ICRA 2022"): a SICK TiM571 (data sheet: 270 degrees, 0.33-degree resolution, 0.05-25 m,
+# 15 Hz, statistical error 20 mm at 1 sigma). 270 / 0.3333 gives 811 beams.
+lidar:
+  fov_deg: 270.0
+  resolution_deg: 0.3333
+  range_max: 25.0          # (m)
+  range_min: 0.05          # (m)
+  rate_hz: 15.0
+  noise_m: 0.02            # (m, 1 sigma)
