@@ -15,3 +15,5 @@ ROBOT = (0.98, 0.78, 0.05)  # the Husky's body (yellow)
 ROBOT_HEADING = (0.05, 0.05, 0.05)  # the arrow on the body that shows its heading
 BOUNDS = (0.0, 0.0, 0.0)  # the workspace bounds
 INFLATED_ALPHA = 0.25  # opacity of an obstacle's inflated outline (its colour, faded)
+SCAN = (0.00, 0.70, 0.85)  # the LiDAR's returns (cyan)
+DETECTION = (0.90, 0.15, 0.55)  # obstacles the mapper detected (magenta)
