@@ -218,3 +218,12 @@ def test_update_time_of_a_541_beam_scan(capsys):
               f"{len(m.detections)} detections, version {m.version}")
     assert len(m.detections) == 2
     assert np.median(times) < 10.0
+
+
+def test_the_perception_package_does_not_import_drake():
+    import subprocess
+    import sys
+
+    code = ("import sys, drake_nav.perception, drake_nav.perception.mapping; "
+            "assert 'pydrake' not in sys.modules")
+    subprocess.run([sys.executable, "-c", code], check=True)
