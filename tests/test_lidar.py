@@ -137,3 +137,28 @@ def test_scan_points_are_in_the_world_frame():
                                 [2.0, math.inf, 1.0])
     np.testing.assert_array_equal(index, [0, 2])
     np.testing.assert_allclose(points, [[1.0, 4.0], [1 + math.sin(0.5), 2 + math.cos(0.5)]])
+
+
+def test_many_cylinders_meet_only_the_beams_they_subtend(monkeypatch):
+    """BARN-like: 250 cylinders, 811 beams (the sparse pairs) equal the dense (B, N)
+    arrays, and shapely on a sample of beams; a sensor that looks backwards wraps."""
+    import drake_nav.perception.lidar as lidar
+
+    rng = np.random.default_rng(7)
+    centers = rng.uniform(-10, 10, (250, 2))
+    obstacles = [Obstacle(cylinder=Cylinder(list(c), float(r)), modelled=False)
+                 for c, r in zip(centers, rng.uniform(0.05, 0.4, 250))
+                 if np.linalg.norm(c - [0.5, -0.3]) > 0.5]
+    angles = LidarConfig(resolution_deg=0.3333, range_max=25.0).angles()
+    assert len(angles) * len(obstacles) > lidar.DENSE_PAIRS
+    for heading in (0.3, math.pi - 0.1, -3.0):
+        pose = [0.5, -0.3, heading]
+        sparse = cast_rays(pose, angles, obstacles, 25.0)
+        monkeypatch.setattr(lidar, "DENSE_PAIRS", math.inf)
+        dense = cast_rays(pose, angles, obstacles, 25.0)
+        monkeypatch.undo()
+        np.testing.assert_array_equal(sparse, dense)
+        assert np.isfinite(sparse).mean() > 0.5
+        sample = slice(None, None, 37)
+        np.testing.assert_allclose(sparse[sample], _reference(pose, angles[sample], obstacles,
+                                                              25.0), atol=1e-7)

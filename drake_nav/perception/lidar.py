@@ -110,6 +110,8 @@ def cast_rays(pose, angles_body, obstacles, range_max: float,
     Obstacles whose bounding box lies farther than ``range_max`` are dropped first;
     then every ray meets every cylinder (a quadratic) and every polygon edge (a 2×2
     solve) at once, as (B, N) and (B, E) arrays: no Python loop over rays or edges.
+    With many cylinders (more than :data:`DENSE_PAIRS` pairs), each meets only the
+    beams within its angular extent, as flat arrays of (beam, cylinder) pairs.
     """
     p = np.asarray(pose, float).reshape(3)
     alpha = p[2] + np.asarray(angles_body, float).reshape(-1)
@@ -123,16 +125,7 @@ def cast_rays(pose, angles_body, obstacles, range_max: float,
     dx, dy = np.cos(alpha), np.sin(alpha)
     first = np.full(alpha.shape, np.inf)
     if s.radii.size:
-        # |p + t d - c|² = r²: t² + 2 b t + q = 0 with b = d·(p - c), q = |p - c|² - r².
-        ox, oy = p[0] - s.centers[:, 0], p[1] - s.centers[:, 1]
-        q = ox * ox + oy * oy - s.radii ** 2
-        b = dx[:, None] * ox + dy[:, None] * oy
-        disc = b * b - q
-        root = np.sqrt(np.maximum(disc, 0.0))
-        near_root = -b - root
-        t = np.where(q <= 0.0, 0.0, np.where((disc >= 0.0) & (near_root >= 0.0),
-                                               near_root, np.inf))
-        first = np.minimum(first, t.min(axis=1))
+        first = np.minimum(first, _cylinder_ranges(p, alpha, dx, dy, s.centers, s.radii))
     if s._a.size:
         # Edges a + u e, u in [0, 1]; ray p + t d: t = (w × e)/(d × e), u = (w × d)/(d × e).
         valid = s._valid.ravel()
@@ -152,6 +145,52 @@ def cast_rays(pose, angles_body, obstacles, range_max: float,
             first[:] = 0.0
     ok = (first >= range_min) & (first <= range_max)
     out[ok] = first[ok]
+    return out
+
+
+#: Above this many (beam, cylinder) pairs, each cylinder meets only the beams within
+#: its angular extent (BARN: 811 beams × 250 cylinders).
+DENSE_PAIRS = 20_000
+
+
+def _cylinder_ranges(p, alpha, dx, dy, centers, radii) -> np.ndarray:
+    """(B,) the first contact of each ray with the cylinders, +inf for none:
+    |p + t d - c|² = r², t² + 2 b t + q = 0 with b = d·(p - c), q = |p - c|² - r²."""
+    ox, oy = p[0] - centers[:, 0], p[1] - centers[:, 1]
+    q = ox * ox + oy * oy - radii ** 2
+    if np.any(q <= 0.0):
+        return np.zeros(len(alpha))  # the origin is inside (or on) a cylinder
+    if len(alpha) * len(radii) <= DENSE_PAIRS:
+        beam, cyl = slice(None), slice(None)
+        b = dx[:, None] * ox + dy[:, None] * oy
+        q = q[None, :]
+    else:
+        # The beams within each cylinder's angular extent (widened by 1e-9 rad: the
+        # quadratic decides), found on the sorted beam angles, over three turns.
+        wrapped = np.mod(alpha + math.pi, 2 * math.pi) - math.pi
+        order = np.argsort(wrapped)
+        sorted_angles = wrapped[order]
+        bearing = np.arctan2(-oy, -ox)
+        half = np.arcsin(np.minimum(radii / np.sqrt(q + radii ** 2), 1.0)) + 1e-9
+        starts, counts = [], []
+        for turn in (-2 * math.pi, 0.0, 2 * math.pi):
+            lo = np.searchsorted(sorted_angles, bearing - half + turn, "left")
+            hi = np.searchsorted(sorted_angles, bearing + half + turn, "right")
+            starts.append(lo)
+            counts.append(np.maximum(hi - lo, 0))
+        starts, counts = np.concatenate(starts), np.concatenate(counts)
+        cyl = np.tile(np.arange(len(radii)), 3).repeat(counts)
+        offsets = np.arange(counts.sum()) - np.repeat(np.cumsum(counts) - counts, counts)
+        beam = order[np.repeat(starts, counts) + offsets]
+        b = dx[beam] * ox[cyl] + dy[beam] * oy[cyl]
+        q = q[cyl]
+    disc = b * b - q
+    near_root = -b - np.sqrt(np.maximum(disc, 0.0))
+    t = np.where((disc >= 0.0) & (near_root >= 0.0), near_root, np.inf)
+    if isinstance(beam, slice):
+        return t.min(axis=1)
+    out = np.full(len(alpha), np.inf)
+    np.minimum.at(out, beam, t)
     return out
 
 
