@@ -240,8 +240,12 @@ class ObstacleMap:
         all_link = np.concatenate([*(d.link for d in near), link])
         owner = np.concatenate([*(np.full(len(d.points), k) for k, d in enumerate(near)),
                                 np.full(len(points), -1)])
-        tree = cKDTree(all_points)
-        pairs = tree.query_pairs(float(all_link.max()), output_type="ndarray").reshape(-1, 2)
+        # Pairs with a new point (the old points of a detection are chained below).
+        fresh = np.flatnonzero(owner < 0)
+        around = cKDTree(all_points).query_ball_point(points, float(all_link.max()))
+        counts = np.fromiter(map(len, around), int, len(around))
+        pairs = np.c_[np.repeat(fresh, counts),
+                      np.fromiter((j for row in around for j in row), int, counts.sum())]
         length = np.linalg.norm(all_points[pairs[:, 0]] - all_points[pairs[:, 1]], axis=1)
         pairs = pairs[length <= np.maximum(all_link[pairs[:, 0]], all_link[pairs[:, 1]])]
         # Each existing detection stays in one piece: chain its points.
@@ -251,7 +255,6 @@ class ObstacleMap:
         n = len(all_points)
         graph = coo_matrix((np.ones(len(edges)), (edges[:, 0], edges[:, 1])), shape=(n, n))
         _, label = connected_components(graph, directed=False)
-        fresh = np.flatnonzero(owner < 0)
         changed_labels = np.unique(label[fresh])
         untouched = [d for k, d in enumerate(near)
                      if not np.isin(label[owner == k][:1], changed_labels).any()]
@@ -296,9 +299,10 @@ class ObstacleMap:
         points, link, weight, keys = points[pick], link[pick], weight[pick], keys[pick]
         margin = float(weight.max()) + s.voxel * math.sqrt(2)
         grow = margin / math.cos(math.pi / (4 * s.quad_segs))  # circumscribes the disk
-        pieces = tuple(
-            shapely.MultiPoint(points[i]).convex_hull.buffer(grow, quad_segs=s.quad_segs)
-            for i in _split(points, link, s, np.asarray(pose[:2], float), s.max_depth))
+        tree = cKDTree(points)
+        parts = _split(points, link, s, np.asarray(pose[:2], float), s.max_depth, tree)
+        hulls = shapely.convex_hull(np.array([shapely.multipoints(points[i]) for i in parts]))
+        pieces = tuple(shapely.buffer(hulls, grow, quad_segs=s.quad_segs))
         box = np.array(shapely.total_bounds(np.array(pieces)))
         return Detection(int(ident), points, link, weight, keys, margin, pieces, box)
 
@@ -323,14 +327,19 @@ def _overlap(a: Detection, b: Detection) -> bool:
                                           np.array(b.pieces)[None, :])))
 
 
-def _split(points, link, s: MapperSettings, robot, depth) -> list[np.ndarray]:
-    """Index arrays of the convex pieces of ``points`` (see the module docstring)."""
+def _split(points, link, s: MapperSettings, robot, depth, tree) -> list[np.ndarray]:
+    """Index arrays of the convex pieces of ``points`` (see the module docstring);
+    ``tree`` is the k-d tree of all of the detection's points."""
     index = np.arange(len(points))
-    if len(points) <= 2 or depth <= 0 or _hull_fits(points, s, robot):
+    if len(points) <= 2 or depth <= 0:
         return [index]
     centred = points - points.mean(axis=0)
     _, vectors = np.linalg.eigh(centred.T @ centred)
-    along = centred @ vectors[:, -1]  # the principal axis
+    local = centred @ vectors  # principal axes: column 1 the major one
+    if _hull_fits(local, (robot - points.mean(axis=0)) @ vectors, s, tree, vectors,
+                  points.mean(axis=0)):
+        return [index]
+    along = local[:, 1]
     cut = float(np.median(along))
     band = float(link.max()) / 2.0
     left, right = index[along <= cut + band], index[along >= cut - band]
@@ -339,30 +348,27 @@ def _split(points, link, s: MapperSettings, robot, depth) -> list[np.ndarray]:
         if not len(left) or not len(right):
             return [index]
     return [part[i] for part in (left, right)
-            for i in _split(points[part], link[part], s, robot, depth - 1)]
+            for i in _split(points[part], link[part], s, robot, depth - 1, tree)]
 
 
-def _hull_fits(points, s: MapperSettings, robot) -> bool:
-    """Whether every point of the hull of ``points`` is within the split tolerance of
-    one of them (on a grid of half the tolerance) and the hull keeps off the robot's
-    disk at ``robot`` [x, y]."""
-    hull = shapely.MultiPoint(points).convex_hull
-    if s.robot_radius > 0 and hull.distance(shapely.Point(robot)) < s.robot_radius:
+def _hull_fits(local, robot, s: MapperSettings, tree, vectors, mean) -> bool:
+    """Whether every point of the hull of the points ``local`` (in their principal
+    frame) is within the split tolerance of a return of the detection (``tree``; on a
+    grid of half the tolerance) and the hull keeps off the robot's disk (centre
+    ``robot`` in the same frame)."""
+    hull = shapely.convex_hull(shapely.multipoints(local))
+    if s.robot_radius > 0 and shapely.distance(hull, shapely.points(robot)) < s.robot_radius:
         return False
     if not isinstance(hull, shapely.Polygon):
         return True  # collinear: within half the largest link of a point
-    centred = points - points.mean(axis=0)
-    _, vectors = np.linalg.eigh(centred.T @ centred)
-    local = centred @ vectors
     h = s.split_tolerance / 2.0
     lo, hi = local.min(axis=0), local.max(axis=0)
     gx, gy = np.meshgrid(np.arange(lo[0] + h / 2, hi[0], h), np.arange(lo[1] + h / 2, hi[1], h))
     grid = np.c_[gx.ravel(), gy.ravel()]
     if not len(grid):
         return True
-    local_hull = shapely.MultiPoint(local).convex_hull
-    grid = grid[shapely.contains_xy(local_hull, grid[:, 0], grid[:, 1])]
+    grid = grid[shapely.contains_xy(hull, grid[:, 0], grid[:, 1])]
     if not len(grid):
         return True
-    gap, _ = cKDTree(local).query(grid, distance_upper_bound=s.split_tolerance)
+    gap, _ = tree.query(grid @ vectors.T + mean, distance_upper_bound=s.split_tolerance)
     return bool(np.all(np.isfinite(gap)))
