@@ -204,20 +204,26 @@ def test_update_time_of_a_541_beam_scan(capsys):
     truth = cast_rays([0, 0, math.pi / 2], angles, [wall, pallet, post], 20.0)
     rng = np.random.default_rng(3)
     m = _map([wall])
-    times = []
+    wall_times, cpu_times, changed = [], [], []
     for k in range(300):
         ranges = truth + rng.normal(0, 0.01, truth.shape)
         pose = [0, 0, math.pi / 2] + rng.normal(0, [0.01, 0.01, 0.002])
-        start = time.perf_counter()
-        m = m.update(ranges, angles, pose, 0.01, 0.002)
-        times.append(time.perf_counter() - start)
-    times = np.array(times[100:]) * 1e3
+        start, cpu = time.perf_counter(), time.thread_time()
+        new = m.update(ranges, angles, pose, 0.01, 0.002)
+        wall_times.append(time.perf_counter() - start)
+        cpu_times.append(time.thread_time() - cpu)
+        changed.append(new is not m)
+        m = new
+    wall, cpu, changed = (np.array(x[100:]) for x in (wall_times, cpu_times, changed))
     with capsys.disabled():
-        print(f"\nObstacleMap.update, 541 beams: median {np.median(times):.2f} ms, "
-              f"p90 {np.percentile(times, 90):.2f} ms, max {times.max():.2f} ms; "
-              f"{len(m.detections)} detections, version {m.version}")
+        print(f"\nObstacleMap.update, 541 beams, scans 100-299: wall median "
+              f"{np.median(wall) * 1e3:.2f} ms, p90 {np.percentile(wall, 90) * 1e3:.2f} ms; "
+              f"CPU median {np.median(cpu) * 1e3:.2f} ms, of a scan that changes the map "
+              f"{np.median(cpu[changed]) * 1e3 if changed.any() else 0:.2f} ms "
+              f"({changed.mean():.0%} of scans); {len(m.detections)} detections, "
+              f"version {m.version}")
     assert len(m.detections) == 2
-    assert np.median(times) < 10.0
+    assert np.median(wall) < 10.0e-3
 
 
 def test_the_perception_package_does_not_import_drake():

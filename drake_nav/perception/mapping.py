@@ -331,7 +331,7 @@ def _split(points, link, s: MapperSettings, robot, depth, tree) -> list[np.ndarr
     """Index arrays of the convex pieces of ``points`` (see the module docstring);
     ``tree`` is the k-d tree of all of the detection's points."""
     index = np.arange(len(points))
-    if len(points) <= 2 or depth <= 0:
+    if len(points) <= 1 or depth <= 0:
         return [index]
     centred = points - points.mean(axis=0)
     _, vectors = np.linalg.eigh(centred.T @ centred)
