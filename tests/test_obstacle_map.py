@@ -233,3 +233,29 @@ def test_the_perception_package_does_not_import_drake():
     code = ("import sys, drake_nav.perception, drake_nav.perception.mapping; "
             "assert 'pydrake' not in sys.modules")
     subprocess.run([sys.executable, "-c", code], check=True)
+
+
+def test_a_drive_past_the_construction_site_bucket():
+    """Noisy scans from a noisy estimate along a 4.5 m drive: every modelled return is
+    explained (no detection away from the unmodelled bucket), and the bucket's side
+    that was seen is in the detections."""
+    from drake_nav.scenario import load_scenario
+
+    site = load_scenario("construction_site")
+    bucket = next(o for o in site.obstacles if not o.modelled)
+    angles = LIDAR.angles()
+    rng = np.random.default_rng(11)
+    m = ObstacleMap(site.modelled_obstacles, MapperSettings.for_lidar(LIDAR, RADIUS))
+    hits = []
+    for y in np.linspace(-2.0, 2.5, 60):
+        pose = np.array([-3.2 + 0.05 * y, y, math.pi / 2])
+        truth = cast_rays(pose, angles, site.obstacles, LIDAR.range_max)
+        points, _ = scan_points(pose, angles, truth)
+        hits.append(points[np.abs(_distance(bucket, points)) < 1e-6])
+        estimate = pose + rng.normal(0, [0.01, 0.01, 0.002])
+        m = m.update(truth + rng.normal(0, LIDAR.noise_m, truth.shape), angles, estimate,
+                     0.01, 0.002)
+    union = _union(m)
+    assert len(m.detections) == 1
+    assert union.difference(bucket.shape().buffer(0.3)).is_empty
+    assert np.all(_inside(union, np.concatenate(hits)))
