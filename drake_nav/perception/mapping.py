@@ -363,11 +363,12 @@ def _hull_fits(local, robot, s: MapperSettings, tree, vectors, mean) -> bool:
         return True  # collinear: within half the largest link of a point
     h = s.split_tolerance / 2.0
     lo, hi = local.min(axis=0), local.max(axis=0)
-    gx, gy = np.meshgrid(np.arange(lo[0] + h / 2, hi[0], h), np.arange(lo[1] + h / 2, hi[1], h))
+    # Cell centres; a hull thinner than a cell is sampled along its middle line.
+    axes = [np.arange(lo[i] + h / 2, hi[i], h) if hi[i] - lo[i] >= h
+            else np.array([(lo[i] + hi[i]) / 2]) for i in (0, 1)]
+    gx, gy = np.meshgrid(*axes)
     grid = np.c_[gx.ravel(), gy.ravel()]
-    if not len(grid):
-        return True
-    grid = grid[shapely.contains_xy(hull, grid[:, 0], grid[:, 1])]
+    grid = grid[shapely.intersects_xy(hull, grid[:, 0], grid[:, 1])]
     if not len(grid):
         return True
     gap, _ = tree.query(grid @ vectors.T + mean, distance_upper_bound=s.split_tolerance)
