@@ -7,7 +7,7 @@ import time
 import numpy as np
 import pytest
 import shapely
-from hypothesis import given, settings
+from hypothesis import assume, given, settings
 from hypothesis import strategies as st
 
 from drake_nav.perception import LidarConfig, MapperSettings, ObstacleMap, cast_rays, scan_points
@@ -259,3 +259,38 @@ def test_a_drive_past_the_construction_site_bucket():
     assert len(m.detections) == 1
     assert union.difference(bucket.shape().buffer(0.3)).is_empty
     assert np.all(_inside(union, np.concatenate(hits)))
+
+
+@settings(max_examples=25, deadline=None)
+@given(st.lists(shapes, min_size=1, max_size=4),
+       st.lists(st.tuples(st.floats(-9, 9), st.floats(-9, 9), st.floats(-math.pi, math.pi)),
+                min_size=2, max_size=5), st.booleans())
+def test_what_every_scan_saw_stays_in_the_map(obstacles, poses, noisy):
+    """Scans from several poses (merges, re-splits, growth), also with every error at
+    3 σ: every hit and the boundary between consecutive linked hits of every scan is
+    still in the final map, and no detection covers a place the robot scanned from
+    (farther from the obstacles than the margins, with noise)."""
+    from drake_nav.geometry import ObstacleSet
+
+    world = ObstacleSet(obstacles)
+    poses = [np.array(p) for p in poses if world.clearance(p[:2])[0] > RADIUS]
+    angles = LIDAR.angles()
+    sp, sh = (0.05, 0.005) if noisy else (0.0, 0.0)
+    rng = np.random.default_rng(len(poses))
+    m = _map()
+    seen = []
+    for pose in poses:
+        ranges = cast_rays(pose, angles, world, LIDAR.range_max)
+        way = rng.uniform(0, 2 * math.pi)
+        estimate = pose + [3 * sp * math.cos(way), 3 * sp * math.sin(way),
+                           rng.choice([-3, 3]) * sh]
+        ranges = ranges + rng.choice([-3.0, 3.0], len(ranges)) * LIDAR.noise_m * noisy
+        m = m.update(ranges, angles, estimate, sp, sh)
+        for obstacle in obstacles:
+            seen.extend(_seen_boundary(pose, obstacle, obstacles))
+    assume(sum(map(len, seen)) > 0)
+    union = _union(m)
+    assert np.all(_inside(union, np.concatenate(seen)))
+    # With 5 cm and 5 mrad of σ, a detection reaches ~0.6 m beyond the surface it saw.
+    free = [p for p in poses if world.clearance(p[:2])[0] > RADIUS + (0.6 if noisy else 0.0)]
+    assert not any(union.contains(shapely.Point(p[:2])) for p in free)
