@@ -294,3 +294,22 @@ def test_what_every_scan_saw_stays_in_the_map(obstacles, poses, noisy):
     # With 5 cm and 5 mrad of σ, a detection reaches ~0.6 m beyond the surface it saw.
     free = [p for p in poses if world.clearance(p[:2])[0] > RADIUS + (0.6 if noisy else 0.0)]
     assert not any(union.contains(shapely.Point(p[:2])) for p in free)
+
+
+def test_detections_whose_polygons_overlap_merge():
+    """Two posts 10 cm apart: with a short link distance their returns are not linked,
+    but their grown polygons overlap, so they become one detection."""
+    a = Obstacle(cylinder=Cylinder([-0.25, 3.0], 0.15), modelled=False)
+    b = Obstacle(cylinder=Cylinder([0.15, 3.0], 0.15), modelled=False)
+    angles = LIDAR.angles()
+    pose = [0.0, 0.0, math.pi / 2]
+    ranges = cast_rays(pose, angles, [a, b], 20.0)
+    short = _map(link_factor=0.5, link_floor=0.0)
+    one_at_a_time = short.update(np.where(angles > 0, ranges, np.inf), angles, pose)
+    assert len(one_at_a_time.detections) == 1
+    both = one_at_a_time.update(ranges, angles, pose)
+    assert len(both.detections) == 1 and both.detections[0].id == 0
+    assert np.all(_inside(_union(both), _seen_boundary(pose, a, [a, b])[0]))
+    assert np.all(_inside(_union(both), _seen_boundary(pose, b, [a, b])[0]))
+    # With the default link distance they are linked directly: the same one detection.
+    assert len(_map().update(ranges, angles, pose).detections) == 1
