@@ -55,7 +55,8 @@ convex = st.builds(
         shapely.MultiPoint(pts).convex_hull.exterior.coords)[:-1].tolist()),
     st.lists(st.tuples(coord, coord), min_size=3, max_size=8).filter(
         lambda pts: shapely.MultiPoint(pts).convex_hull.area > 0.05))
-stars = st.builds(lambda x, y, radii, phase: Obstacle(polygon=_star([x, y], np.array(radii), phase)),
+stars = st.builds(lambda x, y, radii, phase: Obstacle(
+    polygon=_star([x, y], np.array(radii), phase)),
                   coord, coord, st.lists(st.floats(0.2, 2.0), min_size=3, max_size=9),
                   st.floats(0, 6.3))
 scenes = st.lists(st.one_of(cylinders, convex, stars), min_size=1, max_size=6)
@@ -72,8 +73,9 @@ def test_ranges_match_shapely_on_random_scenes(obstacles, pose, range_max):
     np.testing.assert_array_equal(np.isinf(ranges), np.isinf(expected))
     hit = np.isfinite(expected)
     np.testing.assert_allclose(ranges[hit], expected[hit], atol=1e-7)
-    # The same from an ObstacleSet, and beam by beam.
-    np.testing.assert_array_equal(cast_rays(pose, angles, ObstacleSet(obstacles), range_max), ranges)
+    # The same from an ObstacleSet.
+    np.testing.assert_array_equal(
+        cast_rays(pose, angles, ObstacleSet(obstacles), range_max), ranges)
 
 
 @settings(max_examples=30, deadline=None)
@@ -109,7 +111,8 @@ def test_tangent_rays_and_rays_through_vertices():
 def test_far_obstacles_range_min_and_bounds_are_not_walls():
     far = [Obstacle(cylinder=Cylinder([30.0, 0.0], 1.0))]
     assert np.all(np.isinf(cast_rays([0, 0, 0], np.linspace(-1, 1, 9), far, 20.0)))
-    near = [Obstacle(cylinder=Cylinder([0.5, 0.0], 0.45)), Obstacle(cylinder=Cylinder([3.0, 0], 0.5))]
+    near = [Obstacle(cylinder=Cylinder([0.5, 0.0], 0.45)),
+            Obstacle(cylinder=Cylinder([3.0, 0], 0.5))]
     # The near cylinder is too close to measure and hides the far one.
     assert cast_rays([0, 0, 0], [0.0], near, 20.0, range_min=0.1)[0] == math.inf
     assert cast_rays([0, 0, 0], [0.0], near, 20.0)[0] == pytest.approx(0.05)
