@@ -281,9 +281,7 @@ def MakeNavigationDiagram(
     true_pose = station.GetOutputPort("pose")  # for the loggers only
     ekf = AddPoseEstimator(builder, scenario, station, CONTROL_PERIOD)
     pose = ekf.GetOutputPort("estimated_pose")  # what the stack reads
-    perceived = AddPerception(builder, scenario, perception, true_pose, pose,
-                              ekf.GetOutputPort("position_std"), seed=seed,
-                              period=CONTROL_PERIOD)
+    perceived = AddPerception(builder, scenario, perception, true_pose, ekf, seed=seed)
 
     # The robot is where the controller believes it is within this radius, so it
     # advances once within half the scoring tolerance of the goal.

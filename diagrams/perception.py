@@ -51,12 +51,12 @@ def lidar_config(scenario: Scenario):
     return config
 
 
-def AddPerception(builder, scenario: Scenario, perception: str, true_pose, estimate,
-                  position_std, *, seed: int, period: float) -> PerceptionPorts:
+def AddPerception(builder, scenario: Scenario, perception: str, true_pose, ekf, *,
+                  seed: int) -> PerceptionPorts:
     """Adds ``lidar`` (systems ``lidar`` and ``obstacle_mapper``) or ``oracle``
     (``obstacles``, a constant) perception; ``true_pose`` is the station's pose (what
-    the laser scans from), ``estimate`` and ``position_std`` the ekf's (where the
-    mapper believes the scan was taken)."""
+    the laser scans from); the ``ekf``'s estimate and its standard deviations tell the
+    mapper where the scan was taken, and how sure that is."""
     check_perception(perception, "perception")
     if perception == "oracle":
         source = builder.AddNamedSystem("obstacles", ConstantValueSource(
@@ -70,7 +70,8 @@ def AddPerception(builder, scenario: Scenario, perception: str, true_pose, estim
     mapper = builder.AddNamedSystem("obstacle_mapper", ObstacleMapper(
         config, scenario.modelled_obstacles, scenario.robot_model.radius))
     builder.Connect(lidar.GetOutputPort("scan"), mapper.GetInputPort("scan"))
-    builder.Connect(estimate, mapper.GetInputPort("pose"))
-    builder.Connect(position_std, mapper.GetInputPort("position_std"))
+    for name, port in (("pose", "estimated_pose"), ("position_std", "position_std"),
+                       ("heading_std", "heading_std")):
+        builder.Connect(ekf.GetOutputPort(port), mapper.GetInputPort(name))
     return PerceptionPorts(mapper.GetOutputPort("obstacles"),
                            mapper.GetOutputPort("detections"))

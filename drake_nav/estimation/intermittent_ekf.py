@@ -87,6 +87,11 @@ class IntermittentEkf(LeafSystem):
             "position_std", 1,
             lambda context, output: output.SetAtIndex(0, position_std(self._get(context, self._P))),
             prerequisites_of_calc={self.discrete_state_ticket(self._P)})
+        self.DeclareVectorOutputPort(
+            "heading_std", 1,
+            lambda context, output: output.SetAtIndex(
+                0, math.sqrt(max(self._get(context, self._P)[8], 0.0))),
+            prerequisites_of_calc={self.discrete_state_ticket(self._P)})
         self.DeclareStateOutputPort("measurement_counts", self._counts)
 
     def measurement_counts(self, context) -> dict[str, int]:
