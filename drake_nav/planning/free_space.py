@@ -29,6 +29,7 @@ minus ``origin``, m). Decisions:
 from __future__ import annotations
 
 import dataclasses as dc
+import functools
 import math
 
 import numpy as np
@@ -55,7 +56,8 @@ PLUG_HALF_WIDTH = 3.0  # in units of τ
 @dc.dataclass(eq=False)
 class FreeSpace:
     """F in the local frame. ``region``: shapely (Multi)Polygon (prepared);
-    ``tolerant``: F ⊕ τ (prepared, for admitting query points only); ``inflated``/``labels``: each original obstacle inflated, and its name;
+    ``tolerant``: F ⊕ τ (prepared, for admitting query points only, built on first
+    use); ``inflated``/``labels``: each original obstacle inflated, and its name;
     ``vertices`` (V, 2) ring vertices with ``prev``/``next`` indices and ``component``
     (the index of the connected part of F); edge i runs vertices[i] → vertices[next[i]]."""
 
@@ -75,26 +77,32 @@ class FreeSpace:
     def __post_init__(self):
         self._origin = (float(self.origin[0]), float(self.origin[1]))
         self.region = shapely.orient_polygons(shapely.remove_repeated_points(self.region))
-        self.parts = list(getattr(self.region, "geoms", [self.region]))
-        self.parts = [p for p in self.parts if not p.is_empty]
+        self.parts = [p for p in shapely.get_parts(self.region) if not p.is_empty]
         shapely.prepare(self.region)
-        self.tolerant = shapely.buffer(self.region, self.tau, join_style="mitre")
-        shapely.prepare(self.tolerant)
-        self._inflated_tree = shapely.STRtree(self.inflated)
-        rings, components = [], []
-        for k, part in enumerate(self.parts):
-            for ring in [part.exterior, *part.interiors]:
-                rings.append(np.asarray(ring.coords)[:-1])
-                components.append(k)
-        sizes = np.array([len(r) for r in rings], int)
+        # Rings in order (each part's exterior, then its holes), without the closing
+        # vertex; one vectorised call instead of one per ring.
+        rings, part_of = shapely.get_rings(np.array(self.parts, dtype=object),
+                                           return_index=True)
+        coords, ring_of = shapely.get_coordinates(rings, return_index=True)
+        last = np.r_[ring_of[1:] != ring_of[:-1], True]
+        self.vertices, ring_of = coords[~last], ring_of[~last]
+        sizes = np.bincount(ring_of, minlength=len(rings)).astype(int)
         starts = np.concatenate([[0], np.cumsum(sizes)[:-1]]).astype(int)
-        self.vertices = np.concatenate(rings) if rings else np.zeros((0, 2))
-        index = np.arange(len(self.vertices))
-        ring_of = np.repeat(np.arange(len(rings)), sizes)
-        local = index - starts[ring_of]
+        local = np.arange(len(self.vertices)) - starts[ring_of]
         self.next = starts[ring_of] + (local + 1) % sizes[ring_of]
         self.prev = starts[ring_of] + (local - 1) % sizes[ring_of]
-        self.component = np.repeat(np.array(components, int), sizes)
+        self.component = np.asarray(part_of, int)[ring_of]
+
+    @functools.cached_property
+    def tolerant(self) -> shapely.Geometry:
+        """F ⊕ τ (prepared): only for admitting query points (built on first use)."""
+        tolerant = shapely.buffer(self.region, self.tau, join_style="mitre")
+        shapely.prepare(tolerant)
+        return tolerant
+
+    @functools.cached_property
+    def _inflated_tree(self) -> shapely.STRtree:
+        return shapely.STRtree(self.inflated)
 
     # -- construction -------------------------------------------------------------
 
