@@ -2,9 +2,13 @@
 
 :class:`VeshpPlanner` is the exact shortest-path planner (paper §3);
 :class:`StraightLinePlanner` is the "planner" of the methods without one;
-:class:`FallbackPlanner` tries several clearances, widest first.
+:class:`FallbackPlanner` tries several clearances, widest first;
+``planner.with_obstacles(obstacles)`` (:class:`DynamicVeshpPlanner`) adds obstacles
+detected at run time without rebuilding the static graph, and :func:`path_blocked`
+tells when a path needs a replan (SPEC §12).
 """
 
+from drake_nav.planning.dynamic import DynamicVeshpPlanner, path_blocked
 from drake_nav.planning.errors import (
     InsideObstacleError,
     InvalidGeometryError,
@@ -18,6 +22,7 @@ from drake_nav.planning.path import Path, PlanningError, StraightLinePlanner
 from drake_nav.planning.veshp import VeshpPlanner
 
 __all__ = [
+    "DynamicVeshpPlanner",
     "FallbackPlanner",
     "FreeStartPlanner",
     "InsideObstacleError",
@@ -30,4 +35,5 @@ __all__ = [
     "PlanningError",
     "StraightLinePlanner",
     "VeshpPlanner",
+    "path_blocked",
 ]

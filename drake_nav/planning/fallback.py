@@ -41,6 +41,14 @@ class FallbackPlanner:
             self._planners[clearance] = self._make(clearance)
         return self._planners[clearance]
 
+    def with_obstacles(self, obstacles) -> "FallbackPlanner":
+        """The same clearances on the map plus ``obstacles`` (world frame): each
+        clearance's planner ``with_obstacles`` (built on first use, as here; the
+        static parts are shared with this planner's)."""
+        obstacles = list(obstacles)
+        return FallbackPlanner(lambda c: self.planner(c).with_obstacles(obstacles),
+                               self.clearances)
+
     def plan(self, start_xy, goal_xy) -> Path:
         for k, clearance in enumerate(self.clearances):
             try:
@@ -65,6 +73,15 @@ class FreeStartPlanner:
     def __init__(self, strict, snapped):
         self.strict, self.snapped = strict, snapped
 
+    def with_obstacles(self, obstacles) -> "FreeStartPlanner":
+        """Both planners on the map plus ``obstacles``; when ``snapped`` is ``strict``
+        with a snap (one static part), the layer is built once and shared."""
+        obstacles = list(obstacles)
+        strict = self.strict.with_obstacles(obstacles)
+        if _one_map(self.strict, self.snapped):
+            return FreeStartPlanner(strict, strict.with_snap(self.snapped.snap))
+        return FreeStartPlanner(strict, self.snapped.with_obstacles(obstacles))
+
     def plan(self, start_xy, goal_xy) -> Path:
         try:
             return self.strict.plan(start_xy, goal_xy)
@@ -72,6 +89,13 @@ class FreeStartPlanner:
             if error.field == "start":
                 raise
         return self.snapped.plan(start_xy, goal_xy)
+
+
+def _one_map(a, b) -> bool:
+    """Whether planners a and b differ only in their snap (one static part or layer)."""
+    key_a = getattr(a, "layer", None) or getattr(a, "graph", None)
+    key_b = getattr(b, "layer", None) or getattr(b, "graph", None)
+    return key_a is not None and key_a is key_b and hasattr(a, "with_snap")
 
 
 def _narrower_may_help(error: PlanningError) -> bool:

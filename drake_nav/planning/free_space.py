@@ -79,19 +79,7 @@ class FreeSpace:
         self.region = shapely.orient_polygons(shapely.remove_repeated_points(self.region))
         self.parts = [p for p in shapely.get_parts(self.region) if not p.is_empty]
         shapely.prepare(self.region)
-        # Rings in order (each part's exterior, then its holes), without the closing
-        # vertex; one vectorised call instead of one per ring.
-        rings, part_of = shapely.get_rings(np.array(self.parts, dtype=object),
-                                           return_index=True)
-        coords, ring_of = shapely.get_coordinates(rings, return_index=True)
-        last = np.r_[ring_of[1:] != ring_of[:-1], True]
-        self.vertices, ring_of = coords[~last], ring_of[~last]
-        sizes = np.bincount(ring_of, minlength=len(rings)).astype(int)
-        starts = np.concatenate([[0], np.cumsum(sizes)[:-1]]).astype(int)
-        local = np.arange(len(self.vertices)) - starts[ring_of]
-        self.next = starts[ring_of] + (local + 1) % sizes[ring_of]
-        self.prev = starts[ring_of] + (local - 1) % sizes[ring_of]
-        self.component = np.asarray(part_of, int)[ring_of]
+        self.vertices, self.prev, self.next, self.component = _ring_arrays(self.parts)
 
     @functools.cached_property
     def tolerant(self) -> shapely.Geometry:
@@ -276,30 +264,46 @@ def nearest_free_point(region: shapely.Geometry, p, within: float):
     return None
 
 
-def _self_contacts(region: shapely.Geometry, tau: float) -> np.ndarray:
+def _self_contacts(region: shapely.Geometry, tau: float, window=None) -> np.ndarray:
     """Points where the boundary of ``region`` comes within ``tau`` of itself, away
     from a vertex's own two edges: a vertex within τ of a non-adjacent edge. (Two
     non-crossing segments are closest at an endpoint of one of them, so this finds
-    every near-contact of edges too.)"""
-    rings = []
-    for part in getattr(region, "geoms", [region]):
-        if part.is_empty:
-            continue
-        rings += [np.asarray(r.coords)[:-1] for r in [part.exterior, *part.interiors]]
-    if not rings:
+    every near-contact of edges too.) With ``window`` (xmin, ymin, xmax, ymax), only
+    the vertices in it and the edges that meet it are looked at."""
+    parts = [p for p in shapely.get_parts(region) if not p.is_empty]
+    vertices, prv, nxt, _ = _ring_arrays(parts)
+    if not len(vertices):
         return np.zeros((0, 2))
-    vertices = np.concatenate(rings)
-    sizes = np.array([len(r) for r in rings])
-    starts = np.repeat(np.concatenate([[0], np.cumsum(sizes)[:-1]]), sizes)
     index = np.arange(len(vertices))
-    local = index - starts
-    nxt = starts + (local + 1) % np.repeat(sizes, sizes)
-    prv = starts + (local - 1) % np.repeat(sizes, sizes)
-    edges = shapely.linestrings(np.stack([vertices, vertices[nxt]], axis=1))
+    vs, es = index, index
+    if window is not None:
+        lo, hi = np.asarray(window[:2], float), np.asarray(window[2:], float)
+        ends = vertices[nxt]
+        meets = np.all((np.minimum(vertices, ends) <= hi)
+                       & (np.maximum(vertices, ends) >= lo), axis=1)  # bounding boxes
+        vs = index[np.all((vertices >= lo) & (vertices <= hi), axis=1)]
+        es = index[meets]
+    edges = shapely.linestrings(np.stack([vertices[es], vertices[nxt[es]]], axis=1))
     tree = shapely.STRtree(edges)
-    v, e = tree.query(shapely.points(vertices), predicate="dwithin", distance=tau)
+    v, e = tree.query(shapely.points(vertices[vs]), predicate="dwithin", distance=tau)
+    v, e = vs[v], es[e]
     contact = (e != v) & (e != prv[v])
     return np.unique(vertices[v[contact]], axis=0)
+
+
+def _ring_arrays(parts):
+    """(vertices (V, 2), prev, next, part index) of the rings of polygons ``parts``, in
+    order (each part's exterior, then its holes), without the closing vertices."""
+    rings, part_of = shapely.get_rings(np.array(parts, dtype=object), return_index=True)
+    coords, ring_of = shapely.get_coordinates(rings, return_index=True)
+    last = np.r_[ring_of[1:] != ring_of[:-1], True] if len(ring_of) else ring_of.astype(bool)
+    vertices, ring_of = coords[~last], ring_of[~last]
+    sizes = np.bincount(ring_of, minlength=len(rings)).astype(int)
+    starts = np.concatenate([[0], np.cumsum(sizes)[:-1]]).astype(int)
+    local = np.arange(len(vertices)) - starts[ring_of]
+    nxt = starts[ring_of] + (local + 1) % sizes[ring_of]
+    prv = starts[ring_of] + (local - 1) % sizes[ring_of]
+    return vertices, prv, nxt, np.asarray(part_of, int)[ring_of]
 
 
 def _finite_point(value, field: str) -> np.ndarray:

@@ -48,3 +48,8 @@ class StraightLinePlanner:
 
     def plan(self, start_xy, goal_xy) -> Path:
         return Path(np.array([start_xy, goal_xy], dtype=float))
+
+    def with_obstacles(self, obstacles) -> "StraightLinePlanner":
+        """Itself: a straight line knows no obstacles, run-time ones included (the
+        governor downstream keeps the robot clear of them)."""
+        return self

@@ -48,8 +48,9 @@ class VeshpPlanner:
     """
 
     def __init__(self, space: FreeSpace, graph: StaticGraph, fingerprint: str = "",
-                 snap: float = 0.0):
+                 snap: float = 0.0, arc_step: float = DEFAULT_ARC_STEP):
         self.snap = float(snap)
+        self.arc_step = float(arc_step)
         self.free_space = space
         self.graph = graph
         self.fingerprint = fingerprint
@@ -80,6 +81,31 @@ class VeshpPlanner:
         view.snap = float(snap)
         return view
 
+    def with_obstacles(self, obstacles, *, arc_step: float | None = None):
+        """This map plus ``obstacles`` detected at run time (Obstacle objects, (K, 2)
+        vertex arrays or shapely polygons, world frame), inflated like the modelled
+        ones (by :attr:`radius`, ``arc_step`` default: the map's): a new
+        :class:`~drake_nav.planning.dynamic.DynamicVeshpPlanner` with the same
+        ``plan`` contract and ``snap``, sharing this planner's static part, which is
+        not rebuilt; calling it again on the result adds more. No obstacles: this
+        planner itself."""
+        from drake_nav.planning.dynamic import DynamicVeshpPlanner
+
+        added = [_as_obstacle(o) for o in obstacles]
+        if not added:
+            return self
+        return DynamicVeshpPlanner(self, added, self.snap,
+                                   self.arc_step if arc_step is None else arc_step)
+
+    def blocks(self, waypoints, obstacles) -> bool:
+        """Whether the path ``waypoints`` ((P, 2) world or a Path: the part still to
+        drive) enters one of ``obstacles`` inflated as :meth:`with_obstacles` would
+        (:func:`~drake_nav.planning.dynamic.path_blocked`): the trigger for a replan."""
+        from drake_nav.planning.dynamic import path_blocked
+
+        return path_blocked(waypoints, obstacles, self.radius, origin=self.free_space.origin,
+                            arc_step=self.arc_step)
+
     @classmethod
     def from_obstacles(cls, obstacles, bounds_min, bounds_max, radius: float = 0.0, *,
                        arc_step: float = DEFAULT_ARC_STEP) -> "VeshpPlanner":
@@ -103,7 +129,7 @@ class VeshpPlanner:
         obstacles = [_as_obstacle(o) for o in obstacles]
         space = FreeSpace.build(obstacles, bounds_min, bounds_max, radius, arc_step)
         key = map_fingerprint(obstacles, bounds_min, bounds_max, radius, arc_step)
-        return cls(space, StaticGraph.build(space), key)
+        return cls(space, StaticGraph.build(space), key, arc_step=arc_step)
 
     @classmethod
     def load(cls, path, scenario=None, clearance: float = 0.0) -> "VeshpPlanner":
@@ -174,30 +200,38 @@ class VeshpPlanner:
         raise NoPathError(self._no_path_reason(s, g), field="goal")
 
     def _path(self, start_w, s, chain, g, goal_w, between: float) -> Path:
-        """The path start, s, chain (node indices), g, goal without repeated
-        consecutive waypoints (s and g local: where start and goal were admitted,
-        ``between`` (m) the length from s to g); its length in the local frame."""
-        start, goal = start_w - self.free_space.origin, goal_w - self.free_space.origin
-        nodes = self._nodes_world[chain]
-        if np.array_equal(s, start) and np.array_equal(g, goal):  # the usual case
-            return Path(np.concatenate([start_w[None], nodes, goal_w[None]]),
-                        exact_length=between)
-        origin = self.free_space.origin
-        world = np.concatenate([start_w[None], (s + origin)[None], nodes,
-                                (g + origin)[None], goal_w[None]])
-        keep = np.r_[True, np.any(world[1:] != world[:-1], axis=1)]
-        world = world[keep] if keep.sum() > 1 else world[[0, -1]]
-        length = math.dist(start, s) + between + math.dist(g, goal)
-        return Path(world, exact_length=length)
+        return assemble_path(self.free_space.origin, start_w, s, self._nodes_world[chain],
+                             g, goal_w, between)
 
     def _no_path_reason(self, s: np.ndarray, g: np.ndarray) -> str:
-        space = self.free_space
-        start, goal = (format_point(p + space.origin) for p in (s, g))
-        part = space.component_of(g)
-        around = ", ".join(space.labels_around(part)) if part >= 0 else ""
-        enclosed = f"; obstacles {around} close off the goal's free region" if around else ""
-        return (f"no admissible path from start {start} to goal {goal}: they lie in "
-                f"separate free regions{enclosed} (inflated by {format_number(space.radius)} m)")
+        return no_path_reason(self.free_space, s, g)
+
+
+def assemble_path(origin, start_w, s, nodes_w, g, goal_w, between: float) -> Path:
+    """The path start, s, nodes, g, goal without repeated consecutive waypoints
+    (start/goal world as given; s and g local: where they were admitted; ``nodes_w``
+    (K, 2) world; ``between`` (m) the length from s to g); its length in the local
+    frame."""
+    start, goal = start_w - origin, goal_w - origin
+    if np.array_equal(s, start) and np.array_equal(g, goal):  # the usual case
+        return Path(np.concatenate([start_w[None], nodes_w, goal_w[None]]),
+                    exact_length=between)
+    world = np.concatenate([start_w[None], (s + origin)[None], nodes_w,
+                            (g + origin)[None], goal_w[None]])
+    keep = np.r_[True, np.any(world[1:] != world[:-1], axis=1)]
+    world = world[keep] if keep.sum() > 1 else world[[0, -1]]
+    length = math.dist(start, s) + between + math.dist(g, goal)
+    return Path(world, exact_length=length)
+
+
+def no_path_reason(space: FreeSpace, s: np.ndarray, g: np.ndarray) -> str:
+    """Why no path joins the local points s and g of ``space`` (for NoPathError)."""
+    start, goal = (format_point(p + space.origin) for p in (s, g))
+    part = space.component_of(g)
+    around = ", ".join(space.labels_around(part)) if part >= 0 else ""
+    enclosed = f"; obstacles {around} close off the goal's free region" if around else ""
+    return (f"no admissible path from start {start} to goal {goal}: they lie in "
+            f"separate free regions{enclosed} (inflated by {format_number(space.radius)} m)")
 
 
 #: Planners built in this process, by map fingerprint (oldest dropped first).

@@ -1,0 +1,186 @@
+"""Replanning on a static map plus obstacles added at run time (SPEC §12).
+
+:meth:`VeshpPlanner.with_obstacles` returns a :class:`DynamicVeshpPlanner`: the same
+``plan(start_xy, goal_xy) -> Path`` contract (errors, snap) on the map = modelled
+obstacles ∪ added ones, inflated the same way, without rebuilding the static graph
+(:mod:`.dynamic_layer`; docs/replanning.md). A query:
+
+1. admits start and goal in F' (the typed errors name an added obstacle as
+   ``obstacles[i]``, i counted after the modelled ones, or by its ``name``);
+2. the segment, if it lies in F';
+3. the static answer, if every segment of it lies in F': F' ⊂ F, so no path in F' is
+   shorter (static distances are lower bounds: the static path is then optimal);
+4. else Dijkstra (scipy) on the layer's graph plus the start's and the goal's edges:
+   the static query's candidates that are clean nodes, kept if their segment lies
+   in F', and the fresh nodes tested directly.
+
+:func:`path_blocked` tells when a path needs this (the trigger for a replan).
+"""
+
+from __future__ import annotations
+
+import copy
+
+import numpy as np
+import shapely
+from scipy.sparse import coo_matrix
+from scipy.sparse.csgraph import dijkstra
+
+from drake_nav.planning.dynamic_layer import DynamicLayer
+from drake_nav.planning.errors import NoPathError
+from drake_nav.planning.inflation import DEFAULT_ARC_STEP, inflate_obstacle
+from drake_nav.planning.path import Path
+from drake_nav.planning.static_graph import tangent_at
+
+
+class DynamicVeshpPlanner:
+    """``base`` (a :class:`~drake_nav.planning.VeshpPlanner`, shared, not modified)
+    plus the obstacles ``added`` (world frame). Immutable: :meth:`with_obstacles` and
+    :meth:`with_snap` return new planners. ``free_space`` is F' (local frame)."""
+
+    def __init__(self, base, added, snap: float, arc_step: float):
+        self.base, self.added = base, tuple(added)
+        self.snap, self.arc_step = float(snap), float(arc_step)
+        self.layer = DynamicLayer.build(base.free_space, base.graph, self.added, arc_step)
+        self.free_space = self.layer.space
+
+    def with_obstacles(self, obstacles) -> "DynamicVeshpPlanner":
+        """This map plus more ``obstacles`` (the layer is rebuilt from the static part)."""
+        from drake_nav.planning.veshp import _as_obstacle
+
+        more = [_as_obstacle(o) for o in obstacles]
+        if not more:
+            return self
+        return DynamicVeshpPlanner(self.base, self.added + tuple(more), self.snap,
+                                   self.arc_step)
+
+    def with_snap(self, snap: float) -> "DynamicVeshpPlanner":
+        """This planner (sharing its layer) with another ``snap`` (m), as
+        :meth:`VeshpPlanner.with_snap`."""
+        view = copy.copy(self)
+        view.snap = float(snap)
+        return view
+
+    @property
+    def radius(self) -> float:
+        return self.free_space.radius
+
+    @property
+    def obstacles(self) -> list:
+        """The merged, inflated obstacles, added ones included (world frame)."""
+        return self.free_space.obstacles_world()
+
+    @property
+    def nodes(self) -> np.ndarray:
+        """(N, 2) the layer's graph nodes, world frame."""
+        return self.layer.nodes + self.free_space.origin
+
+    def blocks(self, waypoints, obstacles) -> bool:
+        """:func:`path_blocked` with this planner's inflation radius and frame."""
+        return self.base.blocks(waypoints, obstacles)
+
+    def plan(self, start_xy, goal_xy) -> Path:
+        """As :meth:`VeshpPlanner.plan`, on the map with the added obstacles."""
+        from drake_nav.planning.veshp import assemble_path, no_path_reason
+
+        space, base, layer = self.free_space, self.base, self.layer
+        start_w, s = space.to_local(start_xy, "start")
+        goal_w, g = space.to_local(goal_xy, "goal")
+        s = space.admitted(s, "start", self.snap)
+        g = space.admitted(g, "goal", self.snap)
+        origin = space.origin
+        if space.segment_admissible(s, g):
+            return assemble_path(origin, start_w, s, np.zeros((0, 2)), g, goal_w,
+                                 float(np.hypot(*(g - s))))
+        (from_s, ds), (to_g, dg) = base._query.dynamic_edges(complex(*s), complex(*g))
+        # The static answer is a lower bound only if it is F's shortest path: not
+        # when the segment (blocked in F') lies in F.
+        static = None if base.free_space.segment_admissible(s, g) else \
+            _static_answer(base.graph, from_s, ds, to_g, dg)
+        if static is not None:
+            chain, length = static
+            points = np.concatenate([s[None], base.graph.nodes[chain], g[None]])
+            if space.segments_admissible(points[:-1], points[1:]).all():
+                return assemble_path(origin, start_w, s, points[1:-1] + origin, g, goal_w,
+                                     length)
+        n = len(layer.nodes)
+        ends = [self._point_edges(x, nodes, d) for x, nodes, d in
+                ((s, from_s, ds), (g, to_g, dg))]
+        rows = np.concatenate([layer.edges[:, 0], np.full(len(ends[0][0]), n),
+                               np.full(len(ends[1][0]), n + 1)])
+        cols = np.concatenate([layer.edges[:, 1], ends[0][0], ends[1][0]])
+        weights = np.concatenate([layer.weights, ends[0][1], ends[1][1]])
+        matrix = coo_matrix((weights, (rows, cols)), shape=(n + 2, n + 2)).tocsr()
+        distance, previous = dijkstra(matrix, directed=False, indices=n,
+                                      return_predecessors=True)
+        if not np.isfinite(distance[n + 1]):
+            raise NoPathError(no_path_reason(space, s, g), field="goal")
+        chain = [int(previous[n + 1])]
+        while chain[-1] != n:
+            chain.append(int(previous[chain[-1]]))
+        nodes = layer.nodes[chain[-2::-1]] if len(chain) > 1 else np.zeros((0, 2))
+        return assemble_path(origin, start_w, s, nodes + origin, g, goal_w,
+                             float(distance[n + 1]))
+
+    def _point_edges(self, x: np.ndarray, static_nodes, distances):
+        """(layer nodes, distances (m)) of the edges from the local point x: the clean
+        ones among the static candidates ``static_nodes`` (tangent, seeing x in F),
+        and the fresh nodes, both if their segment to x lies in F'."""
+        layer = self.layer
+        where = np.full(len(self.base.graph.nodes), -1)
+        where[layer.static[layer.clean]] = np.flatnonzero(layer.clean)
+        mine = where[static_nodes]
+        keep = mine >= 0
+        mine, d = mine[keep], distances[keep]
+        fresh = np.flatnonzero(~layer.clean)
+        at = layer.nodes[fresh]
+        tangent = tangent_at(at, layer.prev[fresh], layer.next[fresh],
+                             np.broadcast_to(x, at.shape), self.base.graph.visibility.band)
+        fresh = fresh[tangent]
+        candidates = np.concatenate([mine, fresh])
+        d = np.concatenate([d, np.hypot(*(layer.nodes[fresh] - x).T)])
+        ok = np.empty(len(candidates), bool)
+        ok[:len(mine)] = layer.avoids_added(x, layer.nodes[mine])  # seen in F already
+        ok[len(mine):] = self.free_space.segments_admissible(x, layer.nodes[fresh])
+        return candidates[ok], d[ok]
+
+
+def _static_answer(graph, from_s, ds, to_g, dg):
+    """(static node chain, length (m)) of the static query's answer, or None."""
+    if not (from_s.size and to_g.size):
+        return None
+    total = graph.distances[from_s][:, to_g] + ds[:, None] + dg
+    i, j = divmod(int(np.argmin(total)), len(to_g))
+    if not np.isfinite(total[i, j]):
+        return None
+    return graph.node_path(int(from_s[i]), int(to_g[j])), float(total[i, j])
+
+
+def path_blocked(waypoints, obstacles, radius: float, *, origin=None,
+                 arc_step: float = DEFAULT_ARC_STEP) -> bool:
+    """Whether some segment of the polyline ``waypoints`` ((P, 2) world, m, or a
+    :class:`Path`) enters the interior of one of ``obstacles`` (Obstacle objects,
+    (K, 2) vertex arrays or shapely polygons, world) inflated by ``radius`` (m) as the
+    planner inflates them: exactly when the path stops being admissible on the map
+    plus these obstacles (touching an inflated boundary is allowed). ``origin``: the
+    local frame's origin (default: the first waypoint rounded) for precision."""
+    from drake_nav.planning.veshp import _as_obstacle
+
+    w = np.asarray(getattr(waypoints, "waypoints", waypoints), float).reshape(-1, 2)
+    obstacles = [_as_obstacle(o) for o in obstacles]
+    if not len(w) or not obstacles:
+        return False
+    origin = np.round(w[0]) if origin is None else np.asarray(origin, float)
+    inflated = np.array([inflate_obstacle(o, radius, origin, k, arc_step)
+                         for k, o in enumerate(obstacles)], dtype=object)
+    local = w - origin
+    if len(local) == 1:
+        pieces = shapely.points(local)
+    else:
+        pieces = shapely.linestrings(np.stack([local[:-1], local[1:]], axis=1))
+        still = np.all(local[1:] == local[:-1], axis=1)
+        pieces[still] = shapely.points(local[:-1][still])
+    piece, obstacle = shapely.STRtree(pieces).query(inflated, predicate="intersects")[::-1]
+    if not piece.size:
+        return False
+    return bool(np.any(~shapely.touches(pieces[piece], inflated[obstacle])))

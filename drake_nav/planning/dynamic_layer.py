@@ -1,0 +1,172 @@
+"""The dynamic layer: a static map plus obstacles added at run time (SPEC §12).
+
+Built from a :class:`~drake_nav.planning.veshp.VeshpPlanner`'s static part without
+rebuilding it (docs/replanning.md), all in the static map's local frame (m):
+
+1. the added obstacles are inflated like the modelled ones; the new free space is
+   F' = F minus their union, with plugs where its boundary now comes within τ of
+   itself (looked for only near the added obstacles: elsewhere F' is F);
+2. its nodes are the reflex vertices of F'. Those that are static nodes farther than
+   ``MARGIN`` τ from every added obstacle are *clean*: their ring neighbours, hence
+   their bitangents, are unchanged. The others (static nodes now on an added
+   obstacle, and corners of the added obstacles) are *fresh*;
+3. edges: the static edges between clean nodes, re-tested exactly against F' only
+   where their bounding box meets an added obstacle; and the bitangent pairs with a
+   fresh end, pruned by the static visibility polygon of their static end (F' ⊂ F)
+   and decided by the exact segment test in F'.
+
+A static node covered by an added obstacle, or no longer reflex (an added obstacle
+merged into its corner), is not a reflex vertex of F' and drops out by itself.
+"""
+
+from __future__ import annotations
+
+import dataclasses as dc
+
+import numpy as np
+import shapely
+
+from drake_nav.planning.free_space import PLUG_HALF_WIDTH, FreeSpace, _areas, _self_contacts
+from drake_nav.planning.inflation import inflate_obstacle, obstacle_label
+from drake_nav.planning.static_graph import StaticGraph, reflex_vertices, tangent_at
+
+MARGIN = 100.0  # in units of τ: how near an added obstacle a static node stops being clean
+
+
+@dc.dataclass(eq=False)
+class DynamicLayer:
+    """F' and its visibility graph. Node k (local ``nodes[k]``, ring neighbours
+    ``prev[k]``/``next[k]``) is static node ``static[k]`` (-1 for none); ``clean[k]``
+    see the module docstring; ``edges`` (E, 2) node pairs of lengths ``weights`` (m);
+    ``blocked``: the union of the added obstacles inflated (and new plugs), local."""
+
+    space: FreeSpace
+    nodes: np.ndarray
+    prev: np.ndarray
+    next: np.ndarray
+    static: np.ndarray
+    clean: np.ndarray
+    edges: np.ndarray
+    weights: np.ndarray
+    blocked: shapely.Geometry
+    windows: np.ndarray  # (P, 4) bounding boxes of the added parts, grown by the margin
+
+    def __post_init__(self):
+        # The closed complement of ``blocked`` (in a box around the workspace): a
+        # segment known to lie in F lies in F' iff it lies in this (prepared, small).
+        box = shapely.box(*(self.space.lo - 1.0), *(self.space.hi + 1.0))
+        self.outside = box.difference(self.blocked)
+        shapely.prepare(self.outside)
+
+    @classmethod
+    def build(cls, space: FreeSpace, graph: StaticGraph, obstacles, arc_step: float):
+        """``obstacles``: scenario-like objects (``polygon`` or ``cylinder``, world)."""
+        first = len(space.inflated)
+        inflated = [inflate_obstacle(o, space.radius, space.origin, first + k, arc_step)
+                    for k, o in enumerate(obstacles)]
+        labels = [obstacle_label(o, first + k) for k, o in enumerate(obstacles)]
+        new_space, blocked = _layer_space(space, inflated, labels)
+        margin = MARGIN * space.tau
+        parts = shapely.get_parts(blocked)
+        windows = shapely.bounds(parts).reshape(-1, 4) + np.array([-1, -1, 1, 1]) * margin
+        vi = reflex_vertices(new_space)
+        nodes = new_space.vertices[vi]
+        prev = new_space.vertices[new_space.prev[vi]]
+        nxt = new_space.vertices[new_space.next[vi]]
+        static = _match(graph.nodes, nodes)
+        near = shapely.dwithin(blocked, shapely.points(nodes), margin) if len(nodes) else \
+            np.zeros(0, bool)
+        clean = (static >= 0) & ~near
+        layer = cls(new_space, nodes, prev, nxt, static, clean, np.zeros((0, 2), int),
+                    np.zeros(0), blocked, windows)
+        layer.edges = np.concatenate([layer._static_edges(graph), layer._fresh_edges(graph)])
+        a, b = layer.nodes[layer.edges[:, 0]], layer.nodes[layer.edges[:, 1]]
+        layer.weights = np.hypot(*(a - b).T)
+        return layer
+
+    def near_added(self, p: np.ndarray, q: np.ndarray) -> np.ndarray:
+        """(K,) whether the bounding box of segment p[k]–q[k] meets a window."""
+        lo, hi = np.minimum(p, q), np.maximum(p, q)
+        w = self.windows
+        return np.any((lo[:, None, 0] <= w[:, 2]) & (hi[:, None, 0] >= w[:, 0])
+                      & (lo[:, None, 1] <= w[:, 3]) & (hi[:, None, 1] >= w[:, 1]), axis=1)
+
+    def _static_edges(self, graph: StaticGraph) -> np.ndarray:
+        where = np.full(len(graph.nodes), -1)
+        where[self.static[self.clean]] = np.flatnonzero(self.clean)
+        i, j = where[graph.edge_i], where[graph.edge_j]
+        keep = np.flatnonzero((i >= 0) & (j >= 0))
+        i, j = i[keep], j[keep]
+        test = np.flatnonzero(self.near_added(self.nodes[i], self.nodes[j]))
+        ok = np.ones(len(i), bool)
+        ok[test] = self.avoids_added(self.nodes[i[test]], self.nodes[j[test]])
+        return np.c_[i[ok], j[ok]]
+
+    def avoids_added(self, p: np.ndarray, q: np.ndarray) -> np.ndarray:
+        """(K,) whether segments p[k]–q[k] (local) avoid the interior of ``blocked``:
+        for segments known to lie in F, whether they lie in F'."""
+        p, q = np.broadcast_arrays(np.atleast_2d(p), np.atleast_2d(q))
+        return shapely.covers(self.outside, shapely.linestrings(np.stack([p, q], axis=1)))
+
+    def _fresh_edges(self, graph: StaticGraph) -> np.ndarray:
+        fresh = np.flatnonzero(~self.clean)
+        n = len(self.nodes)
+        if not fresh.size:
+            return np.zeros((0, 2), int)
+        a = np.repeat(fresh, n)
+        b = np.tile(np.arange(n), len(fresh))
+        keep = (a != b) & (self.clean[b] | (a < b))  # each fresh–fresh pair once
+        a, b = a[keep], b[keep]
+        band = graph.visibility.band
+        nodes, prev, nxt = self.nodes, self.prev, self.next
+        keep = tangent_at(nodes[a], prev[a], nxt[a], nodes[b], band)
+        keep &= tangent_at(nodes[b], prev[b], nxt[b], nodes[a], band)
+        a, b = a[keep], b[keep]
+        # F' ⊂ F: a pair the static visibility polygon of one end rules out is hidden.
+        static_b, static_a = self.static[b], self.static[a]
+        end, other = np.where(static_b >= 0, static_b, static_a), np.where(static_b >= 0, a, b)
+        has = end >= 0
+        status = np.zeros(len(a), np.int8)
+        status[has] = graph.visibility.classify(nodes[other[has]], end[has])
+        a, b, status = a[status >= 0], b[status >= 0], status[status >= 0]
+        # Seen in F for sure (+1): F' only adds the added obstacles; else: exactly.
+        sure = status > 0
+        visible = np.empty(len(a), bool)
+        visible[sure] = self.avoids_added(nodes[a[sure]], nodes[b[sure]])
+        visible[~sure] = self.space.segments_admissible(nodes[a[~sure]], nodes[b[~sure]])
+        return np.c_[a[visible], b[visible]]
+
+
+def _layer_space(space: FreeSpace, inflated: list, labels: list):
+    """(F', the union of the inflated added obstacles and plugs), local frame."""
+    tau = space.tau
+    blocked = shapely.union_all(inflated) if inflated else shapely.Polygon()
+    region = _areas(space.region.difference(blocked))
+    grow = 10 * tau + PLUG_HALF_WIDTH * tau
+    for _ in range(2):  # as FreeSpace.build: plugs can come within τ of an edge
+        if blocked.is_empty:
+            break
+        window = np.asarray(blocked.bounds) + np.array([-1, -1, 1, 1]) * grow
+        contacts = _self_contacts(region, tau, window)
+        if not len(contacts):
+            break
+        half = PLUG_HALF_WIDTH * tau
+        plugs = shapely.union_all(shapely.box(*(contacts - half).T, *(contacts + half).T))
+        region = _areas(region.difference(plugs))
+        blocked = shapely.union(blocked, plugs)
+    shapely.prepare(blocked)
+    layer = FreeSpace(space.origin, space.lo, space.hi, space.radius, tau, region,
+                      space.inflated + inflated, space.labels + labels)
+    return layer, blocked
+
+
+def _match(static_nodes: np.ndarray, nodes: np.ndarray) -> np.ndarray:
+    """(K,) the index of the static node at exactly each of ``nodes``, or -1."""
+    if not len(static_nodes) or not len(nodes):
+        return np.full(len(nodes), -1)
+    z = static_nodes[:, 0] + 1j * static_nodes[:, 1]
+    order = np.argsort(z)
+    zs = z[order]
+    q = nodes[:, 0] + 1j * nodes[:, 1]
+    pos = np.minimum(np.searchsorted(zs, q), len(zs) - 1)
+    return np.where(zs[pos] == q, order[pos], -1)
