@@ -23,7 +23,6 @@ import copy
 
 import numpy as np
 import shapely
-from scipy.sparse import coo_matrix
 from scipy.sparse.csgraph import dijkstra
 
 from drake_nav.planning.dynamic_layer import DynamicLayer
@@ -104,45 +103,47 @@ class DynamicVeshpPlanner:
                 return assemble_path(origin, start_w, s, points[1:-1] + origin, g, goal_w,
                                      length)
         n = len(layer.nodes)
-        ends = [self._point_edges(x, nodes, d) for x, nodes, d in
-                ((s, from_s, ds), (g, to_g, dg))]
-        rows = np.concatenate([layer.edges[:, 0], np.full(len(ends[0][0]), n),
-                               np.full(len(ends[1][0]), n + 1)])
-        cols = np.concatenate([layer.edges[:, 1], ends[0][0], ends[1][0]])
-        weights = np.concatenate([layer.weights, ends[0][1], ends[1][1]])
-        matrix = coo_matrix((weights, (rows, cols)), shape=(n + 2, n + 2)).tocsr()
-        distance, previous = dijkstra(matrix, directed=False, indices=n,
-                                      return_predecessors=True)
-        if not np.isfinite(distance[n + 1]):
+        (s_nodes, s_d), (g_nodes, g_d) = self._point_edges(s, from_s, ds, g, to_g, dg)
+        distance, previous = dijkstra(layer.graph_with_source(s_nodes, s_d), directed=True,
+                                      indices=n, return_predecessors=True)
+        total = distance[g_nodes] + g_d if g_nodes.size else np.array([np.inf])
+        best = int(np.argmin(total))
+        if not np.isfinite(total[best]):
             raise NoPathError(no_path_reason(space, s, g), field="goal")
-        chain = [int(previous[n + 1])]
-        while chain[-1] != n:
+        chain = [int(g_nodes[best])]
+        while previous[chain[-1]] != n:
             chain.append(int(previous[chain[-1]]))
-        nodes = layer.nodes[chain[-2::-1]] if len(chain) > 1 else np.zeros((0, 2))
-        return assemble_path(origin, start_w, s, nodes + origin, g, goal_w,
-                             float(distance[n + 1]))
+        return assemble_path(origin, start_w, s, layer.nodes[chain[::-1]] + origin, g, goal_w,
+                             float(total[best]))
 
-    def _point_edges(self, x: np.ndarray, static_nodes, distances):
-        """(layer nodes, distances (m)) of the edges from the local point x: the clean
-        ones among the static candidates ``static_nodes`` (tangent, seeing x in F),
-        and the fresh nodes, both if their segment to x lies in F'."""
+    def _point_edges(self, s, from_s, ds, g, to_g, dg):
+        """((layer nodes, distances (m)) of s, the same of g): for each local point,
+        the clean ones among the static candidates (tangent, seeing it in F: the
+        static query's), and the fresh nodes, if their segment lies in F'."""
         layer = self.layer
-        where = np.full(len(self.base.graph.nodes), -1)
-        where[layer.static[layer.clean]] = np.flatnonzero(layer.clean)
-        mine = where[static_nodes]
-        keep = mine >= 0
-        mine, d = mine[keep], distances[keep]
         fresh = np.flatnonzero(~layer.clean)
-        at = layer.nodes[fresh]
-        tangent = tangent_at(at, layer.prev[fresh], layer.next[fresh],
-                             np.broadcast_to(x, at.shape), self.base.graph.visibility.band)
-        fresh = fresh[tangent]
-        candidates = np.concatenate([mine, fresh])
-        d = np.concatenate([d, np.hypot(*(layer.nodes[fresh] - x).T)])
-        ok = np.empty(len(candidates), bool)
-        ok[:len(mine)] = layer.avoids_added(x, layer.nodes[mine])  # seen in F already
-        ok[len(mine):] = self.free_space.segments_admissible(x, layer.nodes[fresh])
-        return candidates[ok], d[ok]
+        parts = []
+        for x, static_nodes, distances in ((s, from_s, ds), (g, to_g, dg)):
+            mine = layer.where[static_nodes]
+            keep = mine >= 0
+            at = layer.nodes[fresh]
+            tangent = fresh[tangent_at(at, layer.prev[fresh], layer.next[fresh],
+                                       np.broadcast_to(x, at.shape),
+                                       self.base.graph.visibility.band)]
+            parts.append((x, mine[keep], distances[keep], tangent))
+        points = [np.broadcast_to(x, (len(m), 2)) for x, m, _, _ in parts]
+        ok_static = layer.avoids_added(np.concatenate(points),
+                                       layer.nodes[np.r_[parts[0][1], parts[1][1]]])
+        points = [np.broadcast_to(x, (len(t), 2)) for x, _, _, t in parts]
+        ok_fresh = self.free_space.segments_admissible(
+            np.concatenate(points), layer.nodes[np.r_[parts[0][3], parts[1][3]]])
+        out, i, j = [], 0, 0
+        for x, mine, d, tangent in parts:
+            a, b = ok_static[i:i + len(mine)], ok_fresh[j:j + len(tangent)]
+            i, j = i + len(mine), j + len(tangent)
+            nodes = np.r_[mine[a], tangent[b]]
+            out.append((nodes, np.r_[d[a], np.hypot(*(layer.nodes[tangent[b]] - x).T)]))
+        return out
 
 
 def _static_answer(graph, from_s, ds, to_g, dg):

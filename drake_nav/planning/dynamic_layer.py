@@ -25,10 +25,11 @@ import dataclasses as dc
 
 import numpy as np
 import shapely
+from scipy.sparse import coo_matrix, csr_matrix
 
 from drake_nav.planning.free_space import PLUG_HALF_WIDTH, FreeSpace, _areas, _self_contacts
 from drake_nav.planning.inflation import inflate_obstacle, obstacle_label
-from drake_nav.planning.static_graph import StaticGraph, reflex_vertices, tangent_at
+from drake_nav.planning.static_graph import StaticGraph, reflex_vertices, tangent_sides
 
 MARGIN = 100.0  # in units of τ: how near an added obstacle a static node stops being clean
 
@@ -52,6 +53,8 @@ class DynamicLayer:
     windows: np.ndarray  # (P, 4) bounding boxes of the added parts, grown by the margin
 
     def __post_init__(self):
+        self._csr = None
+        self.where = None  # static node -> clean layer node, or -1 (set by build)
         # The closed complement of ``blocked`` (in a box around the workspace): a
         # segment known to lie in F lies in F' iff it lies in this (prepared, small).
         box = shapely.box(*(self.space.lo - 1.0), *(self.space.hi + 1.0))
@@ -79,10 +82,27 @@ class DynamicLayer:
         clean = (static >= 0) & ~near
         layer = cls(new_space, nodes, prev, nxt, static, clean, np.zeros((0, 2), int),
                     np.zeros(0), blocked, windows)
+        layer.where = np.full(len(graph.nodes), -1)
+        layer.where[static[clean]] = np.flatnonzero(clean)
         layer.edges = np.concatenate([layer._static_edges(graph), layer._fresh_edges(graph)])
         a, b = layer.nodes[layer.edges[:, 0]], layer.nodes[layer.edges[:, 1]]
         layer.weights = np.hypot(*(a - b).T)
         return layer
+
+    def graph_with_source(self, targets: np.ndarray, lengths: np.ndarray) -> csr_matrix:
+        """The layer's graph, both directions of each edge, plus a node n = len(nodes)
+        with edges to ``targets`` of ``lengths`` (m): for Dijkstra from n."""
+        if self._csr is None:
+            n = len(self.nodes)
+            rows = np.r_[self.edges[:, 0], self.edges[:, 1]]
+            cols = np.r_[self.edges[:, 1], self.edges[:, 0]]
+            m = coo_matrix((np.r_[self.weights, self.weights], (rows, cols)),
+                           shape=(n + 1, n + 1)).tocsr()
+            self._csr = (m.data, m.indices, m.indptr)
+        data, indices, indptr = self._csr
+        n = len(indptr) - 2
+        return csr_matrix((np.r_[data, lengths], np.r_[indices, targets].astype(indices.dtype),
+                           np.r_[indptr[:-1], indptr[-1] + len(targets)]), shape=(n + 1, n + 1))
 
     def near_added(self, p: np.ndarray, q: np.ndarray) -> np.ndarray:
         """(K,) whether the bounding box of segment p[k]–q[k] meets a window."""
@@ -92,9 +112,7 @@ class DynamicLayer:
                       & (lo[:, None, 1] <= w[:, 3]) & (hi[:, None, 1] >= w[:, 1]), axis=1)
 
     def _static_edges(self, graph: StaticGraph) -> np.ndarray:
-        where = np.full(len(graph.nodes), -1)
-        where[self.static[self.clean]] = np.flatnonzero(self.clean)
-        i, j = where[graph.edge_i], where[graph.edge_j]
+        i, j = self.where[graph.edge_i], self.where[graph.edge_j]
         keep = np.flatnonzero((i >= 0) & (j >= 0))
         i, j = i[keep], j[keep]
         test = np.flatnonzero(self.near_added(self.nodes[i], self.nodes[j]))
@@ -110,17 +128,22 @@ class DynamicLayer:
 
     def _fresh_edges(self, graph: StaticGraph) -> np.ndarray:
         fresh = np.flatnonzero(~self.clean)
-        n = len(self.nodes)
         if not fresh.size:
             return np.zeros((0, 2), int)
-        a = np.repeat(fresh, n)
-        b = np.tile(np.arange(n), len(fresh))
-        keep = (a != b) & (self.clean[b] | (a < b))  # each fresh–fresh pair once
-        a, b = a[keep], b[keep]
         band = graph.visibility.band
-        nodes, prev, nxt = self.nodes, self.prev, self.next
-        keep = tangent_at(nodes[a], prev[a], nxt[a], nodes[b], band)
-        keep &= tangent_at(nodes[b], prev[b], nxt[b], nodes[a], band)
+        nodes = self.nodes
+        z = nodes[:, 0] + 1j * nodes[:, 1]
+        around = np.c_[self.prev[:, 0] + 1j * self.prev[:, 1] - z,
+                       self.next[:, 0] + 1j * self.next[:, 1] - z]
+        # Tangent at the fresh end, (F, N) at once (cross(a, b) = Im(conj(a) b)).
+        d = z[None, :] - z[fresh, None]
+        r = np.abs(d)
+        ok = _tangent(d, around[fresh, 0, None], around[fresh, 1, None], r, band)
+        ok[np.arange(len(fresh)), fresh] = False
+        ok &= self.clean[None, :] | (fresh[:, None] < np.arange(len(z))[None, :])
+        k, b = np.nonzero(ok)  # each fresh–fresh pair once
+        a = fresh[k]
+        keep = _tangent(-d[k, b], around[b, 0], around[b, 1], r[k, b], band)
         a, b = a[keep], b[keep]
         # F' ⊂ F: a pair the static visibility polygon of one end rules out is hidden.
         static_b, static_a = self.static[b], self.static[a]
@@ -135,6 +158,13 @@ class DynamicLayer:
         visible[sure] = self.avoids_added(nodes[a[sure]], nodes[b[sure]])
         visible[~sure] = self.space.segments_admissible(nodes[a[~sure]], nodes[b[~sure]])
         return np.c_[a[visible], b[visible]]
+
+
+def _tangent(d, to_prev, to_next, length, band):
+    """:func:`~drake_nav.planning.static_graph.tangent_at` with 2-D vectors as complex
+    numbers: direction ``d`` of the line, the node's neighbours relative to it."""
+    return tangent_sides((np.conj(d) * to_prev).imag, (np.conj(d) * to_next).imag,
+                         length, band)
 
 
 def _layer_space(space: FreeSpace, inflated: list, labels: list):

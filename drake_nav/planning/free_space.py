@@ -51,6 +51,7 @@ from drake_nav.planning.inflation import (
 )
 
 PLUG_HALF_WIDTH = 3.0  # in units of τ
+SMALL_CONTACT_TEST = 40_000  # vertex-edge pairs tested with numpy rather than a tree
 
 
 @dc.dataclass(eq=False)
@@ -79,7 +80,11 @@ class FreeSpace:
         self.region = shapely.orient_polygons(shapely.remove_repeated_points(self.region))
         self.parts = [p for p in shapely.get_parts(self.region) if not p.is_empty]
         shapely.prepare(self.region)
-        self.vertices, self.prev, self.next, self.component = _ring_arrays(self.parts)
+        # Rings in order (each part's exterior, then its holes): one vectorised call.
+        rings, part_of = shapely.get_rings(np.array(self.parts, dtype=object),
+                                           return_index=True)
+        self.vertices, self.prev, self.next, ring_of = _ring_arrays(rings)
+        self.component = np.asarray(part_of, int)[ring_of]
 
     @functools.cached_property
     def tolerant(self) -> shapely.Geometry:
@@ -270,31 +275,50 @@ def _self_contacts(region: shapely.Geometry, tau: float, window=None) -> np.ndar
     non-crossing segments are closest at an endpoint of one of them, so this finds
     every near-contact of edges too.) With ``window`` (xmin, ymin, xmax, ymax), only
     the vertices in it and the edges that meet it are looked at."""
-    parts = [p for p in shapely.get_parts(region) if not p.is_empty]
-    vertices, prv, nxt, _ = _ring_arrays(parts)
+    parts = np.array([p for p in shapely.get_parts(region) if not p.is_empty], dtype=object)
+    rings = shapely.get_rings(parts)
+    if window is not None:  # only the rings whose bounding box meets the window
+        lo, hi = np.asarray(window[:2], float), np.asarray(window[2:], float)
+        box = shapely.bounds(rings).reshape(-1, 4)
+        rings = rings[np.all((box[:, :2] <= hi) & (box[:, 2:] >= lo), axis=1)]
+    vertices, prv, nxt, _ = _ring_arrays(rings)
     if not len(vertices):
         return np.zeros((0, 2))
     index = np.arange(len(vertices))
     vs, es = index, index
     if window is not None:
-        lo, hi = np.asarray(window[:2], float), np.asarray(window[2:], float)
         ends = vertices[nxt]
         meets = np.all((np.minimum(vertices, ends) <= hi)
                        & (np.maximum(vertices, ends) >= lo), axis=1)  # bounding boxes
         vs = index[np.all((vertices >= lo) & (vertices <= hi), axis=1)]
         es = index[meets]
-    edges = shapely.linestrings(np.stack([vertices[es], vertices[nxt[es]]], axis=1))
-    tree = shapely.STRtree(edges)
-    v, e = tree.query(shapely.points(vertices[vs]), predicate="dwithin", distance=tau)
+    if window is not None and len(vs) * len(es) <= SMALL_CONTACT_TEST:  # a few: numpy
+        v, e = np.nonzero(_point_segment_distance(vertices[vs], vertices[es],
+                                                  vertices[nxt[es]]) <= tau)
+    else:
+        edges = shapely.linestrings(np.stack([vertices[es], vertices[nxt[es]]], axis=1))
+        tree = shapely.STRtree(edges)
+        v, e = tree.query(shapely.points(vertices[vs]), predicate="dwithin", distance=tau)
     v, e = vs[v], es[e]
     contact = (e != v) & (e != prv[v])
     return np.unique(vertices[v[contact]], axis=0)
 
 
-def _ring_arrays(parts):
-    """(vertices (V, 2), prev, next, part index) of the rings of polygons ``parts``, in
-    order (each part's exterior, then its holes), without the closing vertices."""
-    rings, part_of = shapely.get_rings(np.array(parts, dtype=object), return_index=True)
+def _point_segment_distance(p: np.ndarray, a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """(P, E) distances from points p (P, 2) to segments a[k]–b[k] (E, 2), as GEOS
+    computes them (projection clamped to the segment)."""
+    e = b - a
+    w = p[:, None, :] - a[None]
+    length2 = np.einsum("ij,ij->i", e, e)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        t = np.clip(np.einsum("pej,ej->pe", w, e) / length2, 0.0, 1.0)
+    t = np.where(length2 > 0, t, 0.0)
+    return np.hypot(*np.moveaxis(w - t[..., None] * e, -1, 0))
+
+
+def _ring_arrays(rings):
+    """(vertices (V, 2), prev, next, ring index) of ``rings`` (shapely LinearRings, in
+    order), without the closing vertices."""
     coords, ring_of = shapely.get_coordinates(rings, return_index=True)
     last = np.r_[ring_of[1:] != ring_of[:-1], True] if len(ring_of) else ring_of.astype(bool)
     vertices, ring_of = coords[~last], ring_of[~last]
@@ -303,7 +327,7 @@ def _ring_arrays(parts):
     local = np.arange(len(vertices)) - starts[ring_of]
     nxt = starts[ring_of] + (local + 1) % sizes[ring_of]
     prv = starts[ring_of] + (local - 1) % sizes[ring_of]
-    return vertices, prv, nxt, np.asarray(part_of, int)[ring_of]
+    return vertices, prv, nxt, ring_of
 
 
 def _finite_point(value, field: str) -> np.ndarray:
