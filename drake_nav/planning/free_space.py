@@ -29,6 +29,7 @@ minus ``origin``, m). Decisions:
 from __future__ import annotations
 
 import dataclasses as dc
+import functools
 import math
 
 import numpy as np
@@ -50,12 +51,14 @@ from drake_nav.planning.inflation import (
 )
 
 PLUG_HALF_WIDTH = 3.0  # in units of τ
+SMALL_CONTACT_TEST = 40_000  # vertex-edge pairs tested with numpy rather than a tree
 
 
 @dc.dataclass(eq=False)
 class FreeSpace:
     """F in the local frame. ``region``: shapely (Multi)Polygon (prepared);
-    ``tolerant``: F ⊕ τ (prepared, for admitting query points only); ``inflated``/``labels``: each original obstacle inflated, and its name;
+    ``tolerant``: F ⊕ τ (prepared, for admitting query points only, built on first
+    use); ``inflated``/``labels``: each original obstacle inflated, and its name;
     ``vertices`` (V, 2) ring vertices with ``prev``/``next`` indices and ``component``
     (the index of the connected part of F); edge i runs vertices[i] → vertices[next[i]]."""
 
@@ -75,26 +78,24 @@ class FreeSpace:
     def __post_init__(self):
         self._origin = (float(self.origin[0]), float(self.origin[1]))
         self.region = shapely.orient_polygons(shapely.remove_repeated_points(self.region))
-        self.parts = list(getattr(self.region, "geoms", [self.region]))
-        self.parts = [p for p in self.parts if not p.is_empty]
+        self.parts = [p for p in shapely.get_parts(self.region) if not p.is_empty]
         shapely.prepare(self.region)
-        self.tolerant = shapely.buffer(self.region, self.tau, join_style="mitre")
-        shapely.prepare(self.tolerant)
-        self._inflated_tree = shapely.STRtree(self.inflated)
-        rings, components = [], []
-        for k, part in enumerate(self.parts):
-            for ring in [part.exterior, *part.interiors]:
-                rings.append(np.asarray(ring.coords)[:-1])
-                components.append(k)
-        sizes = np.array([len(r) for r in rings], int)
-        starts = np.concatenate([[0], np.cumsum(sizes)[:-1]]).astype(int)
-        self.vertices = np.concatenate(rings) if rings else np.zeros((0, 2))
-        index = np.arange(len(self.vertices))
-        ring_of = np.repeat(np.arange(len(rings)), sizes)
-        local = index - starts[ring_of]
-        self.next = starts[ring_of] + (local + 1) % sizes[ring_of]
-        self.prev = starts[ring_of] + (local - 1) % sizes[ring_of]
-        self.component = np.repeat(np.array(components, int), sizes)
+        # Rings in order (each part's exterior, then its holes): one vectorised call.
+        rings, part_of = shapely.get_rings(np.array(self.parts, dtype=object),
+                                           return_index=True)
+        self.vertices, self.prev, self.next, ring_of = _ring_arrays(rings)
+        self.component = np.asarray(part_of, int)[ring_of]
+
+    @functools.cached_property
+    def tolerant(self) -> shapely.Geometry:
+        """F ⊕ τ (prepared): only for admitting query points (built on first use)."""
+        tolerant = shapely.buffer(self.region, self.tau, join_style="mitre")
+        shapely.prepare(tolerant)
+        return tolerant
+
+    @functools.cached_property
+    def _inflated_tree(self) -> shapely.STRtree:
+        return shapely.STRtree(self.inflated)
 
     # -- construction -------------------------------------------------------------
 
@@ -268,30 +269,65 @@ def nearest_free_point(region: shapely.Geometry, p, within: float):
     return None
 
 
-def _self_contacts(region: shapely.Geometry, tau: float) -> np.ndarray:
+def _self_contacts(region: shapely.Geometry, tau: float, window=None) -> np.ndarray:
     """Points where the boundary of ``region`` comes within ``tau`` of itself, away
     from a vertex's own two edges: a vertex within τ of a non-adjacent edge. (Two
     non-crossing segments are closest at an endpoint of one of them, so this finds
-    every near-contact of edges too.)"""
-    rings = []
-    for part in getattr(region, "geoms", [region]):
-        if part.is_empty:
-            continue
-        rings += [np.asarray(r.coords)[:-1] for r in [part.exterior, *part.interiors]]
-    if not rings:
+    every near-contact of edges too.) With ``window`` (xmin, ymin, xmax, ymax), only
+    the vertices in it and the edges that meet it are looked at."""
+    parts = np.array([p for p in shapely.get_parts(region) if not p.is_empty], dtype=object)
+    rings = shapely.get_rings(parts)
+    if window is not None:  # only the rings whose bounding box meets the window
+        lo, hi = np.asarray(window[:2], float), np.asarray(window[2:], float)
+        box = shapely.bounds(rings).reshape(-1, 4)
+        rings = rings[np.all((box[:, :2] <= hi) & (box[:, 2:] >= lo), axis=1)]
+    vertices, prv, nxt, _ = _ring_arrays(rings)
+    if not len(vertices):
         return np.zeros((0, 2))
-    vertices = np.concatenate(rings)
-    sizes = np.array([len(r) for r in rings])
-    starts = np.repeat(np.concatenate([[0], np.cumsum(sizes)[:-1]]), sizes)
     index = np.arange(len(vertices))
-    local = index - starts
-    nxt = starts + (local + 1) % np.repeat(sizes, sizes)
-    prv = starts + (local - 1) % np.repeat(sizes, sizes)
-    edges = shapely.linestrings(np.stack([vertices, vertices[nxt]], axis=1))
-    tree = shapely.STRtree(edges)
-    v, e = tree.query(shapely.points(vertices), predicate="dwithin", distance=tau)
+    vs, es = index, index
+    if window is not None:
+        ends = vertices[nxt]
+        meets = np.all((np.minimum(vertices, ends) <= hi)
+                       & (np.maximum(vertices, ends) >= lo), axis=1)  # bounding boxes
+        vs = index[np.all((vertices >= lo) & (vertices <= hi), axis=1)]
+        es = index[meets]
+    if window is not None and len(vs) * len(es) <= SMALL_CONTACT_TEST:  # a few: numpy
+        v, e = np.nonzero(_point_segment_distance(vertices[vs], vertices[es],
+                                                  vertices[nxt[es]]) <= tau)
+    else:
+        edges = shapely.linestrings(np.stack([vertices[es], vertices[nxt[es]]], axis=1))
+        tree = shapely.STRtree(edges)
+        v, e = tree.query(shapely.points(vertices[vs]), predicate="dwithin", distance=tau)
+    v, e = vs[v], es[e]
     contact = (e != v) & (e != prv[v])
     return np.unique(vertices[v[contact]], axis=0)
+
+
+def _point_segment_distance(p: np.ndarray, a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """(P, E) distances from points p (P, 2) to segments a[k]–b[k] (E, 2), as GEOS
+    computes them (projection clamped to the segment)."""
+    e = b - a
+    w = p[:, None, :] - a[None]
+    length2 = np.einsum("ij,ij->i", e, e)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        t = np.clip(np.einsum("pej,ej->pe", w, e) / length2, 0.0, 1.0)
+    t = np.where(length2 > 0, t, 0.0)
+    return np.hypot(*np.moveaxis(w - t[..., None] * e, -1, 0))
+
+
+def _ring_arrays(rings):
+    """(vertices (V, 2), prev, next, ring index) of ``rings`` (shapely LinearRings, in
+    order), without the closing vertices."""
+    coords, ring_of = shapely.get_coordinates(rings, return_index=True)
+    last = np.r_[ring_of[1:] != ring_of[:-1], True] if len(ring_of) else ring_of.astype(bool)
+    vertices, ring_of = coords[~last], ring_of[~last]
+    sizes = np.bincount(ring_of, minlength=len(rings)).astype(int)
+    starts = np.concatenate([[0], np.cumsum(sizes)[:-1]]).astype(int)
+    local = np.arange(len(vertices)) - starts[ring_of]
+    nxt = starts[ring_of] + (local + 1) % sizes[ring_of]
+    prv = starts[ring_of] + (local - 1) % sizes[ring_of]
+    return vertices, prv, nxt, ring_of
 
 
 def _finite_point(value, field: str) -> np.ndarray:
