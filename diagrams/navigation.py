@@ -333,11 +333,16 @@ def MakeNavigationDiagram(
     ):
         LogVectorOutput(port, builder, log_period).set_name(name)
     if meshcat is not None:
-        drawer = builder.AddNamedSystem("meshcat_drawer",
-                                        MeshcatNavigationDrawer(meshcat, scenario))
-        for name, port in (("pose", true_pose), ("path", planner.GetOutputPort("path")),
-                           ("reference", reference),
-                           ("local_goal", selector.GetOutputPort("local_goal"))):
+        lidar = builder.GetSubsystemByName("lidar") if builder.HasSubsystemNamed(
+            "lidar") else None
+        drawer = builder.AddNamedSystem("meshcat_drawer", MeshcatNavigationDrawer(
+            meshcat, scenario, lidar_angles=lidar.angles() if lidar else None))
+        ports = [("pose", true_pose), ("path", planner.GetOutputPort("path")),
+                 ("reference", reference), ("local_goal", selector.GetOutputPort("local_goal"))]
+        if lidar is not None:
+            ports += [("scan", lidar.GetOutputPort("scan")),
+                      ("detections", perceived.detections)]
+        for name, port in ports:
             builder.Connect(port, drawer.GetInputPort(name))
     diagram = builder.Build()
     diagram.set_name(f"navigation[{method}]")

@@ -37,6 +37,9 @@ class SimulationResult:
     governor reported being stuck (the run then ends).
     ``controller_log`` the controller's per-step diagnostics (one row per control step,
     e.g. NMPC's ``solve_info``), or None if it logs none.
+    With lidar perception, ``detections`` the mapper's detected obstacles at the end
+    (Obstacle list) and ``scan`` the last scan as (true pose [x, y, θ], beam angles
+    (B,) in the robot frame, ranges (B,), m, ``inf`` = no return).
     """
 
     scenario: Scenario
@@ -53,6 +56,8 @@ class SimulationResult:
     dsm: np.ndarray | None = None
     stuck: bool = False
     controller_log: np.ndarray | None = None
+    detections: list | None = None
+    scan: tuple | None = None
 
 
 def simulate(
@@ -209,6 +214,14 @@ def simulate(
         result.margins = log("margins_log").data().T
         result.dsm = log("dsm_log").data()[0]
         result.stuck = stuck
+    if navigation.HasSubsystemNamed("obstacle_mapper"):
+        mapper = navigation.GetSubsystemByName("obstacle_mapper")
+        lidar = navigation.GetSubsystemByName("lidar")
+        result.detections = list(mapper.GetOutputPort("detections").Eval(
+            mapper.GetMyContextFromRoot(context)))
+        result.scan = (truth.Eval(station_context).copy(), lidar.angles(),
+                       lidar.GetOutputPort("scan").Eval(lidar.GetMyContextFromRoot(context)))
+        summary["detections"] = len(result.detections)
     if navigation.HasSubsystemNamed("controller_log"):
         result.controller_log = log("controller_log").data().T
     return result

@@ -13,6 +13,7 @@ import numpy as np
 from pydrake.common.value import AbstractValue
 from pydrake.geometry import Box, Cylinder, Meshcat, Rgba, Sphere
 from pydrake.math import RigidTransform, RotationMatrix
+from pydrake.perception import PointCloud
 from pydrake.systems.framework import EventStatus, LeafSystem
 
 from drake_nav.planning import Path
@@ -21,11 +22,13 @@ from drake_nav.visualization import style
 from drake_nav.visualization.meshcat_geometry import (
     arrow_mesh, circle_points, flat_mesh, prism_mesh, ribbon_mesh, ring_points)
 from drake_nav.visualization.outlines import inflated_outlines
+from drake_nav.visualization.perception import scan_hits
 
 # Heights (m) that stack the layers as seen from above: the robot stays visible even
 # where a baseline drives it through an obstacle.
 OBSTACLE_HEIGHT = 0.3
-Z_INFLATED, Z_BOUNDS, Z_GOALS = 0.002, 0.004, 0.006
+Z_INFLATED, Z_BOUNDS, Z_GOALS, Z_DETECTIONS = 0.002, 0.004, 0.006, 0.008
+Z_SCAN = 0.2  # the laser's plane, below the path
 Z_PATH, Z_TRAIL = 0.31, 0.32
 ROBOT_BOTTOM, ROBOT_TOP = 0.05, 0.40
 Z_MARKERS = 0.45  # the reference q_v and the local goal, on top of everything
@@ -57,6 +60,12 @@ class MeshcatNavigationDrawer(LeafSystem):
     * ``reference`` [x_v, y_v, θ_v]: the applied reference q_v the stabilizer tracks
       (a purple arrow).
     * ``local_goal`` [x, y, θ]: the current local goal r (a green ring and arrow).
+    * ``detections`` (abstract list of :class:`~drake_nav.scenario.Obstacle`, from the
+      ``obstacle_mapper``): the detected obstacles, flat and outlined; a changed set
+      hides the old one (a replay shows the map growing).
+    * ``scan`` (B ranges, m, ``inf`` = no return; needs ``lidar_angles``, the beams'
+      angles in the robot frame): the last scan's returns as a point cloud, seen from
+      ``pose`` (live only: a replay keeps the last scan).
 
     The static scene is drawn on the first publish after initialization: the workspace
     bounds, the obstacles extruded to ``OBSTACLE_HEIGHT`` (modelled ones slate grey,
@@ -81,15 +90,19 @@ class MeshcatNavigationDrawer(LeafSystem):
     """
 
     def __init__(self, meshcat: Meshcat, scenario: Scenario, *, publish_period: float = 1 / 20,
-                 prefix: str = "navigation", view_2d: bool = True):
+                 prefix: str = "navigation", view_2d: bool = True, lidar_angles=None):
         super().__init__()
         self._meshcat, self._scenario = meshcat, scenario
+        self._angles = None if lidar_angles is None else np.asarray(lidar_angles, float)
         self._prefix, self._view_2d = prefix.rstrip("/"), view_2d
         self._pose = self.DeclareVectorInputPort("pose", 3)
         self._path = self.DeclareAbstractInputPort(
             "path", AbstractValue.Make(Path(np.zeros((1, 2)))))
         self._reference = self.DeclareVectorInputPort("reference", 3)
         self._local_goal = self.DeclareVectorInputPort("local_goal", 3)
+        self._detections = self.DeclareAbstractInputPort("detections", AbstractValue.Make([]))
+        self._scan = (self.DeclareVectorInputPort("scan", len(self._angles))
+                      if self._angles is not None else None)
         self.DeclareInitializationPublishEvent(self._initialize)
         self.DeclarePeriodicPublishEvent(publish_period, 0.0, self._publish)
         self.DeclareForcedPublishEvent(self._publish)
@@ -103,6 +116,7 @@ class MeshcatNavigationDrawer(LeafSystem):
     def _reset(self) -> None:
         self._scene_drawn = False
         self._paths_drawn: list[Path] = []
+        self._detections_drawn: list[tuple] = []  # keys of the detection sets drawn
         self._trail: list[np.ndarray] = []  # points of the current trail chunk
         self._chunks = 0
         self._placed: dict[str, tuple[np.ndarray, float]] = {}  # marker -> (pose, time)
@@ -125,7 +139,38 @@ class MeshcatNavigationDrawer(LeafSystem):
         for port, name in ((self._reference, "reference"), (self._local_goal, "local_goal")):
             if port.HasValue(context):
                 self._move(name, port.Eval(context), t)
+        if self._detections.HasValue(context):
+            self._draw_detections(self._detections.Eval(context), t)
+        if self._scan is not None and self._scan.HasValue(context) and self._pose.HasValue(
+                context):
+            self._draw_scan(self._pose.Eval(context), self._scan.Eval(context))
         return EventStatus.Succeeded()
+
+    def _draw_detections(self, detections, t: float) -> None:
+        key = tuple(repr(o.polygon if o.polygon is not None else o.cylinder)
+                    for o in detections)
+        if key == (self._detections_drawn[-1] if self._detections_drawn else ()):
+            return
+        p = self._prefix
+        if self._detections_drawn:
+            self._meshcat.SetProperty(f"{p}/detections/{len(self._detections_drawn) - 1}",
+                                      "visible", False, t)
+        here = f"{p}/detections/{len(self._detections_drawn)}"
+        self._detections_drawn.append(key)
+        for k, obstacle in enumerate(detections):
+            shape = obstacle.shape()
+            self._meshcat.SetTriangleMesh(f"{here}/{k}/fill", *flat_mesh(shape, Z_DETECTIONS),
+                                          _rgba(style.DETECTION, 0.45))
+            self._meshcat.SetLine(f"{here}/{k}/outline",
+                                  ring_points(shape.exterior.coords, Z_DETECTIONS), 2.0,
+                                  _rgba(style.DETECTION))
+        self._appear(here, t)
+
+    def _draw_scan(self, pose, ranges) -> None:
+        hits = scan_hits(pose, self._angles, ranges)
+        cloud = PointCloud(len(hits))
+        cloud.mutable_xyzs()[:] = np.c_[hits, np.full(len(hits), Z_SCAN)].T
+        self._meshcat.SetObject(f"{self._prefix}/scan", cloud, 0.06, _rgba(style.SCAN))
 
     def _move(self, name: str, pose: np.ndarray, t: float) -> None:
         """Puts the marker ``name`` at ``pose`` at time ``t``, sending nothing while it

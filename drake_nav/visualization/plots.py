@@ -21,6 +21,7 @@ from matplotlib.patches import Patch, Polygon, Rectangle
 
 from drake_nav.visualization import style
 from drake_nav.visualization.outlines import inflated_outlines
+from drake_nav.visualization.perception import plot_detections, plot_scan
 
 #: Names of the columns of ``SimulationResult.margins`` (the governor's margins log).
 MARGIN_LABELS = ("Δp (position)", "Δu (input)", "Δobs (obstacles)", "Δ (dynamic safety margin)")
@@ -76,7 +77,8 @@ def _title(result) -> str:
 
 def trajectory_figure(result) -> Figure:
     """The robot's trajectory in the plane over the site (paper Figs. 3, 6, 9), with the
-    reference it tracked and, when the result has them, the estimates it drove on."""
+    reference it tracked and, when the result has them, the estimates it drove on, the
+    mapper's detections and the last LiDAR scan."""
     scenario, robot = result.scenario, result.scenario.robot_model
     fig = Figure(figsize=(7, 7), layout="constrained")
     ax = fig.add_subplot()
@@ -89,6 +91,13 @@ def trajectory_figure(result) -> Figure:
         Line2D([], [], color=style.TRAJECTORY, lw=1.8, label="robot trajectory"),
         Line2D([], [], ls=":", color=style.REFERENCE, label="reference tracked (q_v)"),
     ]
+    if getattr(result, "detections", None):
+        plot_detections(ax, result.detections)
+        handles.append(Patch(color=style.DETECTION, alpha=0.5, label="detected obstacles"))
+    if getattr(result, "scan", None) is not None:
+        plot_scan(ax, *result.scan, ms=1.5)
+        handles.append(Line2D([], [], marker=".", ls="", color=style.SCAN,
+                              label="last LiDAR scan"))
     estimates = getattr(result, "estimates", None)
     if estimates is not None:
         ax.plot(*estimates[:, :2].T, "--", color=style.ESTIMATE, lw=0.8)
