@@ -6,3 +6,5 @@ lcm-gen 1.5.3
 
 from .husky_command_t import husky_command_t as husky_command_t
 from .husky_pose_t import husky_pose_t as husky_pose_t
+from .husky_status_t import husky_status_t as husky_status_t
+from .husky_stop_t import husky_stop_t as husky_stop_t

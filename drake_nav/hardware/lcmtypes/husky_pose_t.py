@@ -9,16 +9,17 @@ import struct
 
 class husky_pose_t(object):
     """
-    The robot's planar pose in the world frame (robot -> drake_nav), on the channel
-    HUSKY_POSE: from odometry, a localization filter or a motion-capture/AprilTag
-    system, as the relay on the robot chooses.
+    The robot's planar pose in a named frame (robot -> drake_nav), on the channel
+    HUSKY_POSE: from odometry, a localization filter (AMCL) or a motion-capture/AprilTag
+    system, as the relay on the robot chooses. drake_nav runs a scenario only on poses
+    in the scenario's frame (default "site").
     """
 
-    __slots__ = ["utime", "x", "y", "theta", "covariance", "valid"]
+    __slots__ = ["utime", "x", "y", "theta", "covariance", "valid", "frame", "seq", "twist_valid", "v", "omega"]
 
-    __typenames__ = ["int64_t", "double", "double", "double", "double", "boolean"]
+    __typenames__ = ["int64_t", "double", "double", "double", "double", "boolean", "string", "int64_t", "boolean", "double", "double"]
 
-    __dimensions__ = [None, None, None, None, [9], None]
+    __dimensions__ = [None, None, None, None, [9], None, None, None, None, None, None]
 
     def __init__(self):
         self.utime = 0
@@ -54,6 +55,29 @@ class husky_pose_t(object):
         LCM Type: boolean
         """
 
+        self.frame = ""
+        """
+        The frame the pose is in (e.g. "site", "map", "odom"): the ROS header's frame_id.
+        LCM Type: string
+        """
+
+        self.seq = 0
+        """
+        Sequence number of the message on this channel (the relay counts from 0).
+        LCM Type: int64_t
+        """
+
+        self.twist_valid = False
+        """
+        The base's measured twist (wheel odometry), in the base frame: forward speed
+        (m/s) and yaw rate (rad/s). Meaningful only if twist_valid.
+        LCM Type: boolean
+        """
+
+        self.v = 0.0
+        """ LCM Type: double """
+        self.omega = 0.0
+        """ LCM Type: double """
 
     def encode(self):
         buf = BytesIO()
@@ -65,6 +89,11 @@ class husky_pose_t(object):
         buf.write(struct.pack(">qddd", self.utime, self.x, self.y, self.theta))
         buf.write(struct.pack('>9d', *self.covariance[:9]))
         buf.write(struct.pack(">b", self.valid))
+        __frame_encoded = self.frame.encode('utf-8')
+        buf.write(struct.pack('>I', len(__frame_encoded)+1))
+        buf.write(__frame_encoded)
+        buf.write(b"\0")
+        buf.write(struct.pack(">qbdd", self.seq, self.twist_valid, self.v, self.omega))
 
     @staticmethod
     def decode(data: bytes):
@@ -82,12 +111,17 @@ class husky_pose_t(object):
         self.utime, self.x, self.y, self.theta = struct.unpack(">qddd", buf.read(32))
         self.covariance = struct.unpack('>9d', buf.read(72))
         self.valid = bool(struct.unpack('b', buf.read(1))[0])
+        __frame_len = struct.unpack('>I', buf.read(4))[0]
+        self.frame = buf.read(__frame_len)[:-1].decode('utf-8', 'replace')
+        self.seq = struct.unpack(">q", buf.read(8))[0]
+        self.twist_valid = bool(struct.unpack('b', buf.read(1))[0])
+        self.v, self.omega = struct.unpack(">dd", buf.read(16))
         return self
 
     @staticmethod
     def _get_hash_recursive(parents):
         if husky_pose_t in parents: return 0
-        tmphash = (0xb74665a748ee1521) & 0xffffffffffffffff
+        tmphash = (0xcf96877a443115ab) & 0xffffffffffffffff
         tmphash  = (((tmphash<<1)&0xffffffffffffffff) + (tmphash>>63)) & 0xffffffffffffffff
         return tmphash
     _packed_fingerprint = None
