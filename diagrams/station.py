@@ -12,15 +12,21 @@ Ports, identical for the simulated and the hardware station:
   if it can be used; a sample that does not arrive leaves it unchanged. In simulation
   a :class:`~drake_nav.estimation.PoseSensor` (the scenario's ``sensor``, seeded by
   ``seed``) makes it from the true pose;
-* output ``pose_measurement_covariance``: its covariance R (3×3, row-major).
+* output ``pose_measurement_covariance``: its covariance R (3×3, row-major);
+* output ``paused``: [1] while the mission is paused (the base's e-stop or lockout,
+  a remote stop), else [0]; the governor holds q_v meanwhile. Always [0] in simulation;
+* output ``base_status``: [estop, lockout, remote_stop, battery_voltage (V, NaN
+  unknown)]; [0, 0, 0, NaN] in simulation.
 
 On hardware (:class:`~drake_nav.hardware.HuskyLcmBridge`) ``pose`` is the latest
 valid pose received, ``velocity`` the command published (re-saturated, zero while the
-watchdog holds), and the pose measurements are the messages received.
+watchdog holds or while paused; the measured twist when the poses carry one), and the
+pose measurements are the messages received, in the scenario's ``frame`` only.
 """
 
 from pydrake.lcm import DrakeLcm
 from pydrake.systems.framework import Diagram, DiagramBuilder
+from pydrake.systems.primitives import ConstantVectorSource
 
 from drake_nav.estimation import PoseSensor, scenario_sensor
 from drake_nav.hardware import HuskyLcmBridge
@@ -47,7 +53,7 @@ def MakeRobotStation(
     check_choice(plant, PLANTS, "plant")
     if hardware:
         return HuskyLcmBridge(scenario.robot_model, lcm if lcm is not None else DrakeLcm(),
-                              initial_pose=scenario.start)
+                              initial_pose=scenario.start, frame=scenario.frame)
     builder = DiagramBuilder()
     plant = builder.AddNamedSystem(
         "plant", PLANTS[plant](scenario.robot_model, initial_pose=scenario.start)
@@ -59,6 +65,9 @@ def MakeRobotStation(
     builder.Connect(plant.GetOutputPort("pose"), sensor.get_input_port())
     for name in ("pose_measurement", "pose_measurement_covariance"):
         builder.ExportOutput(sensor.GetOutputPort(name), name)
+    for name, value in (("paused", [0.0]), ("base_status", [0.0, 0.0, 0.0, float("nan")])):
+        source = builder.AddNamedSystem(name, ConstantVectorSource(value))
+        builder.ExportOutput(source.get_output_port(), name)
     station = builder.Build()
     station.set_name("station")
     return station

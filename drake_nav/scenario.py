@@ -174,6 +174,9 @@ class Scenario:
     sensor: SensorConfig | None = None
     goal_tolerance: float = 0.1
     time_limit: float = 120.0
+    #: The frame of the start, goals and obstacles; on hardware the robot's poses
+    #: must be in it (``husky_pose_t.frame``).
+    frame: str = "site"
 
     @property
     def robot_model(self) -> RobotModel:
@@ -473,6 +476,9 @@ def validate_scenario(scenario: Scenario, source: str = "<scenario>") -> None:
     if not np.all(lo < hi):
         raise ScenarioError(f"bounds.min {lo.tolist()} must be below bounds.max {hi.tolist()}",
                             source=source, field="bounds")
+    if not re.fullmatch(r"[A-Za-z0-9_/.\-]{1,64}", scenario.frame):
+        raise ScenarioError(f"{scenario.frame[:40]!r} is not a frame name (1 to 64 letters, "
+                            f"digits, '_', '-', '.' or '/')", source=source, field="frame")
     _check_positive(scenario.goal_tolerance, source, "goal_tolerance")
     _check_positive(scenario.time_limit, source, "time_limit", at_most=MAX_TIME_LIMIT)
     for i, obstacle in enumerate(scenario.obstacles):

@@ -31,7 +31,7 @@ def _command(utime, v, omega):
 def test_driver_drops_commands_older_than_its_timeout(now, expected):
     driver = DriverCommand(timeout=0.25)
     context = driver.CreateDefaultContext()
-    driver.get_input_port().FixValue(context, AbstractValue.Make(_command(1_000_000, 0.5, -0.2)))
+    driver.get_input_port(0).FixValue(context, AbstractValue.Make(_command(1_000_000, 0.5, -0.2)))
     context.SetTime(now)
     np.testing.assert_array_equal(driver.get_output_port().Eval(context), expected)
 
@@ -65,7 +65,7 @@ def test_pose_publisher_publishes_at_the_sensor_rate():
     builder = DiagramBuilder()
     source = builder.AddSystem(ConstantVectorSource([1.0, 2.0, 0.5]))
     sensor = builder.AddSystem(PosePublisher(lcm, SENSOR, seed=0))
-    builder.Connect(source.get_output_port(), sensor.get_input_port())
+    builder.Connect(source.get_output_port(), sensor.GetInputPort("pose"))
     Simulator(builder.Build()).AdvanceTo(2.0)
     lcm.HandleSubscriptions(0)
     assert 0.7 * 121 < len(received) < 0.9 * 121

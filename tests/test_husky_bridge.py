@@ -15,7 +15,7 @@ from drake_nav.scenario import load_scenario
 #: The station's port contract (name -> size), shared with the simulated station.
 INPUTS = {"command": 2}
 OUTPUTS = {"pose": 3, "velocity": 2, "wheel_speeds": 2, "pose_measurement": 5,
-           "pose_measurement_covariance": 9}
+           "pose_measurement_covariance": 9, "paused": 1, "base_status": 4}
 
 
 def _ports(system):

@@ -156,7 +156,7 @@ def test_a_burst_of_buffered_poses_resumes_on_the_newest():
 def test_fake_driver_stops_on_a_broken_command(message):
     driver = DriverCommand(timeout=TIMEOUT)
     context = driver.CreateDefaultContext()
-    driver.get_input_port().FixValue(context, AbstractValue.Make(message))
+    driver.get_input_port(0).FixValue(context, AbstractValue.Make(message))
     context.SetTime(1.1)
     assert driver.get_output_port().Eval(context).tolist() == [0.0, 0.0]
 

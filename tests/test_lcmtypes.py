@@ -17,7 +17,8 @@ def test_generated_code_is_up_to_date(tmp_path):
         "lcm-gen")
     assert lcm_gen, "lcm-gen (from the lcm package) is not installed"
     sources = sorted(LCMTYPES.glob("*.lcm"))
-    assert [s.name for s in sources] == ["husky_command_t.lcm", "husky_pose_t.lcm"]
+    assert [s.name for s in sources] == ["husky_command_t.lcm", "husky_pose_t.lcm",
+                                         "husky_status_t.lcm", "husky_stop_t.lcm"]
     subprocess.run([lcm_gen, "--python", "--ppath", str(tmp_path), *map(str, sources)],
                    check=True, capture_output=True)
     generated = sorted(p.name for p in (tmp_path / "lcmtypes").glob("*.py"))
@@ -44,3 +45,13 @@ def test_messages_round_trip_through_bytes():
     assert (decoded.utime, decoded.v, decoded.omega) == (42, 0.5, -1.25)
     with pytest.raises(ValueError):  # a message of the other type
         husky_pose_t.decode(command.encode())
+
+
+def test_lcm_is_pinned_to_the_generator():
+    import importlib.metadata
+    import re
+
+    pyproject = (LCMTYPES.parent.parent.parent / "pyproject.toml").read_text()
+    pinned = re.search(r'"lcm==([0-9.]+)"', pyproject).group(1)
+    header = (LCMTYPES / "__init__.py").read_text()
+    assert f"lcm-gen {pinned}" in header and importlib.metadata.version("lcm") == pinned

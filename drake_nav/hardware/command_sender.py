@@ -13,41 +13,50 @@ from drake_nav.systems.unicycle_plant import saturate, wheel_speeds
 class CommandSender(LeafSystem):
     """Re-saturates the command and holds the robot still when its pose goes silent.
 
-    Inputs ``command`` [v, ω] requested (m/s, rad/s) and ``last_valid_pose_time``
-    (s, diagram clock: when the latest valid pose arrived, −∞ if none has).
+    Inputs ``command`` [v, ω] requested (m/s, rad/s), ``last_valid_pose_time``
+    (s, diagram clock: when the latest valid pose arrived, −∞ if none has), and two
+    optional ones: ``paused`` ([1]: the mission is paused, e.g. e-stop or a remote
+    stop; unconnected: running) and ``measured_twist`` [v, ω, t_arrival] (the base's
+    odometry, arrived at t_arrival s on the diagram's clock, −∞ if none).
 
     Every ``period`` s the applied command is latched into the state: the requested
-    one saturated at the robot's limits — or zero (the watchdog holds) if the latest
-    valid pose arrived more than ``robot.command_timeout − period`` s ago, or if the
-    request is not finite. The latched command stays in force for one period, so no
-    command is in force more than ``command_timeout`` after the last valid pose. The
-    watchdog holds from the start until the first valid pose, and releases as soon as
-    poses return.
+    one saturated at the robot's limits — or zero if paused, if the request is not
+    finite, or (the watchdog holds) if the latest valid pose arrived more than
+    ``timeout − period`` s ago (``timeout``: ``robot.command_timeout`` unless given).
+    The latched command stays in force for one period, so no command is in force more
+    than ``timeout`` after the last valid pose. The watchdog holds from the start until
+    the first valid pose, and releases as soon as poses return.
 
-    Outputs: ``velocity`` (the latched [v, ω]), ``wheel_speeds`` [φ̇_r, φ̇_l] (rad/s)
-    of it, and ``command_message`` (abstract ``husky_command_t``: the latched command,
+    Outputs: ``velocity`` (the measured twist while one arrived within ``timeout``,
+    else the latched [v, ω]: what the estimator predicts with), ``wheel_speeds``
+    [φ̇_r, φ̇_l] (rad/s) of it, and ``command_message`` (abstract ``husky_command_t``: the latched command,
     stamped with the latch time on the robot's clock, utime = (t + clock_offset)·1e6;
     see :meth:`set_clock_offset`), which an ``LcmPublisherSystem`` sends.
     """
 
-    def __init__(self, robot, period: float = 1 / 40):
+    def __init__(self, robot, period: float = 1 / 40, timeout: float | None = None):
         super().__init__()
         self.robot = robot
         self.period = float(period)
+        self.timeout = float(robot.command_timeout if timeout is None else timeout)
         self.DeclareVectorInputPort("command", 2)
         self.DeclareVectorInputPort("last_valid_pose_time", 1)
+        self._paused = self.DeclareVectorInputPort("paused", 1)
+        self._twist = self.DeclareVectorInputPort("measured_twist", 3)
         self._clock_offset = self.DeclareNumericParameter(BasicVector([0.0]))
         # State: the applied [v, ω] and the time it was latched.
         self._latched = self.DeclareDiscreteState(3)
         self.DeclarePeriodicDiscreteUpdateEvent(self.period, 0.0, self._latch)
         self.DeclareVectorOutputPort(
             "velocity", 2, lambda context, out: out.SetFromVector(self._applied(context)),
-            prerequisites_of_calc={self.discrete_state_ticket(self._latched)})
+            prerequisites_of_calc={self.discrete_state_ticket(self._latched),
+                                   self._twist.ticket(), self.time_ticket()})
         self.DeclareVectorOutputPort(
             "wheel_speeds", 2,
             lambda context, out: out.SetFromVector(
                 wheel_speeds(self.robot, *self._applied(context))),
-            prerequisites_of_calc={self.discrete_state_ticket(self._latched)})
+            prerequisites_of_calc={self.discrete_state_ticket(self._latched),
+                                   self._twist.ticket(), self.time_ticket()})
         self.DeclareAbstractOutputPort(
             "command_message", lambda: AbstractValue.Make(husky_command_t()),
             self._calc_message,
@@ -61,14 +70,23 @@ class CommandSender(LeafSystem):
     def watchdog_holds(self, context) -> bool:
         """True if a command latched now would be zero for lack of a recent valid pose."""
         silence = context.get_time() - self.get_input_port(1).Eval(context)[0]
-        return not silence <= self.robot.command_timeout - self.period
+        return not silence <= self.timeout - self.period
+
+    def paused(self, context) -> bool:
+        """True if the ``paused`` input holds (unconnected: running)."""
+        return self._paused.HasValue(context) and self._paused.Eval(context)[0] > 0.5
 
     def _applied(self, context) -> np.ndarray:
+        if self._twist.HasValue(context):
+            v, omega, arrived = self._twist.Eval(context)
+            if context.get_time() - arrived <= self.timeout:
+                return np.array([v, omega])
         return context.get_discrete_state(self._latched).value()[:2]
 
     def _latch(self, context, discrete_state):
         requested = self.get_input_port(0).Eval(context)
-        if self.watchdog_holds(context) or not np.all(np.isfinite(requested)):
+        if (self.watchdog_holds(context) or self.paused(context)
+                or not np.all(np.isfinite(requested))):
             applied = np.zeros(2)
         else:
             applied = saturate(self.robot, *requested)

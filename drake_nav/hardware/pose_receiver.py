@@ -24,8 +24,9 @@ class MessageCounts:
     ``non_finite`` (a NaN or infinite field), ``out_of_order`` (measured no later than
     the last forwarded sample: reordered or repeated), ``stale`` (measured more than
     ``max_age`` before it arrived) and ``future`` (measured more than ``max_age`` after
-    it arrived: the two clocks disagree) and ``undecodable`` (bytes that are not a
-    ``husky_pose_t``: see :mod:`drake_nav.hardware.subscriber`).
+    it arrived: the two clocks disagree), ``undecodable`` (bytes that are not a
+    ``husky_pose_t``: see :mod:`drake_nav.hardware.subscriber`) and ``wrong_frame``
+    (not in the mission's frame).
     """
 
     received: int = 0
@@ -36,27 +37,38 @@ class MessageCounts:
     stale: int = 0
     future: int = 0
     undecodable: int = 0
+    wrong_frame: int = 0
 
     @property
     def dropped(self) -> int:
         return (self.non_finite + self.out_of_order + self.stale + self.future
-                + self.undecodable)
+                + self.undecodable + self.wrong_frame)
 
 
 _COUNT_NAMES = tuple(f.name for f in dc.fields(MessageCounts))
 
 
-#: The ``valid`` entry of an undecodable message's fields (a real message's is 0 or 1).
+#: The ``valid`` entry of an undecodable message's fields (a real message's is 0 or 1),
+#: and of a message in another frame.
 UNDECODABLE = -1.0
+WRONG_FRAME = -2.0
+FIELD_COUNT = 18
 
 
-def message_fields(message: husky_pose_t | UndecodableMessage) -> np.ndarray:
-    """The message as 14 numbers: utime (µs), x, y, θ, covariance (9), valid; for an
-    :class:`UndecodableMessage`, its size and checksum, NaNs and valid = UNDECODABLE."""
+def message_fields(message: husky_pose_t | UndecodableMessage, frame: str | None = None
+                   ) -> np.ndarray:
+    """The message as 18 numbers: utime (µs), x, y, θ, covariance (9), valid, seq,
+    twist_valid, v, ω; for an :class:`UndecodableMessage`, its size and checksum, NaNs
+    and valid = UNDECODABLE. If ``frame`` is given and the message is in another
+    frame, valid = WRONG_FRAME."""
     if isinstance(message, UndecodableMessage):
-        return np.r_[message.size, message.checksum, np.full(11, np.nan), UNDECODABLE]
+        return np.r_[message.size, message.checksum, np.full(11, np.nan), UNDECODABLE,
+                     np.full(4, np.nan)]
+    valid = WRONG_FRAME if frame is not None and message.frame != frame else float(message.valid)
+    twist = [message.v, message.omega] if message.twist_valid else [0.0, 0.0]
     return np.array([message.utime, message.x, message.y, message.theta,
-                     *message.covariance, float(message.valid)], dtype=float)
+                     *message.covariance, valid, message.seq, float(message.twist_valid),
+                     *twist], dtype=float)
 
 
 class PoseReceiver(LeafSystem):
@@ -64,7 +76,7 @@ class PoseReceiver(LeafSystem):
 
     Input ``pose_message``: the latest ``husky_pose_t`` (abstract, from an
     ``LcmSubscriberSystem``; an :class:`~drake_nav.hardware.subscriber.UndecodableMessage`
-    is counted and dropped). Every ``poll_period`` s, if the message differs from the
+    is counted and dropped, as is a pose not in ``frame``, if given). Every ``poll_period`` s, if the message differs from the
     one seen last (an exact repeat is not a new message), it is checked in order —
     finite fields, measured after the last forwarded sample, measured within
     ``max_age`` (s) of its arrival — and counted (:class:`MessageCounts`).
@@ -85,12 +97,16 @@ class PoseReceiver(LeafSystem):
       and valid 0 until the first sample.
     * ``pose_measurement_covariance``: its 3×3 covariance of [x, y, θ], row-major.
     * ``last_valid_pose_time``: the arrival time of the latest valid pose (−∞ before).
+    * ``measured_twist`` [v, ω, t_arrival]: the base's measured twist (m/s, rad/s,
+      base frame) of the latest accepted pose that had one, and its arrival time (−∞
+      before).
     """
 
     def __init__(self, initial_pose=(0.0, 0.0, 0.0), *, max_age: float = 0.25,
-                 poll_period: float = 1 / 200):
+                 poll_period: float = 1 / 200, frame: str | None = None):
         super().__init__()
         self.max_age = float(max_age)
+        self.frame = frame
         initial_pose = np.asarray(initial_pose, dtype=float)
         self._message_port = self.DeclareAbstractInputPort(
             "pose_message", AbstractValue.Make(husky_pose_t()))
@@ -101,12 +117,14 @@ class PoseReceiver(LeafSystem):
         self._covariance = self.DeclareDiscreteState(9)
         self._last_valid = self.DeclareDiscreteState([-math.inf])
         self._last_message = self.DeclareDiscreteState(message_fields(husky_pose_t()))
+        self._twist = self.DeclareDiscreteState([0.0, 0.0, -math.inf])
         self._counts = self.DeclareDiscreteState(len(_COUNT_NAMES))
         self.DeclarePeriodicDiscreteUpdateEvent(poll_period, 0.0, self._receive)
         self.DeclareStateOutputPort("pose", self._pose)
         self.DeclareStateOutputPort("pose_measurement", self._measurement)
         self.DeclareStateOutputPort("pose_measurement_covariance", self._covariance)
         self.DeclareStateOutputPort("last_valid_pose_time", self._last_valid)
+        self.DeclareStateOutputPort("measured_twist", self._twist)
 
     def set_clock_offset(self, context, offset_s: float) -> None:
         """Sets t = utime · 1e-6 − ``offset_s`` (s) for this context."""
@@ -117,7 +135,7 @@ class PoseReceiver(LeafSystem):
         return MessageCounts(*(int(n) for n in values))
 
     def _receive(self, context, discrete_state):
-        fields = message_fields(self._message_port.Eval(context))
+        fields = message_fields(self._message_port.Eval(context), self.frame)
         last = context.get_discrete_state(self._last_message).value()
         if np.array_equal(fields, last, equal_nan=True):
             return EventStatus.DidNothing()
@@ -138,6 +156,8 @@ class PoseReceiver(LeafSystem):
         """The :class:`MessageCounts` field this message counts under."""
         if fields[13] == UNDECODABLE:
             return "undecodable"
+        if fields[13] == WRONG_FRAME:
+            return "wrong_frame"
         if not np.all(np.isfinite(fields)):
             return "non_finite"
         measured = self._measured_time(context, fields[0])
@@ -161,3 +181,6 @@ class PoseReceiver(LeafSystem):
         if valid:
             discrete_state.get_mutable_vector(self._pose).SetFromVector([x, y, theta])
             discrete_state.get_mutable_vector(self._last_valid).SetAtIndex(0, context.get_time())
+            if fields[15]:
+                discrete_state.get_mutable_vector(self._twist).SetFromVector(
+                    [fields[16], fields[17], context.get_time()])
