@@ -34,13 +34,19 @@ def MakeLcmLoopbackDiagram(
     log_period: float = 0.01,
     meshcat=None,
     faults=(),
+    plant: str = "kinematic",
+    latency: float = 0.0,
+    estops=(),
+    lockouts=(),
 ) -> Diagram:
     """``method`` on ``scenario`` over ``lcm`` (default: a new ``DrakeLcm("memq://")``,
     which never leaves the process). The fake Husky's pose sensor is the scenario's
     (``sensor``), or :data:`~drake_nav.hardware.DEFAULT_SENSOR`; ``seed`` seeds it.
     ``meshcat``: see :func:`~diagrams.navigation.MakeNavigationDiagram`. ``faults``:
     :class:`~drake_nav.hardware.faults.LinkFault` s on the links between the fake
-    Husky and the bridge."""
+    Husky and the bridge. ``plant`` (``kinematic`` or ``realistic``), ``latency`` (s,
+    its poses') and ``estops``, ``lockouts`` ((start, end) s windows of its status):
+    see :class:`~drake_nav.hardware.FakeHusky`."""
     lcm = DrakeLcm("memq://") if lcm is None else lcm
     builder = DiagramBuilder()
     builder.AddNamedSystem("navigation", MakeNavigationDiagram(
@@ -48,7 +54,8 @@ def MakeLcmLoopbackDiagram(
     side = ROBOT_SIDE if faults else ""
     robot = builder.AddNamedSystem("fake_husky", FakeHusky(
         scenario.robot_model, lcm, initial_pose=scenario.start, sensor=scenario.sensor,
-        seed=seed, command_channel=COMMAND_CHANNEL + side, pose_channel=POSE_CHANNEL + side))
+        seed=seed, command_channel=COMMAND_CHANNEL + side, pose_channel=POSE_CHANNEL + side,
+        plant=plant, latency=latency, frame=scenario.frame, estops=estops, lockouts=lockouts))
     if faults:
         for link, lcm_type, source, target in (
                 ("pose", husky_pose_t, POSE_CHANNEL + side, POSE_CHANNEL),

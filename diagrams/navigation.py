@@ -309,6 +309,8 @@ def MakeNavigationDiagram(
         builder.Connect(reference, stabilizer.GetInputPort("reference"))
         command = stabilizer.GetOutputPort("command")
     builder.Connect(command, station.GetInputPort("command"))
+    if builder.HasSubsystemNamed("governor"):  # q_v holds while the station is paused
+        builder.Connect(station.GetOutputPort("paused"), builder.GetSubsystemByName("governor").GetInputPort("paused"))
 
     for name, port in (
         ("pose_log", true_pose),

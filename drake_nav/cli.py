@@ -69,6 +69,9 @@ def _add_simulate(commands) -> None:
                    help="simulated seconds before giving up (default: the scenario's)")
     p.add_argument("--via-lcm", action="store_true",
                    help="run the hardware diagram against the fake Husky over LCM memq://")
+    p.add_argument("--latency", default=0.0,
+                   type=options.argument(lambda s: options.check_nonnegative(s, "--latency")),
+                   help="with --via-lcm: the fake Husky's pose latency (s), with jitter")
     p.add_argument("--meshcat", action="store_true",
                    help="show the run live in Meshcat, in real time (prints the URL)")
     p.add_argument("--html", type=_output_file("--html"), default=None,
@@ -94,7 +97,7 @@ def _simulate(args) -> int:
     result = simulate(
         scenario, args.method,
         include_unmodelled=not args.no_unmodelled, time_limit=args.time_limit,
-        plant=args.plant, seed=args.seed, via_lcm=args.via_lcm,
+        plant=args.plant, seed=args.seed, via_lcm=args.via_lcm, latency=args.latency,
         meshcat=meshcat, realtime_rate=1.0 if args.meshcat else 0.0,
     )
     summary = result.summary

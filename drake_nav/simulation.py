@@ -67,6 +67,7 @@ def simulate(
     stop_on_collision: bool = False,
     stop_when_reached: bool = False,
     lcm_faults=(),
+    latency: float = 0.0,
 ) -> SimulationResult:
     """Simulates ``method`` on ``scenario`` until every goal is reached (as the robot
     believes) or ``time_limit`` (default: the scenario's) passes, and scores the run
@@ -76,7 +77,9 @@ def simulate(
     sensor's noise and drops: the same seed gives the same run. ``via_lcm=True`` runs
     the hardware diagram against the fake Husky over LCM ``memq://`` (its pose sensor
     seeded with ``seed``) and scores the fake Husky's true pose; ``lcm_faults``
-    (:class:`~drake_nav.hardware.faults.LinkFault` s) then disturb its LCM links.
+    (:class:`~drake_nav.hardware.faults.LinkFault` s) then disturb its LCM links, and
+    ``latency`` (s) delays its poses (with jitter; see
+    :class:`~drake_nav.hardware.fake_husky.PosePublisher`).
 
     With a ``meshcat`` (pydrake.geometry.Meshcat) the run is drawn there and recorded:
     afterwards the browser can replay it and ``meshcat.StaticHtml()`` saves the replay.
@@ -93,11 +96,13 @@ def simulate(
     realtime_rate = check_nonnegative(realtime_rate, "realtime_rate")
     if lcm_faults and not via_lcm:
         raise InputError("LCM faults need via_lcm=True", field="lcm_faults")
+    if check_nonnegative(latency, "latency") and not via_lcm:
+        raise InputError("a latency needs via_lcm=True", field="latency")
     if not include_unmodelled:
         scenario = scenario.without_unmodelled()
     if via_lcm:
         diagram = MakeLcmLoopbackDiagram(scenario, method, seed=seed, meshcat=meshcat,
-                                         faults=lcm_faults)
+                                         faults=lcm_faults, plant=plant, latency=latency)
         navigation = diagram.GetSubsystemByName("navigation")
     else:
         diagram = navigation = MakeNavigationDiagram(

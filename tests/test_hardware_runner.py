@@ -17,10 +17,11 @@ from drake_nav.hardware.lcmtypes import husky_command_t, husky_pose_t
 from drake_nav.scenario import load_scenario
 
 
-def _pose(x, y, theta, utime):
+def _pose(x, y, theta, utime, frame="site"):
     message = husky_pose_t()
     message.utime, message.x, message.y, message.theta = utime, x, y, theta
     message.covariance, message.valid = [0.0] * 9, True
+    message.frame = frame
     return message
 
 
@@ -28,7 +29,7 @@ class Relay:
     """Stands in for the robot's relay: publishes a still robot's pose at 60 Hz, stamped
     with Unix time, from a thread; records the commands that reach it."""
 
-    def __init__(self, lcm, pose=(0.5, 0.2, 3.0)):
+    def __init__(self, lcm, pose=(0.15, 0.1, 3.0)):
         self.lcm, self.pose, self.commands = lcm, pose, []
         lcm.Subscribe(COMMAND_CHANNEL, lambda data: self.commands.append(
             husky_command_t.decode(data)))
@@ -58,7 +59,7 @@ def test_hardware_run_against_a_relay():
         lcm.HandleSubscriptions(0)  # the stop command
     assert summary["stopped"] == "time limit" and summary["time_s"] == 0.6
     assert summary["wall_time_s"] >= 0.55  # real time
-    assert summary["final_pose"] == [0.5, 0.2, 3.0]  # started from the robot's pose
+    assert summary["final_pose"] == [0.15, 0.1, 3.0]  # started from the robot's pose
     counts = summary["pose_messages"]
     assert counts["accepted"] >= 25 and counts["accepted"] == counts["received"]
     assert relay.commands[0].v == 0.0  # no pose through the bridge yet: held

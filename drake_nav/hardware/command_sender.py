@@ -31,7 +31,8 @@ class CommandSender(LeafSystem):
     else the latched [v, ω]: what the estimator predicts with), ``wheel_speeds``
     [φ̇_r, φ̇_l] (rad/s) of it, and ``command_message`` (abstract ``husky_command_t``: the latched command,
     stamped with the latch time on the robot's clock, utime = (t + clock_offset)·1e6;
-    see :meth:`set_clock_offset`), which an ``LcmPublisherSystem`` sends.
+    see :meth:`set_clock_offset`; zero as soon as ``paused``, even before the next
+    latch), which an ``LcmPublisherSystem`` sends.
     """
 
     def __init__(self, robot, period: float = 1 / 40, timeout: float | None = None):
@@ -61,6 +62,7 @@ class CommandSender(LeafSystem):
             "command_message", lambda: AbstractValue.Make(husky_command_t()),
             self._calc_message,
             prerequisites_of_calc={self.discrete_state_ticket(self._latched),
+                                   self._paused.ticket(),
                                    self.numeric_parameter_ticket(NumericParameterIndex(self._clock_offset))})
 
     def set_clock_offset(self, context, offset_s: float) -> None:
@@ -95,6 +97,8 @@ class CommandSender(LeafSystem):
 
     def _calc_message(self, context, output):
         v, omega, latched_at = context.get_discrete_state(self._latched).value()
+        if self.paused(context):
+            v = omega = 0.0
         offset = context.get_numeric_parameter(self._clock_offset).GetAtIndex(0)
         message = husky_command_t()
         message.utime = round((latched_at + offset) * 1e6)

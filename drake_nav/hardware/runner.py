@@ -17,11 +17,21 @@ from diagrams import MakeLcmLoopbackDiagram, MakeNavigationDiagram
 from drake_nav.errors import InputError
 from drake_nav.hardware.bridge import COMMAND_CHANNEL, POSE_CHANNEL
 from drake_nav.hardware.lcmtypes import husky_command_t, husky_pose_t
+from drake_nav.hardware.realtime import MAX_LAG, HealthReport, LoopGuard
+from drake_nav.hardware.remote_stop import terminal_keys
 from drake_nav.options import check_seconds
 from drake_nav.scenario import Scenario, validate_scenario
+from drake_nav.systems.polar_stabilizer import wrap_angle
 
 #: How long to wait for the robot's first pose before giving up (s).
 FIRST_POSE_TIMEOUT = 10.0
+#: The first pose's time stamp may differ from this computer's clock by this much (s):
+#: clock skew plus the localisation's latency, well inside the 0.25 s watchdog, so
+#: that the bridge's staleness check keeps most of its margin for the link.
+CLOCK_TOLERANCE = 0.1
+#: The robot's first pose must be within this of the scenario's start (m, rad): the
+#: mission was planned from there (put the robot on its start mark).
+START_TOLERANCE = (0.3, 0.3)
 
 
 def open_lcm(url: str = "", field: str = "--lcm-url"):
@@ -88,6 +98,29 @@ def check_clock(message: husky_pose_t, now: float, tolerance: float,
             source=f"LCM channel {channel}", field="utime")
 
 
+def check_frame(scenario: Scenario, message: husky_pose_t, channel: str = POSE_CHANNEL) -> None:
+    """Raises an InputError unless the pose is in the scenario's frame."""
+    if message.frame != scenario.frame:
+        raise InputError(f"the robot's pose is in frame {message.frame!r}, the scenario in "
+                         f"{scenario.frame!r} (set the relay's localisation source, or the "
+                         f"scenario's frame)", source=f"LCM channel {channel}", field="frame")
+
+
+def check_start(scenario: Scenario, message: husky_pose_t, tolerance=START_TOLERANCE,
+                channel: str = POSE_CHANNEL) -> None:
+    """Raises an InputError if the robot's pose and the scenario's start differ by more
+    than ``tolerance`` = (metres, radians)."""
+    x, y, theta = scenario.start
+    distance = math.hypot(message.x - x, message.y - y)
+    turn = abs(wrap_angle(message.theta - theta))
+    if distance > tolerance[0] or turn > tolerance[1]:
+        raise InputError(
+            f"the robot is at ({message.x:.2f}, {message.y:.2f}, {message.theta:.2f}), "
+            f"{distance:.2f} m and {turn:.2f} rad from the scenario's start "
+            f"{[round(v, 2) for v in scenario.start]} (more than {tolerance[0]:g} m or "
+            f"{tolerance[1]:g} rad)", source=f"LCM channel {channel}", field="start")
+
+
 def start_from_robot(scenario: Scenario, message: husky_pose_t) -> Scenario:
     """The scenario with its start replaced by the robot's pose, checked (the robot
     must be inside the bounds and clear of every obstacle)."""
@@ -111,6 +144,9 @@ def run_hardware(
     fake_husky: bool = False,
     time_limit: float | None = None,
     first_pose_timeout: float = FIRST_POSE_TIMEOUT,
+    start_tolerance=START_TOLERANCE,
+    report=sys.stderr,
+    keys=None,
 ) -> dict:
     """Runs ``method`` on the robot over ``lcm`` in real time, until every goal is
     reached (as the robot believes), ``time_limit`` (default: the scenario's) passes,
@@ -119,15 +155,26 @@ def run_hardware(
     On the robot, the mission starts from the robot's first valid pose (the
     scenario's start is replaced by it), and the bridge's clock offset is the Unix
     time at which the diagram's clock reads 0: the robot must stamp its poses with
-    Unix time, synchronised with this computer's (checked on the first pose).
+    Unix time, synchronised with this computer's within :data:`CLOCK_TOLERANCE`,
+    in the scenario's ``frame``, within ``start_tolerance`` (m, rad) of its start
+    (all checked on the first pose: an InputError, exit 2, before anything moves).
     ``fake_husky=True`` runs the fake Husky in this process instead (a dry run of
     the real-time loop, e.g. to watch the channels with ``lcm-spy``); its clock is
     the diagram's.
 
+    While it runs: every second a health line on ``report`` (real-time rate, age of
+    the newest pose; None: silent); a :class:`~drake_nav.hardware.realtime.LoopGuard`
+    publishes zero commands while the loop lags the wall clock by more than
+    :data:`~drake_nav.hardware.realtime.MAX_LAG`; the mission pauses on the base's
+    e-stop or lockout and on a remote stop (``HUSKY_STOP``), which the terminal's keys
+    send if ``keys`` (default: standard input) is a terminal
+    (:mod:`~drake_nav.hardware.remote_stop`).
+
     Returns a summary: ``scenario``, ``method``, ``stopped`` ("mission complete",
     "time limit" or "interrupted"), ``goals_reached``, ``time_s``, ``wall_time_s``,
-    ``final_pose`` (the station's) and ``pose_messages`` (the bridge's
-    :class:`~drake_nav.hardware.MessageCounts`).
+    ``final_pose`` (the station's), ``pose_messages`` (the bridge's
+    :class:`~drake_nav.hardware.MessageCounts`) and ``health``
+    (``min_realtime_rate``, ``max_pose_age_s``, ``lag_events``, ``guard_stops``).
     """
     time_limit = check_seconds(time_limit, "time_limit")
     first_pose_timeout = check_seconds(first_pose_timeout, "first_pose_timeout")
@@ -136,8 +183,9 @@ def run_hardware(
         navigation = diagram.GetSubsystemByName("navigation")
     else:
         first = wait_for_first_pose(lcm, first_pose_timeout)
-        robot = scenario.robot_model
-        check_clock(first, time.time(), robot.command_timeout)
+        check_clock(first, time.time(), CLOCK_TOLERANCE)
+        check_frame(scenario, first)
+        check_start(scenario, first, start_tolerance)
         scenario = start_from_robot(scenario, first)
         diagram = navigation = MakeNavigationDiagram(scenario, method, hardware=True, lcm=lcm)
     bridge = navigation.GetSubsystemByName("station")
@@ -146,15 +194,32 @@ def run_hardware(
     simulator.set_target_realtime_rate(1.0)
     context = simulator.get_mutable_context()
     goals_context = goals.GetMyContextFromRoot(context)
-    simulator.set_monitor(lambda root: EventStatus.ReachedTermination(goals, "mission complete")
-                          if goals.mission_complete(goals_context) else EventStatus.DidNothing())
     clock_offset = 0.0 if fake_husky else time.time() - context.get_time()
     bridge.set_clock_offset(context, clock_offset)
+    guard = LoopGuard(lcm, lambda t: round((t + clock_offset) * 1e6), max_lag=MAX_LAG)
+    health = HealthReport(report) if report is not None else None
+    receiver = bridge.GetSubsystemByName("pose_receiver")
+    last_pose = receiver.GetOutputPort("last_valid_pose_time")
+    receiver_context = receiver.GetMyContextFromRoot(context)
+
+    def monitor(root):
+        t = root.get_time()
+        guard.beat(t)
+        if health is not None:
+            health.update(t, t - last_pose.Eval(receiver_context)[0], bridge.paused(root))
+        if goals.mission_complete(goals_context):
+            return EventStatus.ReachedTermination(goals, "mission complete")
+        return EventStatus.DidNothing()
+
+    simulator.set_monitor(monitor)
     started = time.perf_counter()
     stopped = "time limit"
     try:
-        simulator.Initialize()
-        simulator.AdvanceTo(scenario.time_limit if time_limit is None else time_limit)
+        stamp = lambda: round((guard.now() + clock_offset) * 1e6)  # noqa: E731
+        with guard, terminal_keys(lcm, stamp, keys):
+            simulator.Initialize()
+            guard.start(context.get_time())
+            simulator.AdvanceTo(scenario.time_limit if time_limit is None else time_limit)
         if goals.mission_complete(goals_context):
             stopped = "mission complete"
     except KeyboardInterrupt:
@@ -171,4 +236,6 @@ def run_hardware(
         "wall_time_s": time.perf_counter() - started,
         "final_pose": bridge.GetOutputPort("pose").Eval(station_context).tolist(),
         "pose_messages": dc.asdict(bridge.message_counts(context)),
+        "health": {**(health.summary() if health is not None else {}),
+                   "lag_events": guard.lag_events, "guard_stops": guard.stops},
     }

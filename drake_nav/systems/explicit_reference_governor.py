@@ -33,7 +33,9 @@ class ExplicitReferenceGovernor(LeafSystem):
       obstacle, unmodelled ones included (the governor is the layer that sees them);
     * ``position_std`` (optional, 1-vector, m): the estimate's position standard
       deviation; unconnected means 0. The obstacle and position margins grow by
-      ``std_factor`` times it.
+      ``std_factor`` times it;
+    * ``paused`` (optional, 1-vector): [1] while the mission is paused (the base's
+      e-stop, a remote stop): q_v and the memory hold; unconnected means running.
 
     Outputs, all functions of the state (no direct feedthrough):
 
@@ -62,6 +64,7 @@ class ExplicitReferenceGovernor(LeafSystem):
         self._obstacles = self.DeclareAbstractInputPort(
             "obstacles", AbstractValue.Make(ObstacleSet([])))
         self._std = self.DeclareVectorInputPort("position_std", 1)
+        self._paused = self.DeclareVectorInputPort("paused", 1)
         self._q_v = self.DeclareDiscreteState(3)
         initial = self.governor.initial_state(np.zeros(3), ObstacleSet([]))
         self._memory = self.DeclareAbstractState(AbstractValue.Make(initial))
@@ -98,6 +101,8 @@ class ExplicitReferenceGovernor(LeafSystem):
         self._store(state, self.governor.initial_state(pose, obstacles, std, context.get_time()))
 
     def _update(self, context, state):
+        if self._paused.HasValue(context) and self._paused.Eval(context)[0] > 0.5:
+            return  # paused: q_v holds
         started = time.perf_counter()
         pose, obstacles, std = self._inputs(context)
         memory = self.governor.update(self.memory(context), pose, self._goal.Eval(context)[:2],
