@@ -116,7 +116,7 @@ class PoseReceiver(LeafSystem):
             np.concatenate([initial_pose, [-math.inf, 0.0]]))
         self._covariance = self.DeclareDiscreteState(9)
         self._last_valid = self.DeclareDiscreteState([-math.inf])
-        self._last_message = self.DeclareDiscreteState(message_fields(husky_pose_t()))
+        self._last_message = self.DeclareDiscreteState(message_fields(husky_pose_t(), frame))
         self._twist = self.DeclareDiscreteState([0.0, 0.0, -math.inf])
         self._counts = self.DeclareDiscreteState(len(_COUNT_NAMES))
         self.DeclarePeriodicDiscreteUpdateEvent(poll_period, 0.0, self._receive)
