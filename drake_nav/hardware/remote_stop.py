@@ -34,14 +34,14 @@ def publish_remote_stop(lcm, stop: bool, utime: int, source: str = "terminal",
         lcm.Publish(COMMAND_CHANNEL, zero_command(utime).encode())
 
 
-def handle_key(key: str, lcm, stamp, out=sys.stderr) -> str | None:
+def handle_key(key: str, lcm, stamp, out=None) -> str | None:
     """Acts on one key (see :data:`KEYS`); ``stamp()`` is the utime (µs) to send.
     Returns the action, or None for another key."""
     action = KEYS.get(key.lower())
     if action in ("stop", "release"):
         publish_remote_stop(lcm, action == "stop", stamp())
         print(f"drake-nav: remote {action}" + (" (r releases it)" if action == "stop" else ""),
-              file=out, flush=True)
+              file=out or sys.stderr, flush=True)
     elif action == "quit":
         _thread.interrupt_main()
     return action
