@@ -29,8 +29,8 @@ class Relay:
     """Stands in for the robot's relay: publishes a still robot's pose at 60 Hz, stamped
     with Unix time, from a thread; records the commands that reach it."""
 
-    def __init__(self, lcm, pose=(0.15, 0.1, 3.0)):
-        self.lcm, self.pose, self.commands = lcm, pose, []
+    def __init__(self, lcm, pose=(0.15, 0.1, 3.0), frame="site"):
+        self.lcm, self.pose, self.frame, self.commands = lcm, pose, frame, []
         lcm.Subscribe(COMMAND_CHANNEL, lambda data: self.commands.append(
             husky_command_t.decode(data)))
         self._stop = threading.Event()
@@ -38,7 +38,7 @@ class Relay:
 
     def _run(self):
         while not self._stop.is_set():
-            message = _pose(*self.pose, round(time.time() * 1e6))
+            message = _pose(*self.pose, round(time.time() * 1e6), self.frame)
             self.lcm.Publish(POSE_CHANNEL, message.encode())
             time.sleep(1 / 60)
 
@@ -126,3 +126,103 @@ def test_start_from_the_robot_pose():
     assert started.start == [1.0, -2.0, 0.5] and started.goals == scenario.goals
     with pytest.raises(InputError, match="HUSKY_POSE.*start.*inside obstacle cube"):
         runner.start_from_robot(scenario, _pose(-2.0, 0.0, 0.0, 0))
+
+
+@pytest.mark.parametrize("relay, message", [
+    ({"frame": "odom"}, "HUSKY_POSE: frame: the robot's pose is in frame 'odom', the "
+                        "scenario in 'site'"),
+    ({"pose": (1.0, 0.0, 3.0)}, "HUSKY_POSE: start: the robot is at (1.00, 0.00, 3.00), 1.00 m"),
+    ({"pose": (0.0, 0.0, 2.5)}, "0.64 rad from the scenario's start"),
+])
+def test_robot_not_ready_is_refused(relay, message):
+    lcm = DrakeLcm("memq://")
+    with Relay(lcm, **relay):
+        with pytest.raises(InputError) as error:
+            runner.run_hardware(load_scenario("lab_single_cube"), "pd", lcm=lcm, time_limit=0.5)
+    assert message in str(error.value)
+    assert relay_commands_are_none(lcm)
+
+
+def relay_commands_are_none(lcm):
+    """Nothing was sent to the robot (the check comes before the loop)."""
+    received = []
+    lcm.Subscribe(COMMAND_CHANNEL, received.append)
+    lcm.HandleSubscriptions(0)
+    return received == []
+
+
+def test_cli_refuses_a_pose_in_another_frame(capsys, monkeypatch):
+    lcm = DrakeLcm("memq://")
+    monkeypatch.setattr(runner, "open_lcm", lambda url: lcm)
+    with Relay(lcm, frame="map"):
+        assert main(["hardware", "lab_single_cube", "--lcm-url", "memq://"]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and "frame 'map'" in err
+
+
+def test_clock_tolerance_is_well_inside_the_watchdog():
+    from drake_nav.hardware.bridge import WATCHDOG_TIMEOUT
+
+    assert runner.CLOCK_TOLERANCE <= WATCHDOG_TIMEOUT / 2
+    with pytest.raises(InputError, match="0.150 s behind"):
+        runner.check_clock(_pose(0, 0, 0, utime=99_850_000), now=100.0,
+                           tolerance=runner.CLOCK_TOLERANCE)
+
+
+def test_loop_guard_stops_the_robot_while_the_loop_lags():
+    from drake_nav.hardware.realtime import LoopGuard
+
+    lcm = DrakeLcm("memq://")
+    commands = []
+    lcm.Subscribe(COMMAND_CHANNEL, lambda data: commands.append(husky_command_t.decode(data)))
+    with LoopGuard(lcm, lambda t: round(t * 1e6), max_lag=0.05) as guard:
+        guard.start(10.0)
+        for _ in range(4):  # the loop keeps up: nothing sent
+            time.sleep(0.025)
+            guard.beat(guard.now())
+        lcm.HandleSubscriptions(0)
+        assert commands == [] and guard.lag_events == 0
+        time.sleep(0.2)  # a step that takes 0.2 s: zero commands from the guard
+        lcm.HandleSubscriptions(0)
+        assert len(commands) >= 3 and all((c.v, c.omega) == (0.0, 0.0) for c in commands)
+        assert commands[-1].utime > 10.1e6  # stamped with the time it should be
+        guard.beat(guard.now())  # caught up: the guard is quiet again
+        sent = len(commands)
+        time.sleep(0.03)
+        lcm.HandleSubscriptions(0)
+    assert len(commands) == sent and guard.lag_events == 1
+
+
+def test_a_slow_step_is_covered_by_the_guard(monkeypatch):
+    """A replanning step that freezes the loop for 0.3 s: the guard sends zero
+    commands meanwhile, the summary counts it, and the health line reports it."""
+    import io
+
+    class Slow(Simulator):
+        def AdvanceTo(self, t):
+            super().AdvanceTo(0.5)
+            time.sleep(0.3)  # the loop is frozen, as in a long planning query
+            super().AdvanceTo(t)
+
+    monkeypatch.setattr(runner, "Simulator", Slow)
+    lcm = DrakeLcm("memq://")
+    report = io.StringIO()
+    summary = runner.run_hardware(load_scenario("lab_single_cube"), "pd", lcm=lcm,
+                                  fake_husky=True, time_limit=1.6, report=report)
+    assert summary["health"]["lag_events"] >= 1 and summary["health"]["guard_stops"] >= 5
+    assert summary["health"]["min_realtime_rate"] < 1.0
+    lines = report.getvalue().splitlines()
+    assert lines and "real-time rate" in lines[0] and "newest pose" in lines[0]
+
+
+def test_scenario_frame_field(tmp_path):
+    from drake_nav.scenario import ScenarioError
+
+    text = (load_scenario.__globals__["MODELS_DIR"] / "lab_single_cube.yaml").read_text()
+    assert load_scenario("lab_single_cube").frame == "site"  # the default
+    path = tmp_path / "mocap.yaml"
+    path.write_text(text + "\nframe: mocap\n")
+    assert load_scenario(str(path)).frame == "mocap"
+    path.write_text(text + "\nframe: 'two words'\n")
+    with pytest.raises(ScenarioError, match="frame"):
+        load_scenario(str(path))
