@@ -223,3 +223,28 @@ def test_terminal_keys(capsys):
     assert (zero.v, zero.omega, zero.utime) == (0.0, 0.0, 7)
     assert (release.stop, release.utime) == (False, 8)
     assert "remote stop" in capsys.readouterr().err
+
+
+def test_terminal_keys_on_a_pseudo_terminal():
+    import os
+    import pty
+    import time
+
+    from drake_nav.hardware.lcmtypes import husky_stop_t
+    from drake_nav.hardware.remote_stop import terminal_keys
+
+    lcm = DrakeLcm("memq://")
+    stops = []
+    lcm.Subscribe(STOP_CHANNEL, lambda data: stops.append(husky_stop_t.decode(data)))
+    master, slave = pty.openpty()
+    with os.fdopen(slave, "r") as stream:
+        with terminal_keys(lcm, lambda: 42, stream) as active:
+            assert active
+            os.write(master, b"s")
+            deadline = time.monotonic() + 2.0
+            while not stops and time.monotonic() < deadline:
+                lcm.HandleSubscriptions(10)
+        assert [(s.stop, s.utime) for s in stops] == [(True, 42)]
+    os.close(master)
+    with open(os.devnull) as null, terminal_keys(lcm, lambda: 0, null) as active:
+        assert not active  # not a terminal: no keys

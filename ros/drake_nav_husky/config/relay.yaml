@@ -5,6 +5,7 @@ drake_nav_husky_relay:
     lcm_url: "udpm://239.255.76.67:7667?ttl=1"   # the same as drake-nav hardware --lcm-url
     cmd_vel_topic: cmd_vel                        # geometry_msgs/TwistStamped, to the base
     cmd_vel_frame: base_link
+    cmd_vel_stamped: true                         # Jazzy: TwistStamped; false: Twist (Humble's a200 config)
     odom_topic: platform/odom/filtered            # nav_msgs/Odometry: measured twist (and pose if pose_source is odom)
     pose_source: localisation                     # localisation | odom
     localisation_topic: amcl_pose                 # geometry_msgs/PoseWithCovarianceStamped (AMCL or motion capture)

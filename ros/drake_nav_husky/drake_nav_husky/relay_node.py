@@ -36,6 +36,7 @@ class Relay(Node):
         super().__init__("drake_nav_husky_relay")
         p = {name: self.declare_parameter(name, default).value for name, default in (
             ("lcm_url", ""), ("cmd_vel_topic", "cmd_vel"), ("cmd_vel_frame", "base_link"),
+            ("cmd_vel_stamped", True),
             ("odom_topic", "platform/odom/filtered"), ("pose_source", "localisation"),
             ("localisation_topic", "amcl_pose"),
             ("emergency_stop_topic", "platform/emergency_stop"),
@@ -49,7 +50,10 @@ class Relay(Node):
         self.latest = {}  # the latest message of each status topic
         self.pose_seq = self.status_seq = 0
         self.last_status = None
-        self.cmd_vel = self.create_publisher(TwistStamped, p["cmd_vel_topic"], 1)
+        # Jazzy's diff_drive_controller takes TwistStamped; Humble's a200 config Twist.
+        self.stamped = bool(p["cmd_vel_stamped"])
+        self.cmd_vel = self.create_publisher(TwistStamped if self.stamped else Twist,
+                                             p["cmd_vel_topic"], 1)
         self.create_subscription(Odometry, p["odom_topic"], self.on_odometry,
                                  qos_profile_sensor_data)
         if p["pose_source"] == "localisation":
@@ -73,7 +77,10 @@ class Relay(Node):
             return
         twist = ros_conversion.command_to_twist(command, self.now_utime(), RosTypes, self.frame)
         if twist is not None:
-            self.cmd_vel.publish(twist)
+            self.send(twist)
+
+    def send(self, twist):
+        self.cmd_vel.publish(twist if self.stamped else twist.twist)
 
     def publish_pose(self, message):
         self.bus.publish(POSE_CHANNEL, message.encode())
@@ -123,8 +130,7 @@ def main():
     finally:
         stop = husky_command_t()  # zero velocity, stamped now
         stop.utime = node.now_utime()
-        node.cmd_vel.publish(ros_conversion.command_to_twist(stop, stop.utime, RosTypes,
-                                                             node.frame))
+        node.send(ros_conversion.command_to_twist(stop, stop.utime, RosTypes, node.frame))
         time.sleep(0.05)
         node.destroy_node()
         rclpy.try_shutdown()
