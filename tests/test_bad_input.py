@@ -289,7 +289,7 @@ CASES = [
          f"there is no {ROBOTS_DIR / 'segway.yaml'}"),
     Case("unknown robot", "cli subprocess", argv("simulate", "{tmp}/s.yaml", files={
         "s.yaml": edit("{model: husky_a200}", "{model: segway}")}), "{tmp}/s.yaml: robot.model",
-        "segway.yaml (known: husky_a200, jackal)"),
+        "segway.yaml (known: husky_a200, husky_a200_ros2, jackal)"),
     # --- start and goals
     Case("start outside the bounds", "scenario_from_yaml",
          given(edit("start: [0.0, 0.0, 0.0]", "start: [20.0, 0.0, 0.0]")), "start",
