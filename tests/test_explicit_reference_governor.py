@@ -31,11 +31,23 @@ def _governor(pose, goal, obstacles=(), std=None):
     return governor, simulator
 
 
+def test_paused_holds_q_v():
+    """The station's ``paused`` (e-stop, remote stop): q_v holds, and moves on after."""
+    governor, simulator = _governor([1.0, 2.0, 0.5], [5.0, 2.0])
+    context = simulator.get_mutable_context()
+    governor.GetInputPort("paused").FixValue(context, [1.0])
+    simulator.AdvanceTo(0.5)
+    np.testing.assert_array_equal(governor.GetOutputPort("reference").Eval(context), [1, 2, 0.5])
+    governor.GetInputPort("paused").FixValue(context, [0.0])
+    simulator.AdvanceTo(1.0)
+    assert governor.GetOutputPort("reference").Eval(context)[0] > 1.0
+
+
 def test_ports_and_initialisation_at_the_pose():
     governor, simulator = _governor([1.0, 2.0, 0.5], [5.0, 2.0])
     context = simulator.get_context()
     inputs = [governor.get_input_port(i).get_name() for i in range(governor.num_input_ports())]
-    assert inputs == ["pose", "local_goal", "obstacles", "position_std"]
+    assert inputs == ["pose", "local_goal", "obstacles", "position_std", "paused"]
     np.testing.assert_allclose(governor.GetOutputPort("reference").Eval(context), [1, 2, 0.5])
     # At rest: Δu = 0.9 sets Δ_T; the margins are [Δp capped, Δu, Δo capped].
     np.testing.assert_allclose(governor.GetOutputPort("margins").Eval(context), [2.0, 0.9, 2.0])
