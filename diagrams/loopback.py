@@ -34,6 +34,10 @@ def MakeLcmLoopbackDiagram(
     log_period: float = 0.01,
     meshcat=None,
     faults=(),
+    plant: str = "kinematic",
+    latency: float = 0.0,
+    estops=(),
+    lockouts=(),
     perception: str | None = None,
 ) -> Diagram:
     """``method`` on ``scenario`` over ``lcm`` (default: a new ``DrakeLcm("memq://")``,
@@ -41,8 +45,10 @@ def MakeLcmLoopbackDiagram(
     (``sensor``), or :data:`~drake_nav.hardware.DEFAULT_SENSOR`; ``seed`` seeds it.
     ``meshcat``: see :func:`~diagrams.navigation.MakeNavigationDiagram`. ``faults``:
     :class:`~drake_nav.hardware.faults.LinkFault` s on the links between the fake
-    Husky and the bridge. ``perception``: see MakeNavigationDiagram (the hardware
-    station's: ``oracle``)."""
+    Husky and the bridge. ``plant`` (``kinematic`` or ``realistic``), ``latency`` (s,
+    its poses') and ``estops``, ``lockouts`` ((start, end) s windows of its status):
+    see :class:`~drake_nav.hardware.FakeHusky`. ``perception``: see
+    MakeNavigationDiagram (the hardware station's: ``oracle``)."""
     lcm = DrakeLcm("memq://") if lcm is None else lcm
     builder = DiagramBuilder()
     builder.AddNamedSystem("navigation", MakeNavigationDiagram(
@@ -51,7 +57,8 @@ def MakeLcmLoopbackDiagram(
     side = ROBOT_SIDE if faults else ""
     robot = builder.AddNamedSystem("fake_husky", FakeHusky(
         scenario.robot_model, lcm, initial_pose=scenario.start, sensor=scenario.sensor,
-        seed=seed, command_channel=COMMAND_CHANNEL + side, pose_channel=POSE_CHANNEL + side))
+        seed=seed, command_channel=COMMAND_CHANNEL + side, pose_channel=POSE_CHANNEL + side,
+        plant=plant, latency=latency, frame=scenario.frame, estops=estops, lockouts=lockouts))
     if faults:
         for link, lcm_type, source, target in (
                 ("pose", husky_pose_t, POSE_CHANNEL + side, POSE_CHANNEL),
