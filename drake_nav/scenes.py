@@ -71,13 +71,25 @@ def doorway(seed: int, extra: float, robot: str = "husky_a200"):
                      obstacles), "reached"
 
 
+def detection_growth(robot: str = "husky_a200", range_m: float = 5.0) -> float:
+    """How far (m) the mapper's detection of an obstacle seen from ``range_m`` may reach
+    beyond it (:meth:`~drake_nav.perception.mapping.MapperSettings.growth_bound`), for
+    the robot's laser."""
+    from drake_nav.perception.mapping import MapperSettings
+
+    model = load_robot_model(robot)
+    return MapperSettings.for_lidar(model.lidar, model.radius).growth_bound(range_m)
+
+
 def drum_in_corridor(seed: int, extra: float = 0.1, robot: str = "husky_a200",
-                     growth: float = 0.0):
+                     growth: float | None = None):
     """A corridor 16 m long between two walls, an unmodelled drum (r 0.25–0.4 m) on its
     centre line at a seeded place, offset sideways so that the wider side is
-    :func:`passable_width` (one sensed side: ``growth``) plus ``extra`` m; start and
-    goal at the corridor's ends."""
+    :func:`passable_width` (one sensed side grown by ``growth``, default
+    :func:`detection_growth`) plus ``extra`` m; start and goal at the corridor's
+    ends."""
     rng = np.random.default_rng(seed)
+    growth = detection_growth(robot) if growth is None else growth
     radius = float(rng.uniform(0.25, 0.4))
     side = passable_width(robot, sensed=1, growth=growth) + extra
     width = float(max(side + 2 * radius + rng.uniform(0.0, 1.0), 3.4))

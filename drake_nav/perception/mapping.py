@@ -9,7 +9,13 @@ One update:
 1. The returns (:func:`~drake_nav.perception.lidar.scan_points` at the pose
    estimate) closer than the robot's radius are ignored (the robot itself, or an
    obstacle already in contact: no detection may cover the robot's own disk), and so
-   is every ``inf`` (no return).
+   is every ``inf`` (no return), and so is a return whose uncertainty ``u`` (below)
+   exceeds ``max_uncertainty``: the estimate is too unsure of where it was taken
+   (before the first pose measurements, or far away under a heading error). Mapping
+   it would grow the detection by that much for good (detections only grow), and
+   could close a passage the robot needs; it is mapped from a later scan, nearer or
+   better localised. What is mapped still contains what it saw (below); what is not
+   yet mapped is not claimed.
 2. A return within ``u + explain_margin`` of a modelled obstacle's boundary, or inside
    one, is explained; ``u = 3 σ_range + 3 σ_position + 3 σ_heading · range`` bounds
    (at 3 σ) how far a measured point lies from the true surface point it saw.
@@ -63,7 +69,8 @@ class MapperSettings:
     ``range_max`` (m); ``explain_margin`` (m) added to the explain tolerance;
     ``link_factor``, ``link_floor`` (m) of the link distance; ``split_tolerance`` (m);
     ``voxel`` (m); ``quad_segs``: segments per quarter circle of the grown corners;
-    ``max_depth`` of the recursive split.
+    ``max_depth`` of the recursive split; ``max_uncertainty`` (m): returns less sure
+    than this are not mapped (step 1).
     """
 
     robot_radius: float
@@ -77,6 +84,21 @@ class MapperSettings:
     voxel: float = 0.02
     quad_segs: int = 2
     max_depth: int = 10
+    max_uncertainty: float = 0.08
+
+    def margin_bound(self, range_m: float) -> float:
+        """The most (m) a detection seen from ``range_m`` away grows beyond what it saw:
+        the largest mapped uncertainty, half a beam's chord, the chord's range noise
+        and a voxel diagonal (module docstring)."""
+        return (self.max_uncertainty + 0.5 * range_m * self.beam_spacing
+                + 3.0 * self.range_noise + self.voxel * math.sqrt(2))
+
+    def growth_bound(self, range_m: float) -> float:
+        """The farthest (m) a detection seen from ``range_m`` away reaches beyond the
+        true surface: a mapped return's own error plus the grown margin, as the
+        circumscribing buffer applies it."""
+        return self.max_uncertainty + self.margin_bound(range_m) / math.cos(
+            math.pi / (4 * self.quad_segs))
 
     @classmethod
     def for_lidar(cls, config: LidarConfig, robot_radius: float, **overrides) -> "MapperSettings":
@@ -175,6 +197,11 @@ class ObstacleMap:
             return self
         sp, sh = max(float(position_std), 0.0), max(float(heading_std), 0.0)
         u = 3.0 * (s.range_noise + sp + sh * r)
+        sure = u <= s.max_uncertainty
+        if not sure.all():
+            points, beams, r, u = points[sure], beams[sure], r[sure], u[sure]
+            if not len(points):
+                return self
         # 2. Explained by the modelled map.
         free = np.ones(len(points), bool)
         if len(self.modelled):

@@ -150,13 +150,19 @@ class PlannerSystem(LeafSystem):
         output.SetFromVector([1.0 if self.memory(context).blocked else 0.0])
 
 
+#: A path the planner keeps exactly at the blocking radius (tangent to an inflated
+#: detection) is not blocked by it (m).
+TOUCH = 1e-6
+
+
 def path_blocked(waypoints, start, obstacles, radius: float) -> bool:
     """Whether the polyline ``waypoints`` (P, 2), from its point nearest ``start`` on,
-    comes closer than ``radius`` (m) to any of ``obstacles`` (Obstacle objects)."""
+    comes closer than ``radius`` (m, less ``TOUCH``) to any of ``obstacles`` (Obstacle
+    objects)."""
     line = shapely.LineString(np.asarray(waypoints, float))
     remaining = shapely.ops.substring(line, line.project(shapely.Point(start)), line.length)
     shapes = [o.shape() for o in obstacles]
-    return bool(np.any(shapely.distance(remaining, shapes) < radius))
+    return bool(np.any(shapely.distance(remaining, shapes) < radius - TOUCH))
 
 
 def _key(detections) -> tuple:
