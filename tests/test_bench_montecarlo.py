@@ -21,6 +21,8 @@ def test_one_site_is_run_on_the_realistic_plant_and_scored():
 @pytest.mark.parametrize("change, field", [({"runs": 0}, "--runs"),
                                            ({"method": "teleport"}, "--method")])
 def test_bad_options_are_typed_errors(change, field):
-    args = Namespace(**{"runs": 1, "method": "veshp+erg", "seed": 0, "jobs": 1, **change})
+    args = Namespace(**{"runs": 1, "method": "veshp+erg", "seed": 0, "jobs": 1, "sweep": None,
+                        "time_limit": None, "scheduler": None, "results": None,
+                        "resume": False, **change})
     with pytest.raises(InputError, match=field):
         run(args)

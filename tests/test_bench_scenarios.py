@@ -27,4 +27,5 @@ def test_an_unknown_method_is_a_typed_error():
     from drake_nav.errors import InputError
 
     with pytest.raises(InputError, match="--methods"):
-        scenarios.run(Namespace(methods=["erg", "teleport"], seed=0, jobs=1))
+        scenarios.run(Namespace(methods=["erg", "teleport"], seed=0, jobs=1, scheduler=None,
+                                results=None, resume=False))

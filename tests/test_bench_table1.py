@@ -47,7 +47,8 @@ def test_the_measured_table_shows_the_papers_pattern(capsys):
     """The four methods simulated on construction_site, with and without the bucket
     (the paper's Table 1): the pattern holds, the governed runs reach the goal with no
     violated constraint, and each path is within 10 % of the paper's length."""
-    result = run(Namespace(scenario="construction_site"))
+    result = run(Namespace(scenario="construction_site", jobs=1, scheduler=None, results=None,
+                           resume=False))
     assert result["pattern"]["holds"], result["pattern"]
     for row in result["rows"]:
         path, _, _ = PAPER[row["method"]][int(row["unmodelled"])]

@@ -1,4 +1,4 @@
-"""BARN: the navigation benchmark's static worlds (SPEC §11), run in parallel.
+"""BARN: the navigation benchmark's static worlds (SPEC §11), run on a Dask cluster.
 
 Each world is a :class:`~drake_nav.barn.BarnWorld` (the Jackal, the cylinders exact for
 the governor and as polygonal outer approximations for the planner). A run ends when
@@ -7,42 +7,48 @@ touches a cylinder (collision) or at the timeout. This is a kinematic simulation
 worlds and the rules are the challenge's, the physics (Gazebo's) are not.
 """
 
+from pathlib import Path
+
 import numpy as np
 
 from drake_nav.barn import barn_metric, load_barn_worlds
-from drake_nav.bench.parallel import check_jobs, default_jobs, map_parallel
+from drake_nav.bench import campaign
 from drake_nav.errors import InputError
 
 
 def add_arguments(parser) -> None:
     parser.add_argument("--worlds", required=True, help="a BARN worlds file (SPEC §11)")
     parser.add_argument("--method", default="veshp+erg")
-    parser.add_argument("--jobs", type=int, default=default_jobs(),
-                        help="worlds simulated at once (default: one per core)")
     parser.add_argument("--limit", type=int, default=None, help="only the first N worlds")
+    campaign.add_arguments(parser, "worlds")
 
 
 def run(args) -> dict:
     from diagrams import parse_method
 
     parse_method(args.method)
-    check_jobs(args.jobs)
+    campaign.check_options(args)
     if args.limit is not None and args.limit < 1:
         raise InputError(f"must be at least 1, got {args.limit}", field="--limit")
     _, worlds = load_barn_worlds(args.worlds)
-    rows = map_parallel(run_world, [(w, args.method) for w in worlds[:args.limit]],
-                        args.jobs, "barn")
-    return {"method": args.method, **summarise(rows), "worlds": rows}
+    name = Path(args.worlds).name
+    runs = [campaign.Run({"worlds": name, "index": w.index, "method": args.method},
+                         {"world": w, "method": args.method}) for w in worlds[:args.limit]]
+    rows = campaign.run_campaign(run_world, runs, args, "barn")
+    return {"method": args.method, **summarise(rows), "errors": len(rows) - len(
+        campaign.ok_rows(rows)), "worlds": rows}
 
 
 def run_world(world, method: str) -> dict:
-    """One world under the challenge's rules: a row of the JSON."""
+    """One world under the challenge's rules: a row of the JSON (every field of the
+    run's summary, and the challenge's)."""
     from drake_nav.simulation import simulate
 
     result = simulate(world.scenario, method, stop_on_collision=True, stop_when_reached=True)
     summary = result.summary
     success = summary["reached_goal"] and not summary["collision"]
     return {
+        **summary,
         "index": world.index,
         "success": success,
         "collision": summary["collision"],
@@ -56,8 +62,9 @@ def run_world(world, method: str) -> dict:
 
 
 def summarise(rows) -> dict:
-    """The rates and the mean metric over the worlds."""
+    """The rates and the mean metric over the worlds (a world whose run raised counts
+    as neither a success nor a collision, and scores 0)."""
     def mean(key):
-        return float(np.mean([row[key] for row in rows])) if rows else 0.0
+        return float(np.mean([row.get(key) or 0 for row in rows])) if rows else 0.0
     return {"success_rate": mean("success"), "collision_rate": mean("collision"),
             "timeout_rate": mean("timeout"), "mean_metric": mean("metric")}

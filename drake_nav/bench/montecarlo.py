@@ -5,20 +5,30 @@ index and ``--seed``): walls, containers, pallets and columns, a start and a goa
 path, and one unmodelled bucket on that path; half the 60 Hz pose measurements are lost
 (2 cm, 0.02 rad of noise), and the robot is the realistic plant (velocity lag and
 acceleration limits). Counts successes, collisions, violated constraints and timeouts.
+
+``--sweep FILE.yaml`` (:mod:`drake_nav.bench.sweep`) crosses parameter values (sensor,
+plant, robot model, ...) with the ``--runs`` seeds; the runs go to a Dask cluster and
+stream to ``--results`` (:mod:`drake_nav.bench.campaign`).
 """
+
+import dataclasses as dc
 
 import numpy as np
 
-from drake_nav.bench.parallel import default_jobs, map_parallel
+from drake_nav import options
+from drake_nav.bench import campaign, sweep
 from drake_nav.errors import InputError
 
 
 def add_arguments(parser) -> None:
-    parser.add_argument("--runs", type=int, default=200)
+    parser.add_argument("--runs", type=int, default=200, help="seeds (per sweep combination)")
     parser.add_argument("--method", default="veshp+erg")
     parser.add_argument("--seed", type=int, default=0, help="first site's seed")
-    parser.add_argument("--jobs", type=int, default=default_jobs(),
-                        help="runs simulated at once (default: one per core)")
+    parser.add_argument("--sweep", default=None, metavar="FILE.yaml",
+                        help="parameter values to cross with the seeds (docs/campaigns.md)")
+    parser.add_argument("--time-limit", type=options.argument(options.check_seconds),
+                        default=None, help="simulated seconds per run (default: the site's)")
+    campaign.add_arguments(parser)
 
 
 def run(args) -> dict:
@@ -27,27 +37,45 @@ def run(args) -> dict:
     parse_method(args.method)
     if args.runs < 1:
         raise InputError(f"must be at least 1, got {args.runs}", field="--runs")
-    rows = map_parallel(run_site, [(args.seed + k, args.method) for k in range(args.runs)],
-                        args.jobs, "montecarlo")
-    counts = {key: int(sum(row[key] for row in rows))
+    values = sweep.load_sweep(args.sweep) if args.sweep is not None else {}
+    time_limit = args.time_limit
+    runs = []
+    for params in sweep.combinations(values):
+        for k in range(args.runs):
+            seed = args.seed + k
+            identity = {"method": args.method, "seed": seed, "time_limit": time_limit,
+                        **params}
+            runs.append(campaign.Run(identity, {"seed": seed, "method": args.method,
+                                                "time_limit": time_limit, **params}))
+    rows = campaign.run_campaign(run_site, runs, args, "montecarlo")
+    done = campaign.ok_rows(rows)
+    counts = {key: int(sum(row[key] for row in done))
               for key in ("success", "collision", "violation", "timeout", "stuck")}
     return {"method": args.method, "runs": len(rows), **counts,
             "success_rate": counts["success"] / len(rows),
-            "constraint_violations": int(sum(row["constraint_violations"] for row in rows)),
-            "min_clearance_m": float(np.min([row["min_clearance_m"] for row in rows])),
-            "sites": rows}
+            "constraint_violations": int(sum(row["constraint_violations"] for row in done)),
+            "min_clearance_m": float(np.min([row["min_clearance_m"] for row in done]))
+            if done else None,
+            "errors": len(rows) - len(done), "sweep": values, "sites": rows}
 
 
-def run_site(seed: int, method: str) -> dict:
-    """One random site: a row of the JSON."""
+def run_site(seed: int, method: str, time_limit=None, **params) -> dict:
+    """One random site, with a sweep's ``params`` applied: a row of the JSON (every
+    field of the run's summary, and the campaign's own)."""
     from drake_nav.simulation import simulate
     from drake_nav.sitegen import random_construction_site
 
-    result = simulate(random_construction_site(seed), method, plant="realistic", seed=seed)
+    site, sensor, keywords = sweep.split(params)
+    scenario = random_construction_site(seed, **site)
+    if sensor:
+        scenario = dc.replace(scenario, sensor=dc.replace(scenario.sensor, **sensor))
+    keywords = {"plant": "realistic", **keywords}
+    result = simulate(scenario, method, seed=seed, time_limit=time_limit, **keywords)
     summary = result.summary
     violation = summary["constraint_violations"] > 0
     success = summary["reached_goal"] and not violation
     return {
+        **summary,
         "seed": seed,
         "success": success,
         "collision": summary["collision"],

@@ -10,7 +10,7 @@ the README's table (markdown) and returns a row per run.
 
 import dataclasses as dc
 
-from drake_nav.bench.parallel import default_jobs, map_parallel
+from drake_nav.bench import campaign
 
 #: (scenario, with its unmodelled obstacles, camera arrival probability or None).
 CASES = (
@@ -30,8 +30,7 @@ CAMERA = (60.0, 0.02, 0.02)
 def add_arguments(parser) -> None:
     parser.add_argument("--methods", nargs="+", default=["erg", "veshp+erg"])
     parser.add_argument("--seed", type=int, default=11, help="the pose sensor's seed")
-    parser.add_argument("--jobs", type=int, default=default_jobs(),
-                        help="runs simulated at once (default: one per core)")
+    campaign.add_arguments(parser)
 
 
 def run(args) -> dict:
@@ -39,9 +38,12 @@ def run(args) -> dict:
 
     for method in args.methods:
         parse_method(method, field="--methods")
-    jobs = [(*case, method, plant, args.seed)
+    runs = [campaign.Run({"case": case_label(*case), "method": method, "plant": plant,
+                          "seed": args.seed},
+                         {"name": case[0], "unmodelled": case[1], "arrival": case[2],
+                          "method": method, "plant": plant, "seed": args.seed})
             for plant in PLANTS for method in args.methods for case in CASES]
-    rows = map_parallel(run_case, jobs, args.jobs, "scenarios")
+    rows = campaign.run_campaign(run_case, runs, args, "scenarios")
     print(format_table(rows))
     return {"seed": args.seed, "rows": rows}
 
@@ -53,7 +55,8 @@ def case_label(name: str, unmodelled: bool, arrival) -> str:
 
 
 def run_case(name, unmodelled, arrival, method, plant, seed) -> dict:
-    """One simulation: a row of the JSON."""
+    """One simulation: a row of the JSON (every field of the run's summary, and the
+    case's)."""
     from drake_nav.scenario import SensorConfig, load_scenario
     from drake_nav.simulation import simulate
 
@@ -64,10 +67,8 @@ def run_case(name, unmodelled, arrival, method, plant, seed) -> dict:
                                                             noise_theta))
     result = simulate(scenario, method, include_unmodelled=unmodelled, plant=plant,
                       seed=seed)
-    keys = ("reached_goal", "path_length_m", "time_s", "collision", "constraint_violations",
-            "min_clearance_m", "max_abs_omega")
     return {"case": case_label(name, unmodelled, arrival), "method": method, "plant": plant,
-            "stuck": result.stuck, **{k: result.summary[k] for k in keys}}
+            "stuck": result.stuck, **result.summary}
 
 
 def format_table(rows) -> str:
@@ -76,6 +77,10 @@ def format_table(rows) -> str:
              "violations | min clearance (m) | max \\|ω\\| |",
              "|---|---|---|---|---|---|---|---|---|---|"]
     for r in rows:
+        if r.get("error") is not None:
+            lines.append(f"| `{r['case']}` | `{r['method']}` | {r['plant']} | error: "
+                         f"{r['error']} |||||||")
+            continue
         lines.append(
             f"| `{r['case']}` | `{r['method']}` | {r['plant']} | "
             f"{'yes' if r['reached_goal'] else 'no'} | {r['path_length_m']:.2f} | "

@@ -1,10 +1,8 @@
 """Paper Table 1: the four methods on the construction site, with and without the
 unmodelled obstacle, beside the paper's numbers."""
 
-from tqdm import tqdm
-
+from drake_nav.bench import campaign
 from drake_nav.scenario import load_scenario
-from drake_nav.simulation import simulate
 
 METHODS = ("pd", "veshp+pd", "erg", "veshp+erg")
 
@@ -21,27 +19,41 @@ PAPER = {
 def add_arguments(parser) -> None:
     parser.add_argument("--scenario", default="construction_site",
                         help="the site (default: construction_site, paper Fig. 9)")
+    campaign.add_arguments(parser)
 
 
 def run(args) -> dict:
     scenario = load_scenario(args.scenario)
-    rows = []
-    cases = [(m, u) for u in (False, True) for m in METHODS]
-    for method, unmodelled in tqdm(cases, desc="table1", disable=None):
-        summary = simulate(scenario, method, include_unmodelled=unmodelled).summary
-        rows.append({
-            "method": method,
-            "unmodelled": unmodelled,
-            "path_length_m": round(summary["path_length_m"], 3),
-            "time_s": round(summary["time_s"], 2),
-            "collision": summary["collision"],
-            "reached_goal": summary["reached_goal"],
-            "constraint_violations": summary["constraint_violations"],
-            "min_clearance_m": summary["min_clearance_m"],
-        })
+    runs = [campaign.Run({"scenario": scenario.name, "method": m, "unmodelled": u},
+                         {"scenario": scenario, "method": m, "unmodelled": u})
+            for u in (False, True) for m in METHODS]
+    rows = campaign.run_campaign(run_case, runs, args, "table1")
+    failed = [row for row in rows if row["error"] is not None]
+    if failed:  # the table and its pattern need every case
+        raise RuntimeError(f"{len(failed)} of the runs failed, e.g. {failed[0]['method']}: "
+                           f"{failed[0]['error']}")
     result = {"scenario": scenario.name, "rows": rows, "pattern": paper_pattern(rows)}
     print(format_table(rows))
     return result
+
+
+def run_case(scenario, method: str, unmodelled: bool) -> dict:
+    """One method on the site, with or without the unmodelled obstacle: a row of the
+    JSON (every field of the run's summary; path and time rounded as the paper's)."""
+    from drake_nav.simulation import simulate
+
+    summary = simulate(scenario, method, include_unmodelled=unmodelled).summary
+    return {
+        **summary,
+        "method": method,
+        "unmodelled": unmodelled,
+        "path_length_m": round(summary["path_length_m"], 3),
+        "time_s": round(summary["time_s"], 2),
+        "collision": summary["collision"],
+        "reached_goal": summary["reached_goal"],
+        "constraint_violations": summary["constraint_violations"],
+        "min_clearance_m": summary["min_clearance_m"],
+    }
 
 
 def paper_pattern(rows) -> dict:
