@@ -36,6 +36,7 @@ def main(argv: list[str] | None = None) -> int:
     _add_hardware(commands)
     _add_plan(commands)
     _add_bench(commands)
+    _add_report(commands)
     try:
         args = parser.parse_args(argv)
         return args.run(args)
@@ -240,6 +241,23 @@ def _add_bench(commands) -> None:
                          help="write the result here")
         sub.set_defaults(run=lambda args: _write_json(bench.load(args.subject).run(args),
                                                      args.json) or 0)
+
+
+def _add_report(commands) -> None:
+    p = commands.add_parser("report", help="a campaign's results: a summary table and a figure")
+    p.add_argument("results", type=Path, help="a campaign's Parquet dataset (--results PATH)")
+    p.add_argument("--figure", type=_output_file("--figure"), default=None,
+                   help="write the figure here (default: RESULTS with the suffix .png)")
+    p.set_defaults(run=_report)
+
+
+def _report(args) -> int:
+    from drake_nav.bench.report import report
+
+    figure = args.figure or args.results.with_suffix(".png")
+    print(report(args.results, figure))
+    print(f"wrote {figure}")
+    return 0
 
 
 def _write_json(data: dict | list, path: Path | None) -> None:
