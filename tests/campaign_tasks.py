@@ -40,3 +40,14 @@ def interrupted_at(k: int, stop: int, marker: str) -> dict:
     if k == stop:
         raise KeyboardInterrupt
     return square(k, marker)
+
+
+def kills_the_scheduler(k: int, pid_file: str) -> dict:
+    """Run 2 kills the scheduler (its pid in ``pid_file``) and waits to be lost."""
+    import signal
+    import time
+
+    if k == 2:
+        os.kill(int(Path(pid_file).read_text()), signal.SIGKILL)
+        time.sleep(30)
+    return square(k)

@@ -4,6 +4,9 @@ what is missing."""
 
 import json
 import os
+import subprocess
+import sys
+import time
 from argparse import Namespace
 from pathlib import Path
 
@@ -131,3 +134,42 @@ def test_results_are_not_mixed_into_another_campaign_without_resume(tmp_path):
         campaign.run_campaign(tasks.square, _runs({}), _options(results=tmp_path / "r"), "t")
     with pytest.raises(InputError, match="--resume: needs --results"):
         campaign.run_campaign(tasks.square, _runs({}), _options(resume=True), "t")
+
+
+def test_a_lost_scheduler_stops_the_campaign_and_resume_completes_it(tmp_path, worker_path):
+    """``dask scheduler`` and ``dask worker`` processes (127.0.0.1); run 2 kills the
+    scheduler: the campaign stops with what had finished stored, and a resumed one
+    (here in this process) runs the rest."""
+    dask_cli = str(Path(sys.executable).parent / "dask")
+    info, pid_file, results = tmp_path / "scheduler.json", tmp_path / "pid", tmp_path / "r"
+    scheduler = subprocess.Popen([dask_cli, "scheduler", "--host", "127.0.0.1", "--port", "0",
+                                  "--dashboard-address", "127.0.0.1:0", "--scheduler-file",
+                                  str(info)],
+                                 stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    worker = None
+    try:
+        pid_file.write_text(str(scheduler.pid))
+        deadline = time.monotonic() + 60
+        while not info.exists() and time.monotonic() < deadline:
+            time.sleep(0.2)
+        address = json.loads(info.read_text())["address"]
+        worker = subprocess.Popen([dask_cli, "worker", address, "--nthreads", "1",
+                                   "--no-dashboard", "--host", "127.0.0.1"],
+                                  stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+        options = Namespace(jobs=1, scheduler=address, results=results, resume=False)
+        runs = [campaign.Run({"k": k}, {"k": k, "pid_file": str(pid_file)}) for k in range(4)]
+        with pytest.raises(campaign.LostScheduler):
+            campaign.run_campaign(tasks.kills_the_scheduler, runs, options, "test")
+    finally:
+        for process in (worker, scheduler):
+            if process is not None:
+                process.kill()
+                process.wait()
+    # One single-threaded worker runs 0, 1, then 2, which kills the scheduler (run 1's
+    # row may not have reached this process by then: it was in flight).
+    assert sorted(r["k"] for r in read_rows(results)) in ([0], [0, 1])
+    rows = campaign.run_campaign(tasks.square, [campaign.Run(r.params, {"k": r.params["k"]})
+                                                for r in runs],
+                                 _options(results=results, resume=True), "test")
+    assert [r["value"] for r in rows] == [0, 1, 4, 9]
+    assert sorted(r["k"] for r in read_rows(results)) == [0, 1, 2, 3]

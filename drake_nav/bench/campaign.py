@@ -34,10 +34,14 @@ from pathlib import Path
 from tqdm import tqdm
 
 from drake_nav.bench.results import BatchWriter, ResultStore
-from drake_nav.errors import InputError
+from drake_nav.errors import DrakeNavError, InputError
 
 #: The longest error message kept in a row.
 MAX_ERROR = 500
+
+
+class LostScheduler(DrakeNavError):
+    """The connection to the Dask scheduler was lost mid-campaign."""
 
 
 @dc.dataclass(frozen=True)
@@ -135,6 +139,8 @@ def _execute(function, runs: list[Run], args):
         for run in runs:
             yield run_task(function, run)
         return
+    from concurrent.futures import CancelledError
+
     from distributed import as_completed
 
     with _client(args) as client:
@@ -143,6 +149,9 @@ def _execute(function, runs: list[Run], args):
             run = futures.pop(future)
             try:
                 row = future.result()
+            except CancelledError as error:  # the scheduler is gone, or cancelled them
+                raise LostScheduler(f"the campaign's runs were cancelled ({error})"[
+                    :MAX_ERROR]) from None
             except Exception as error:  # noqa: BLE001 - e.g. KilledWorker: a row too
                 row = {**run.params, "error": _describe(error), "run_id": run.run_id,
                        "worker": None}
