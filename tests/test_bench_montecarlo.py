@@ -19,7 +19,9 @@ def test_one_site_is_run_on_the_realistic_plant_and_scored():
 
 
 @pytest.mark.parametrize("change, field", [({"runs": 0}, "--runs"),
-                                           ({"method": "teleport"}, "--method")])
+                                           ({"method": "teleport"}, "--method"),
+                                           ({"jobs": 0}, "--jobs"),
+                                           ({"resume": True}, "--resume")])
 def test_bad_options_are_typed_errors(change, field):
     args = Namespace(**{"runs": 1, "method": "veshp+erg", "seed": 0, "jobs": 1, "sweep": None,
                         "time_limit": None, "scheduler": None, "results": None,

@@ -3,7 +3,10 @@
 Each subject is a module of this package with ``add_arguments(parser)`` and
 ``run(args) -> dict`` (the JSON written by ``--json``); :data:`SUBJECTS` maps the
 subject's name to its module. Benchmarks compare peers side by side in one run and
-report ratios as well as times, since the machine may be shared.
+report ratios as well as times, since the machine may be shared. The campaign
+benchmarks (``barn``, ``montecarlo``, ``scenarios``, ``table1``) run their simulations
+on dask.distributed and may stream them to a Parquet dataset (:mod:`.campaign`,
+docs/campaigns.md); ``drake-nav report`` summarises one (:mod:`.report`).
 """
 
 import importlib
