@@ -20,6 +20,9 @@ def add_arguments(parser) -> None:
     parser.add_argument("--worlds", required=True, help="a BARN worlds file (SPEC §11)")
     parser.add_argument("--method", default="veshp+erg")
     parser.add_argument("--limit", type=int, default=None, help="only the first N worlds")
+    parser.add_argument("--perception", default="oracle", choices=("lidar", "oracle"),
+                        help="oracle (default): the planner and governor get the world; "
+                             "lidar: the challenge's rules, no map, only the laser")
     campaign.add_arguments(parser, "worlds")
 
 
@@ -32,19 +35,26 @@ def run(args) -> dict:
         raise InputError(f"must be at least 1, got {args.limit}", field="--limit")
     _, worlds = load_barn_worlds(args.worlds)
     name = Path(args.worlds).name
-    runs = [campaign.Run({"worlds": name, "index": w.index, "method": args.method},
-                         {"world": w, "method": args.method}) for w in worlds[:args.limit]]
+    runs = [campaign.Run({"worlds": name, "index": w.index, "method": args.method,
+                          "perception": args.perception},
+                         {"world": w, "method": args.method, "perception": args.perception})
+            for w in worlds[:args.limit]]
     rows = campaign.run_campaign(run_world, runs, args, "barn")
-    return {"method": args.method, **summarise(rows), "errors": len(rows) - len(
+    return {"method": args.method, "perception": args.perception, **summarise(rows), "errors": len(rows) - len(
         campaign.ok_rows(rows)), "worlds": rows}
 
 
-def run_world(world, method: str) -> dict:
+def run_world(world, method: str, perception: str = "oracle") -> dict:
     """One world under the challenge's rules: a row of the JSON (every field of the
-    run's summary, and the challenge's)."""
+    run's summary, and the challenge's). ``lidar``: the robot gets no map, only its
+    laser (every cylinder unmodelled); ``oracle``: the planner plans on the world."""
     from drake_nav.simulation import simulate
 
-    result = simulate(world.scenario, method, stop_on_collision=True, stop_when_reached=True)
+    scenario = world.scenario
+    if perception == "lidar":
+        scenario = blind(scenario)
+    result = simulate(scenario, method, stop_on_collision=True, stop_when_reached=True,
+                      perception=perception)
     summary = result.summary
     success = summary["reached_goal"] and not summary["collision"]
     return {
@@ -59,6 +69,14 @@ def run_world(world, method: str) -> dict:
         "min_clearance_m": summary["min_clearance_m"],
         "wall_time_s": summary["wall_time_s"],
     }
+
+
+def blind(scenario):
+    """The world with no map: every obstacle unmodelled (sensed only)."""
+    import dataclasses as dc
+
+    return dc.replace(scenario, obstacles=[dc.replace(o, modelled=False)
+                                           for o in scenario.obstacles])
 
 
 def summarise(rows) -> dict:

@@ -173,7 +173,9 @@ def scenario_rows(methods=SCENARIO_METHODS, runs=SCENARIO_RUNS) -> list[dict]:
     rows = []
     for name, unmodelled in runs:
         for method in methods:
-            result = simulate(load_scenario(name), method, include_unmodelled=unmodelled)
+            # NMPC sees every obstacle: so does the governor (oracle), for a fair match.
+            result = simulate(load_scenario(name), method, include_unmodelled=unmodelled,
+                              perception="oracle")
             steps = result.controller_log[:, 0]
             steps = steps[steps > 0]  # rows before the first update
             summary = result.summary

@@ -42,7 +42,7 @@ def run(args) -> dict:
     rows, logs = [], []
     for method, name, unmodelled in tqdm(jobs, desc="nmpc", disable=not sys.stderr.isatty()):
         result = simulate(load_scenario(name), method, include_unmodelled=unmodelled,
-                          time_limit=args.time_limit)
+                          time_limit=args.time_limit, perception="oracle")
         logs.append(result.controller_log)
         rows.append({"scenario": name, "method": method, "unmodelled": unmodelled,
                      **{k: result.summary[k] for k in SUMMARY_FIELDS},

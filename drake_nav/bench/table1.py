@@ -42,7 +42,9 @@ def run_case(scenario, method: str, unmodelled: bool) -> dict:
     JSON (every field of the run's summary; path and time rounded as the paper's)."""
     from drake_nav.simulation import simulate
 
-    summary = simulate(scenario, method, include_unmodelled=unmodelled).summary
+    # The paper's assumption: the governor knows the unmodelled obstacle from t = 0.
+    summary = simulate(scenario, method, include_unmodelled=unmodelled,
+                       perception="oracle").summary
     return {
         **summary,
         "method": method,
