@@ -161,3 +161,18 @@ def nees(q_true, q_estimate, P) -> float:
     """The normalised estimation error squared eᵀ P⁻¹ e (yaw error wrapped)."""
     e = innovation(q_estimate, q_true)
     return float(e @ np.linalg.solve(np.asarray(P, float).reshape(3, 3), e))
+
+
+def resting_position_std(noise_xy_m: float, interval: float,
+                         noise: ProcessNoise = ProcessNoise()) -> float:
+    """The filter's position standard deviation (m) for a robot at rest, just before a
+    correction, in the steady state of one measurement (σ ``noise_xy_m``, m) every
+    ``interval`` s: the scalar Riccati recursion along the worse axis (the heading's,
+    where σ_v adds to the random walk)."""
+    q = (noise.velocity ** 2 + noise.position ** 2) * interval
+    r = noise_xy_m ** 2 + float(MEASUREMENT_VARIANCE_FLOOR[0])
+    posterior = prior = r
+    for _ in range(500):
+        prior = posterior + q
+        posterior = prior * r / (prior + r)
+    return math.sqrt(prior)

@@ -21,9 +21,11 @@ from drake_nav.governor.safety_margin import SafetyMargin
 def rest_margins(scenario, point, theta: float = 0.0):
     """The governor's raw :class:`~drake_nav.governor.safety_margin.Margins` of the
     robot at rest at ``point`` [x, y] (world, m) with q_v there, every obstacle
-    (unmodelled ones included) known, and the estimate's σ that of the scenario's pose
-    sensor; and its Δ_T."""
+    (unmodelled ones included) known, and the estimate's σ that of the filter at rest
+    just before a pose arrives (the sensor's mean interval: 1 / (rate × arrival
+    probability)); and its Δ_T."""
     from drake_nav.estimation import scenario_sensor
+    from drake_nav.estimation.ekf import resting_position_std
     from drake_nav.systems.polar_stabilizer import StabilizerGains
 
     robot = scenario.robot_model
@@ -32,8 +34,9 @@ def rest_margins(scenario, point, theta: float = 0.0):
     safety = SafetyMargin(robot, scenario.bounds.min, scenario.bounds.max, params,
                           StabilizerGains.for_sensor(sensor.noise_xy_m, robot))
     pose = (float(point[0]), float(point[1]), float(theta))
-    margins = safety.margins(np.array(pose), pose, ObstacleSet(scenario.obstacles),
-                             sensor.noise_xy_m)
+    std = resting_position_std(sensor.noise_xy_m,
+                               1.0 / (sensor.rate_hz * sensor.arrival_probability))
+    margins = safety.margins(np.array(pose), pose, ObstacleSet(scenario.obstacles), std)
     return margins, margins.dsm(params)
 
 
