@@ -9,8 +9,9 @@ One update:
 1. The returns (:func:`~drake_nav.perception.lidar.scan_points` at the pose
    estimate) closer than the robot's radius are ignored (the robot itself, or an
    obstacle already in contact: no detection may cover the robot's own disk), and so
-   is every ``inf`` (no return), and so is a return whose uncertainty ``u`` (below)
-   exceeds ``max_uncertainty``: the estimate is too unsure of where it was taken
+   is every ``inf`` (no return), and so is a return whose pose-induced uncertainty
+   (``u`` below, less its range-noise term) exceeds ``max_uncertainty``: the
+   estimate is too unsure of where it was taken
    (before the first pose measurements, or far away under a heading error). Mapping
    it would grow the detection by that much for good (detections only grow), and
    could close a passage the robot needs; it is mapped from a later scan, nearer or
@@ -69,8 +70,8 @@ class MapperSettings:
     ``range_max`` (m); ``explain_margin`` (m) added to the explain tolerance;
     ``link_factor``, ``link_floor`` (m) of the link distance; ``split_tolerance`` (m);
     ``voxel`` (m); ``quad_segs``: segments per quarter circle of the grown corners;
-    ``max_depth`` of the recursive split; ``max_uncertainty`` (m): returns less sure
-    than this are not mapped (step 1).
+    ``max_depth`` of the recursive split; ``max_uncertainty`` (m): returns whose
+    pose-induced uncertainty exceeds this are not mapped (step 1).
     """
 
     robot_radius: float
@@ -91,13 +92,13 @@ class MapperSettings:
         the largest mapped uncertainty, half a beam's chord, the chord's range noise
         and a voxel diagonal (module docstring)."""
         return (self.max_uncertainty + 0.5 * range_m * self.beam_spacing
-                + 3.0 * self.range_noise + self.voxel * math.sqrt(2))
+                + 6.0 * self.range_noise + self.voxel * math.sqrt(2))
 
     def growth_bound(self, range_m: float) -> float:
         """The farthest (m) a detection seen from ``range_m`` away reaches beyond the
         true surface: a mapped return's own error plus the grown margin, as the
         circumscribing buffer applies it."""
-        return self.max_uncertainty + self.margin_bound(range_m) / math.cos(
+        return self.max_uncertainty + 3.0 * self.range_noise + self.margin_bound(range_m) / math.cos(
             math.pi / (4 * self.quad_segs))
 
     @classmethod
@@ -197,7 +198,7 @@ class ObstacleMap:
             return self
         sp, sh = max(float(position_std), 0.0), max(float(heading_std), 0.0)
         u = 3.0 * (s.range_noise + sp + sh * r)
-        sure = u <= s.max_uncertainty
+        sure = u - 3.0 * s.range_noise <= s.max_uncertainty
         if not sure.all():
             points, beams, r, u = points[sure], beams[sure], r[sure], u[sure]
             if not len(points):
