@@ -208,3 +208,35 @@ def test_path_blocked():
     assert path_blocked([[0.0, 2.9], [4.0, 2.9]], [square], 0.0)
     planner = VeshpPlanner.build([], [0, 0], [10, 10], 0.6)
     assert planner.blocks(path, [disk]) and not planner.blocks(path[:2], [disk])
+
+
+def test_construction_site_detection_on_the_path():
+    """The replan of the stack: a detection on the planned path, a new start q_v along
+    it (inside the detection's margin too, with the snap the diagram uses)."""
+    from drake_nav.scenario import load_scenario
+
+    scenario = load_scenario("construction_site")
+    base = VeshpPlanner.from_scenario(scenario)
+    start, goal = scenario.start[:2], scenario.goals[0]
+    line = shapely.LineString(base.plan(start, goal).waypoints)
+    lo, hi, radius = scenario.bounds.min, scenario.bounds.max, scenario.robot_model.radius
+    for fraction, size in ((0.3, 0.3), (0.5, 0.5), (0.7, 0.4)):
+        center = np.asarray(line.interpolate(fraction, normalized=True).coords[0])
+        detection = Obstacle(cylinder=Cylinder(center.tolist(), size / 2), name="seen")
+        q_v = np.asarray(line.interpolate(line.project(shapely.Point(center)) - 1.5)
+                         .coords[0])
+        assert base.blocks(np.vstack([q_v, center, goal]), [detection])
+        rebuilt = VeshpPlanner.build(list(scenario.modelled_obstacles) + [detection], lo, hi,
+                                     radius)
+        path = base.with_obstacles([detection]).plan(q_v, goal)
+        assert_same_length(path.length, rebuilt.plan(q_v, goal).length)
+        assert_same_length(path.length, brute_force_length(brute_force(rebuilt), rebuilt,
+                                                           q_v, goal))
+        assert not base.blocks(path, [detection])
+        # q_v inside the detection's margin (by 0.1 m) when it is first seen.
+        along = line.project(shapely.Point(center)) - (size / 2 + radius - 0.1)
+        inside = np.asarray(line.interpolate(along).coords[0])
+        with pytest.raises(InsideObstacleError, match="seen"):
+            base.with_obstacles([detection]).plan(inside, goal)
+        snapped = base.with_snap(0.2).with_obstacles([detection]).plan(inside, goal)
+        assert_same_length(snapped.length, rebuilt.with_snap(0.2).plan(inside, goal).length)
