@@ -240,3 +240,20 @@ def test_construction_site_detection_on_the_path():
             base.with_obstacles([detection]).plan(inside, goal)
         snapped = base.with_snap(0.2).with_obstacles([detection]).plan(inside, goal)
         assert_same_length(snapped.length, rebuilt.with_snap(0.2).plan(inside, goal).length)
+
+
+@pytest.mark.parametrize("radius", [0.0, 0.35])
+def test_goals_exactly_on_corners(radius):
+    """Starts and goals on corners of the inflated map: modelled ones and detections'."""
+    obstacles = random_convex_polygons(12, 7, SIZE)
+    detections = random_detections(np.random.default_rng(7), 3)
+    base = VeshpPlanner.build(obstacles, [0, 0], [SIZE, SIZE], radius)
+    dynamic = base.with_obstacles(detections)
+    rebuilt = VeshpPlanner.build(obstacles + detections, [0, 0], [SIZE, SIZE], radius)
+    corners = np.concatenate([np.asarray(o.exterior.coords)[:-1] for o in dynamic.obstacles])
+    inside = np.all((corners > radius) & (corners < SIZE - radius), axis=1)
+    corners = corners[inside][::4][:14]
+    starts = random_queries(len(corners), 8, obstacles, SIZE, clearance=radius + 0.05)[:, 0]
+    for start, corner in zip(starts, corners):
+        for a, b in ((start, corner), (corner, start), (corner, corners[0])):
+            assert_same_outcome(outcome(dynamic, a, b)[0], outcome(rebuilt, a, b)[0])

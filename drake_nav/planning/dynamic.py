@@ -133,16 +133,16 @@ class DynamicVeshpPlanner:
             parts.append((x, mine[keep], distances[keep], tangent))
         points = [np.broadcast_to(x, (len(m), 2)) for x, m, _, _ in parts]
         ok_static = layer.avoids_added(np.concatenate(points),
-                                       layer.nodes[np.r_[parts[0][1], parts[1][1]]])
+                                       layer.nodes[np.concatenate((parts[0][1], parts[1][1]))])
         points = [np.broadcast_to(x, (len(t), 2)) for x, _, _, t in parts]
         ok_fresh = self.free_space.segments_admissible(
-            np.concatenate(points), layer.nodes[np.r_[parts[0][3], parts[1][3]]])
+            np.concatenate(points), layer.nodes[np.concatenate((parts[0][3], parts[1][3]))])
         out, i, j = [], 0, 0
         for x, mine, d, tangent in parts:
             a, b = ok_static[i:i + len(mine)], ok_fresh[j:j + len(tangent)]
             i, j = i + len(mine), j + len(tangent)
-            nodes = np.r_[mine[a], tangent[b]]
-            out.append((nodes, np.r_[d[a], np.hypot(*(layer.nodes[tangent[b]] - x).T)]))
+            nodes = np.concatenate((mine[a], tangent[b]))
+            out.append((nodes, np.concatenate((d[a], np.hypot(*(layer.nodes[tangent[b]] - x).T)))))
         return out
 
 

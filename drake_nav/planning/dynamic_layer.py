@@ -25,7 +25,7 @@ import dataclasses as dc
 
 import numpy as np
 import shapely
-from scipy.sparse import coo_matrix, csr_matrix
+from scipy.sparse import csr_matrix
 
 from drake_nav.planning.free_space import PLUG_HALF_WIDTH, FreeSpace, _areas, _self_contacts
 from drake_nav.planning.inflation import inflate_obstacle, obstacle_label
@@ -53,12 +53,18 @@ class DynamicLayer:
     windows: np.ndarray  # (P, 4) bounding boxes of the added parts, grown by the margin
 
     def __post_init__(self):
-        self._csr = None
         self.where = None  # static node -> clean layer node, or -1 (set by build)
         # The closed complement of ``blocked`` (in a box around the workspace): a
         # segment known to lie in F lies in F' iff it lies in this (prepared, small).
-        box = shapely.box(*(self.space.lo - 1.0), *(self.space.hi + 1.0))
-        self.outside = box.difference(self.blocked)
+        lo, hi = self.space.lo - 1.0, self.space.hi + 1.0
+        parts = shapely.get_parts(self.blocked)
+        bounds = shapely.bounds(parts).reshape(-1, 4)
+        if np.all(shapely.get_num_interior_rings(parts) == 0) and np.all(
+                (bounds[:, :2] > lo) & (bounds[:, 2:] < hi)):  # disjoint holes in a box
+            self.outside = shapely.Polygon(shapely.box(*lo, *hi).exterior,
+                                           shapely.get_exterior_ring(parts))
+        else:
+            self.outside = shapely.box(*lo, *hi).difference(self.blocked)
         shapely.prepare(self.outside)
 
     @classmethod
@@ -77,8 +83,12 @@ class DynamicLayer:
         prev = new_space.vertices[new_space.prev[vi]]
         nxt = new_space.vertices[new_space.next[vi]]
         static = _match(graph.nodes, nodes)
-        near = shapely.dwithin(blocked, shapely.points(nodes), margin) if len(nodes) else \
-            np.zeros(0, bool)
+        near = np.zeros(len(nodes), bool)
+        maybe = np.flatnonzero(np.any(
+            (nodes[:, None, 0] >= windows[:, 0]) & (nodes[:, None, 0] <= windows[:, 2])
+            & (nodes[:, None, 1] >= windows[:, 1]) & (nodes[:, None, 1] <= windows[:, 3]),
+            axis=1))
+        near[maybe] = shapely.dwithin(blocked, shapely.points(nodes[maybe]), margin)
         clean = (static >= 0) & ~near
         layer = cls(new_space, nodes, prev, nxt, static, clean, np.zeros((0, 2), int),
                     np.zeros(0), blocked, windows)
@@ -92,17 +102,16 @@ class DynamicLayer:
     def graph_with_source(self, targets: np.ndarray, lengths: np.ndarray) -> csr_matrix:
         """The layer's graph, both directions of each edge, plus a node n = len(nodes)
         with edges to ``targets`` of ``lengths`` (m): for Dijkstra from n."""
-        if self._csr is None:
-            n = len(self.nodes)
-            rows = np.r_[self.edges[:, 0], self.edges[:, 1]]
-            cols = np.r_[self.edges[:, 1], self.edges[:, 0]]
-            m = coo_matrix((np.r_[self.weights, self.weights], (rows, cols)),
-                           shape=(n + 1, n + 1)).tocsr()
-            self._csr = (m.data, m.indices, m.indptr)
-        data, indices, indptr = self._csr
-        n = len(indptr) - 2
-        return csr_matrix((np.r_[data, lengths], np.r_[indices, targets].astype(indices.dtype),
-                           np.r_[indptr[:-1], indptr[-1] + len(targets)]), shape=(n + 1, n + 1))
+        n = len(self.nodes)
+        rows = np.concatenate((self.edges[:, 0], self.edges[:, 1],
+                               np.full(len(targets), n)))
+        cols = np.concatenate((self.edges[:, 1], self.edges[:, 0], targets))
+        data = np.concatenate((self.weights, self.weights, lengths))
+        order = np.argsort(rows, kind="stable")
+        indptr = np.zeros(n + 2, np.int32)
+        np.cumsum(np.bincount(rows, minlength=n + 1), out=indptr[1:])
+        return csr_matrix((data[order], cols[order].astype(np.int32), indptr),
+                          shape=(n + 1, n + 1))
 
     def near_added(self, p: np.ndarray, q: np.ndarray) -> np.ndarray:
         """(K,) whether the bounding box of segment p[k]–q[k] meets a window."""
@@ -118,13 +127,17 @@ class DynamicLayer:
         test = np.flatnonzero(self.near_added(self.nodes[i], self.nodes[j]))
         ok = np.ones(len(i), bool)
         ok[test] = self.avoids_added(self.nodes[i[test]], self.nodes[j[test]])
-        return np.c_[i[ok], j[ok]]
+        return np.stack((i[ok], j[ok]), axis=1)
 
     def avoids_added(self, p: np.ndarray, q: np.ndarray) -> np.ndarray:
         """(K,) whether segments p[k]–q[k] (local) avoid the interior of ``blocked``:
         for segments known to lie in F, whether they lie in F'."""
         p, q = np.broadcast_arrays(np.atleast_2d(p), np.atleast_2d(q))
-        return shapely.covers(self.outside, shapely.linestrings(np.stack([p, q], axis=1)))
+        ok = shapely.covers(self.outside, shapely.linestrings(np.stack([p, q], axis=1)))
+        same = (p[:, 0] == q[:, 0]) & (p[:, 1] == q[:, 1])  # zero length: a point
+        if same.any():
+            ok[same] = shapely.intersects_xy(self.outside, *p[same].T)
+        return ok
 
     def _fresh_edges(self, graph: StaticGraph) -> np.ndarray:
         fresh = np.flatnonzero(~self.clean)
@@ -133,8 +146,8 @@ class DynamicLayer:
         band = graph.visibility.band
         nodes = self.nodes
         z = nodes[:, 0] + 1j * nodes[:, 1]
-        around = np.c_[self.prev[:, 0] + 1j * self.prev[:, 1] - z,
-                       self.next[:, 0] + 1j * self.next[:, 1] - z]
+        around = np.stack((self.prev[:, 0] + 1j * self.prev[:, 1] - z,
+                           self.next[:, 0] + 1j * self.next[:, 1] - z), axis=1)
         # Tangent at the fresh end, (F, N) at once (cross(a, b) = Im(conj(a) b)).
         d = z[None, :] - z[fresh, None]
         r = np.abs(d)
@@ -157,7 +170,7 @@ class DynamicLayer:
         visible = np.empty(len(a), bool)
         visible[sure] = self.avoids_added(nodes[a[sure]], nodes[b[sure]])
         visible[~sure] = self.space.segments_admissible(nodes[a[~sure]], nodes[b[~sure]])
-        return np.c_[a[visible], b[visible]]
+        return np.stack((a[visible], b[visible]), axis=1)
 
 
 def _tangent(d, to_prev, to_next, length, band):
@@ -177,7 +190,9 @@ def _layer_space(space: FreeSpace, inflated: list, labels: list):
         if blocked.is_empty:
             break
         window = np.asarray(blocked.bounds) + np.array([-1, -1, 1, 1]) * grow
-        contacts = _self_contacts(region, tau, window)
+        # With no boundary of F in the window, the boundary of F' there is blocked's.
+        alone = space.region.contains_properly(shapely.box(*window))
+        contacts = _self_contacts(blocked if alone else region, tau, window)
         if not len(contacts):
             break
         half = PLUG_HALF_WIDTH * tau

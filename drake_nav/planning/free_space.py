@@ -320,7 +320,8 @@ def _ring_arrays(rings):
     """(vertices (V, 2), prev, next, ring index) of ``rings`` (shapely LinearRings, in
     order), without the closing vertices."""
     coords, ring_of = shapely.get_coordinates(rings, return_index=True)
-    last = np.r_[ring_of[1:] != ring_of[:-1], True] if len(ring_of) else ring_of.astype(bool)
+    last = np.append(ring_of[1:] != ring_of[:-1], True) if len(ring_of) else \
+        ring_of.astype(bool)
     vertices, ring_of = coords[~last], ring_of[~last]
     sizes = np.bincount(ring_of, minlength=len(rings)).astype(int)
     starts = np.concatenate([[0], np.cumsum(sizes)[:-1]]).astype(int)
