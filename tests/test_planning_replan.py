@@ -110,11 +110,28 @@ def test_detections_that_merge_with_modelled_obstacles():
         shapely.Polygon([[13.0, 16.0], [14.0, 16.0], [14.0, 17.0]]),  # at the wall's corner
         Obstacle(cylinder=Cylinder([4.0, 14.0], 0.6)),
         Obstacle(cylinder=Cylinder([4.8, 14.3], 0.4)),  # overlaps the previous one
+        Obstacle(polygon=[[15.0, 4.0], [16.0, 4.0], [16.0, 5.0], [15.0, 5.0]]),
+        Obstacle(polygon=[[16.0, 5.0], [17.0, 5.0], [17.0, 6.0], [16.0, 6.0]]),  # a pinch
     ]
     queries = [([2.0, 2.0], [18.0, 18.0]), ([8.0, 3.0], [8.0, 13.0]), ([11.0, 4.0], [15.0, 17.0]),
-               ([2.0, 14.0], [7.0, 14.0]), ([11.5, 9.0], [14.0, 9.0]), ([3, 18], [18, 3])]
+               ([2.0, 14.0], [7.0, 14.0]), ([11.5, 9.0], [14.0, 9.0]), ([3, 18], [18, 3]),
+               ([15.2, 5.8], [16.8, 4.2])]  # through the pinch (closed)
     for radius in (0.0, 0.3):
         assert check_against_rebuild([square, wall], detections, radius, queries) >= 4
+
+
+@pytest.mark.parametrize("modelled", [[], [[[2.0, 2.0], [3.0, 2.0], [3.0, 3.0]]]])
+def test_detections_touching_at_a_corner_leave_no_gap(modelled):
+    """Two detections that touch at a corner, in the open: the pinch is closed."""
+    base = VeshpPlanner.build(modelled, [0, 0], [SIZE, SIZE], 0.0)
+    pinch = [Obstacle(polygon=[[15.0, 4.0], [16.0, 4.0], [16.0, 5.0], [15.0, 5.0]]),
+             Obstacle(polygon=[[16.0, 5.0], [17.0, 5.0], [17.0, 6.0], [16.0, 6.0]])]
+    rebuilt = VeshpPlanner.build(modelled + pinch, [0, 0], [SIZE, SIZE], 0.0)
+    for planner in (base.with_obstacles(pinch), base.with_obstacles(pinch[:1])
+                    .with_obstacles(pinch[1:]), rebuilt):
+        path = planner.plan([15.2, 5.8], [16.8, 4.2])
+        assert path.length > 2.5 and len(path.waypoints) > 2
+        assert_same_length(path.length, rebuilt.plan([15.2, 5.8], [16.8, 4.2]).length)
 
 
 def test_a_detection_that_closes_a_passage_leaves_no_path():

@@ -191,7 +191,13 @@ def _layer_space(space: FreeSpace, inflated: list, labels: list):
             break
         window = np.asarray(blocked.bounds) + np.array([-1, -1, 1, 1]) * grow
         # With no boundary of F in the window, the boundary of F' there is blocked's.
+        # One polygon without holes: its minimum clearance is the least distance from a
+        # vertex to an edge not its own; above τ, no near-contact. (Not for several
+        # parts: GEOS skips a vertex that another part's edge ends at, a pinch.)
         alone = space.region.contains_properly(shapely.box(*window))
+        if alone and blocked.geom_type == "Polygon" and not blocked.interiors and \
+                shapely.minimum_clearance(blocked) > tau:
+            break
         contacts = _self_contacts(blocked if alone else region, tau, window)
         if not len(contacts):
             break
