@@ -110,11 +110,28 @@ def test_detections_that_merge_with_modelled_obstacles():
         shapely.Polygon([[13.0, 16.0], [14.0, 16.0], [14.0, 17.0]]),  # at the wall's corner
         Obstacle(cylinder=Cylinder([4.0, 14.0], 0.6)),
         Obstacle(cylinder=Cylinder([4.8, 14.3], 0.4)),  # overlaps the previous one
+        Obstacle(polygon=[[15.0, 4.0], [16.0, 4.0], [16.0, 5.0], [15.0, 5.0]]),
+        Obstacle(polygon=[[16.0, 5.0], [17.0, 5.0], [17.0, 6.0], [16.0, 6.0]]),  # a pinch
     ]
     queries = [([2.0, 2.0], [18.0, 18.0]), ([8.0, 3.0], [8.0, 13.0]), ([11.0, 4.0], [15.0, 17.0]),
-               ([2.0, 14.0], [7.0, 14.0]), ([11.5, 9.0], [14.0, 9.0]), ([3, 18], [18, 3])]
+               ([2.0, 14.0], [7.0, 14.0]), ([11.5, 9.0], [14.0, 9.0]), ([3, 18], [18, 3]),
+               ([15.2, 5.8], [16.8, 4.2])]  # through the pinch (closed)
     for radius in (0.0, 0.3):
         assert check_against_rebuild([square, wall], detections, radius, queries) >= 4
+
+
+@pytest.mark.parametrize("modelled", [[], [[[2.0, 2.0], [3.0, 2.0], [3.0, 3.0]]]])
+def test_detections_touching_at_a_corner_leave_no_gap(modelled):
+    """Two detections that touch at a corner, in the open: the pinch is closed."""
+    base = VeshpPlanner.build(modelled, [0, 0], [SIZE, SIZE], 0.0)
+    pinch = [Obstacle(polygon=[[15.0, 4.0], [16.0, 4.0], [16.0, 5.0], [15.0, 5.0]]),
+             Obstacle(polygon=[[16.0, 5.0], [17.0, 5.0], [17.0, 6.0], [16.0, 6.0]])]
+    rebuilt = VeshpPlanner.build(modelled + pinch, [0, 0], [SIZE, SIZE], 0.0)
+    for planner in (base.with_obstacles(pinch), base.with_obstacles(pinch[:1])
+                    .with_obstacles(pinch[1:]), rebuilt):
+        path = planner.plan([15.2, 5.8], [16.8, 4.2])
+        assert path.length > 2.5 and len(path.waypoints) > 2
+        assert_same_length(path.length, rebuilt.plan([15.2, 5.8], [16.8, 4.2]).length)
 
 
 def test_a_detection_that_closes_a_passage_leaves_no_path():
@@ -208,3 +225,52 @@ def test_path_blocked():
     assert path_blocked([[0.0, 2.9], [4.0, 2.9]], [square], 0.0)
     planner = VeshpPlanner.build([], [0, 0], [10, 10], 0.6)
     assert planner.blocks(path, [disk]) and not planner.blocks(path[:2], [disk])
+
+
+def test_construction_site_detection_on_the_path():
+    """The replan of the stack: a detection on the planned path, a new start q_v along
+    it (inside the detection's margin too, with the snap the diagram uses)."""
+    from drake_nav.scenario import load_scenario
+
+    scenario = load_scenario("construction_site")
+    base = VeshpPlanner.from_scenario(scenario)
+    start, goal = scenario.start[:2], scenario.goals[0]
+    line = shapely.LineString(base.plan(start, goal).waypoints)
+    lo, hi, radius = scenario.bounds.min, scenario.bounds.max, scenario.robot_model.radius
+    for fraction, size in ((0.3, 0.3), (0.5, 0.5), (0.7, 0.4)):
+        center = np.asarray(line.interpolate(fraction, normalized=True).coords[0])
+        detection = Obstacle(cylinder=Cylinder(center.tolist(), size / 2), name="seen")
+        q_v = np.asarray(line.interpolate(line.project(shapely.Point(center)) - 1.5)
+                         .coords[0])
+        assert base.blocks(np.vstack([q_v, center, goal]), [detection])
+        rebuilt = VeshpPlanner.build(list(scenario.modelled_obstacles) + [detection], lo, hi,
+                                     radius)
+        path = base.with_obstacles([detection]).plan(q_v, goal)
+        assert_same_length(path.length, rebuilt.plan(q_v, goal).length)
+        assert_same_length(path.length, brute_force_length(brute_force(rebuilt), rebuilt,
+                                                           q_v, goal))
+        assert not base.blocks(path, [detection])
+        # q_v inside the detection's margin (by 0.1 m) when it is first seen.
+        along = line.project(shapely.Point(center)) - (size / 2 + radius - 0.1)
+        inside = np.asarray(line.interpolate(along).coords[0])
+        with pytest.raises(InsideObstacleError, match="seen"):
+            base.with_obstacles([detection]).plan(inside, goal)
+        snapped = base.with_snap(0.2).with_obstacles([detection]).plan(inside, goal)
+        assert_same_length(snapped.length, rebuilt.with_snap(0.2).plan(inside, goal).length)
+
+
+@pytest.mark.parametrize("radius", [0.0, 0.35])
+def test_goals_exactly_on_corners(radius):
+    """Starts and goals on corners of the inflated map: modelled ones and detections'."""
+    obstacles = random_convex_polygons(12, 7, SIZE)
+    detections = random_detections(np.random.default_rng(7), 3)
+    base = VeshpPlanner.build(obstacles, [0, 0], [SIZE, SIZE], radius)
+    dynamic = base.with_obstacles(detections)
+    rebuilt = VeshpPlanner.build(obstacles + detections, [0, 0], [SIZE, SIZE], radius)
+    corners = np.concatenate([np.asarray(o.exterior.coords)[:-1] for o in dynamic.obstacles])
+    inside = np.all((corners > radius) & (corners < SIZE - radius), axis=1)
+    corners = corners[inside][::4][:14]
+    starts = random_queries(len(corners), 8, obstacles, SIZE, clearance=radius + 0.05)[:, 0]
+    for start, corner in zip(starts, corners):
+        for a, b in ((start, corner), (corner, start), (corner, corners[0])):
+            assert_same_outcome(outcome(dynamic, a, b)[0], outcome(rebuilt, a, b)[0])
