@@ -35,6 +35,7 @@ def main(argv: list[str] | None = None) -> int:
     _add_simulate(commands)
     _add_hardware(commands)
     _add_plan(commands)
+    _add_import_map(commands)
     _add_bench(commands)
     try:
         args = parser.parse_args(argv)
@@ -224,6 +225,35 @@ def _read_queries(path: Path) -> list:
                                  field=f"[{i}].{key}")
         queries.append((query["start"], query["goal"]))
     return queries
+
+
+def _add_import_map(commands) -> None:
+    p = commands.add_parser("import-map", help="write a map file's obstacles as a scenario")
+    p.add_argument("file", type=Path,
+                   help="a ROS map_server YAML (occupancy grid) or an IFC model")
+    p.add_argument("--storey", default=None,
+                   help="IFC: the storey, by name or index (default: the lowest)")
+    p.add_argument("--cut-height", type=float, default=None,
+                   help="IFC: height (m) above the storey's floor of the cut (default 0.3)")
+    p.add_argument("--robot", default="husky_a200", help="robot model (default husky_a200)")
+    p.add_argument("--start", type=float, nargs=2, metavar=("X", "Y"), default=None)
+    p.add_argument("--goal", type=float, nargs=2, metavar=("X", "Y"), default=None)
+    p.add_argument("-o", "--output", type=_output_file("-o"), required=True,
+                   help="the scenario file to write")
+    p.set_defaults(run=_import_map)
+
+
+def _import_map(args) -> int:
+    """Default start and goal: two free points far apart (drake_nav.maps.export)."""
+    from drake_nav.maps.export import import_map
+
+    text, scenario = import_map(args.file, storey=args.storey, cut_height=args.cut_height,
+                                robot=args.robot, start=args.start, goal=args.goal,
+                                name=args.output.stem)
+    options.write_text_atomically(args.output, text)
+    print(f"wrote {args.output}: {len(scenario.obstacles)} polygons, bounds "
+          f"{scenario.bounds.min}..{scenario.bounds.max}")
+    return 0
 
 
 def _add_bench(commands) -> None:

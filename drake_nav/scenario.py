@@ -162,6 +162,20 @@ class SensorConfig:
 
 
 @dc.dataclass
+class MapSource:
+    """The scenario's ``map`` entry (SPEC §13): exactly one of ``occupancy_grid`` (a ROS
+    map_server YAML) or ``ifc`` (a BIM model, cut ``cut_height`` m above the floor of
+    ``storey``, a name or an index), paths relative to the scenario file. Loading
+    adds its polygons to ``obstacles`` (modelled, named ``map[i]``) and, when the
+    scenario has no ``bounds``, takes the map's extent (:mod:`drake_nav.maps`)."""
+
+    occupancy_grid: str | None = None
+    ifc: str | None = None
+    storey: str | int | None = None
+    cut_height: float | None = None
+
+
+@dc.dataclass
 class Scenario:
     """A site, a robot and a mission (SPEC §9)."""
 
@@ -174,6 +188,7 @@ class Scenario:
     sensor: SensorConfig | None = None
     goal_tolerance: float = 0.1
     time_limit: float = 120.0
+    map: MapSource | None = None
 
     @property
     def robot_model(self) -> RobotModel:
@@ -197,7 +212,7 @@ class Scenario:
 
 
 REQUIRED_FIELDS = {
-    Scenario: ("robot", "bounds", "start", "goals"),
+    Scenario: ("robot", "start", "goals"),  # bounds: unless a map gives them
     RobotChoice: ("model",),
     Bounds: ("min", "max"),
     Cylinder: ("center", "radius"),
@@ -211,6 +226,7 @@ def load_scenario(name_or_path: str | Path) -> Scenario:
     scenario = _load_typed(path, Scenario)
     if not scenario.name:
         scenario.name = path.stem
+    _expand_map(scenario, path.parent, str(path))
     validate_scenario(scenario, source=str(path))
     return scenario
 
@@ -221,8 +237,26 @@ def scenario_from_yaml(text: str, source: str = "<string>") -> Scenario:
         raise ScenarioError(f"expected YAML text (a str), got {type(text).__name__}",
                             source=source)
     scenario = _load_typed(None, Scenario, text=text, source=source)
+    _expand_map(scenario, Path.cwd(), source)
     validate_scenario(scenario, source=source)
     return scenario
+
+
+def _expand_map(scenario: Scenario, base: Path, source: str) -> None:
+    """Adds the ``map``'s polygons to the obstacles (paths relative to ``base``), and
+    its extent as the bounds if there are none; requires the bounds without a map."""
+    no_bounds = not scenario.bounds.min and not scenario.bounds.max
+    if scenario.map is None:
+        if no_bounds:
+            raise ScenarioError("required field is missing", source=source, field="bounds")
+        return
+    from drake_nav.maps import expand_map
+
+    polygons, extent = expand_map(scenario.map, base, source)
+    scenario.obstacles = scenario.obstacles + [
+        Obstacle(polygon=vertices, name=f"map[{i}]") for i, vertices in enumerate(polygons)]
+    if no_bounds:
+        scenario.bounds = Bounds(min=list(extent[:2]), max=list(extent[2:]))
 
 
 def scenario_path(name_or_path: str | Path) -> Path:
@@ -354,8 +388,13 @@ def _check_structure(node, schema, field: str, source: str) -> None:
     if origin in (typing.Union, types.UnionType):
         if node is None and type(None) in args:
             return
-        (schema,) = [a for a in args if a is not type(None)]
-        _check_structure(node, schema, field, source)
+        options = [a for a in args if a is not type(None)]
+        for schema in options[:-1]:  # e.g. str | int: the first that fits
+            try:
+                return _check_structure(node, schema, field, source)
+            except ScenarioError:
+                pass
+        _check_structure(node, options[-1], field, source)
         return
     if dc.is_dataclass(schema):
         if isinstance(node, schema):
