@@ -16,11 +16,13 @@ not opaque, and in ``scale`` mode the cells between the thresholds. In ``raw`` m
 the pixel is the occupancy in percent (0–100; anything else unknown).
 
 Polygons (see docs/maps.md for the proof): the blocked cells' exact union is built
-from row runs (axis-aligned, exact), each ring is simplified (Douglas–Peucker,
-topology preserved) with tolerance t = half a cell, and the result is grown by t
-with mitred joins. A simplified chain stays within t of the chain it replaces, so
-the region between them lies within t of the simplified ring: the grown polygon
-contains every blocked cell, and its boundary is at most one cell outside them.
+from row runs (axis-aligned, exact: no contour tracing, whose marching squares
+would cut cell corners), each ring is simplified (Douglas–Peucker, topology
+preserved) with tolerance t = half a cell, and the result is grown by t with mitred
+joins beveled at the growth distance. A simplified chain stays within t of the
+chain it replaces, so the region between them lies within t of the simplified ring:
+the grown polygon contains every blocked cell, and no point of it is farther than
+t + √2 t ≈ 1.2 cells from one.
 (GEOS's simplifier can exceed its tolerance when it drops a ring's end vertex after
 the chains next to it were shortened; the exact union is therefore added back, which
 is a no-op wherever the bound held.)
@@ -126,18 +128,24 @@ def blocked_cells(pixels: np.ndarray, alpha: np.ndarray | None, meta: dict) -> n
 
 def conservative_polygons(blocked: np.ndarray, tolerance: float = 0.5) -> list[shapely.Polygon]:
     """Polygons (grid units: x = column, y = row counted from the bottom) that contain
-    every True cell of ``blocked``: the exact union simplified within ``tolerance``
-    cells, then grown by ``tolerance`` (mitred), merged."""
+    every True cell of ``blocked``: the cells' exact union simplified within
+    ``tolerance`` cells, then grown by ``tolerance`` with mitred joins beveled at
+    :data:`MITRE_LIMIT` (they contain the round buffer), merged."""
     exact = exact_cell_union(blocked)
     if exact.is_empty:
         return []
     simplified = shapely.simplify(exact, tolerance, preserve_topology=True)
-    # Mitred joins: the grown polygon contains the round buffer of the same distance.
     grown = shapely.buffer(simplified, tolerance * (1 + 1e-9), join_style="mitre",
-                           mitre_limit=10.0)
+                           mitre_limit=MITRE_LIMIT)
     # A no-op where the simplifier kept its tolerance; GEOS's ring-endpoint step can
     # exceed it (a chain shortened twice), and this puts those cells back.
     return list(shapely.get_parts(shapely.union_all([shapely.make_valid(grown), exact])))
+
+
+#: Mitred joins beveled where the mitre would reach farther than this many times the
+#: distance: a corner then reaches at most √2 times the distance out, and the
+#: polygon still contains the round buffer.
+MITRE_LIMIT = 1.0
 
 
 def exact_cell_union(blocked: np.ndarray) -> shapely.Geometry:
