@@ -63,6 +63,7 @@ def test_bench_planner_quick_smoke(tmp_path):
     assert main(["bench", "planner", "--quick", "--json", str(out)]) == 0
     report = json.loads(out.read_text())
     assert report["all_lengths_agree"]
+    assert report["extremitypathfinder_numba"]  # the test deps install its numba extra
     for row in report["maps"]:
         for name in ("veshp", "extremitypathfinder", "visibility_graph"):
             assert row[name]["median_query_ms"] > 0

@@ -2,8 +2,11 @@
 
 Side by side in one run, on seeded maps of random disjoint convex polygons in a
 20 × 20 m square (a point robot, so every planner sees the same polygons): VESHP,
-extremitypathfinder 2.7.2 (pure Python) and a shapely + networkx full visibility
-graph. For each map: preprocessing time, median and 95th-percentile query time, and
+extremitypathfinder 2.7.2 run as its authors recommend (installed with its ``numba``
+extra, which JIT-compiles its angle and visibility kernels; the compilation is
+warmed up on a small map before anything is timed, and ``extremitypathfinder_numba``
+in the result says whether Numba was in use) and a shapely + networkx full
+visibility graph. For each map: preprocessing time, median and 95th-percentile query time, and
 the largest relative difference of the path lengths to VESHP's (they must agree to
 1e-9). Query times are measured two ways, both side by side in one run:
 
@@ -48,10 +51,12 @@ def run(args) -> dict:
     if args.quick:
         counts, queries = [8, 16], 10
     rounds = 1 if args.quick else max(1, args.rounds)
+    numba = _warm_up_extremitypathfinder()
     maps = [_bench_map(n, queries, args.seed + k, rounds) for k, n in enumerate(counts)]
     largest = maps[-1]
     return {
         "size_m": SIZE,
+        "extremitypathfinder_numba": numba,
         "maps": maps,
         "all_lengths_agree": all(m["lengths_agree"] for m in maps),
         "goal": {
@@ -63,6 +68,29 @@ def run(args) -> dict:
             "veshp_preprocess_s_on_largest": largest["veshp"]["preprocess_s"],
         },
     }
+
+
+def extremitypathfinder_uses_numba() -> bool:
+    """Whether extremitypathfinder's kernels are Numba-compiled (its ``numba`` extra is
+    installed) rather than its pure-Python stand-ins."""
+    from extremitypathfinder import utils_numba
+
+    return getattr(utils_numba, "using_numba", True) and hasattr(
+        utils_numba._compute_repr_n_dist, "signatures")
+
+
+def _warm_up_extremitypathfinder() -> bool:
+    """Compiles (or loads from Numba's cache) extremitypathfinder's kernels on a small
+    map, so that no timed call pays for it; whether Numba is in use."""
+    from extremitypathfinder import PolygonEnvironment
+
+    polygons = random_convex_polygons(4, 12345, SIZE)
+    environment = PolygonEnvironment()
+    environment.store([(0.0, 0.0), (SIZE, 0.0), (SIZE, SIZE), (0.0, SIZE)],
+                      [p[::-1].tolist() for p in polygons], validate=False)
+    for start, goal in random_queries(3, 12346, polygons, SIZE):
+        environment.find_shortest_path(tuple(start), tuple(goal))
+    return extremitypathfinder_uses_numba()
 
 
 def _bench_map(count: int, n_queries: int, seed: int, rounds: int) -> dict:
