@@ -275,3 +275,15 @@ def test_import_map_in_a_subprocess(tmp_path):
                              capture_output=True, text=True, timeout=120)
     assert process.returncode == 0, process.stderr
     assert load_scenario(output).obstacles
+
+
+def test_openings_subtracted_in_the_plane_agree_with_3d_booleans():
+    """The importer subtracts openings' sections from their walls' (fast); cutting the
+    meshes ifcopenshell made with its 3D booleans gives the same polygons."""
+    model = ifc.open_model(HOUSE)
+    planar = shapely.union_all([g for _, _, g in ifc.cut_elements(model, 0.3).values()])
+    elements = [e for e in model.by_type("IfcElement")
+                if not any(e.is_a(kind) for kind in ifc.EXCLUDED)]
+    booleans = shapely.union_all([
+        ifc.section_of_mesh(v, f, 0.3) for _, v, f in ifc.element_meshes(model, elements)])
+    assert planar.symmetric_difference(booleans).area < 1e-9

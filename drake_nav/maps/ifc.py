@@ -3,11 +3,13 @@
 :func:`load_ifc` opens the model with ifcopenshell, picks a storey (by name, or by
 index in order of elevation), and cuts every element that stands in the plane
 z = storey elevation + ``cut_height`` (world frame, m): the element's triangulated
-mesh (ifcopenshell.geom, world coordinates, openings already subtracted) is
-intersected with the plane triangle by triangle (vectorised), the segments are
-noded and polygonized, and the faces inside the mesh (odd crossing parity) are the
-element's section. Doorways are therefore open exactly where the model has
-openings, as wide as the opening.
+mesh (ifcopenshell.geom, world coordinates) is intersected with the plane triangle
+by triangle (vectorised), the segments are noded and polygonized, and the faces
+inside the mesh (odd crossing parity) are the element's section; the sections of
+the element's openings (``IfcOpeningElement``, cut the same way) are subtracted
+from it in the plane, which is exact and far faster than ifcopenshell's 3D
+booleans. Doorways are therefore open exactly where the model has openings, as
+wide as the opening.
 
 Elements cut (:data:`EXCLUDED` are not): every ``IfcElement`` — walls, columns,
 furniture, stairs, railings, proxies, members, plates, beams, coverings,
@@ -147,14 +149,17 @@ def load_ifc(path: str | Path, storey: str | int | None = None,
                       (xmin - m, ymin - m, xmax + m, ymax + m))
 
 
-def element_meshes(model, elements):
-    """(element, vertices (N, 3), faces (M, 3)) in world coordinates, metres."""
+def element_meshes(model, elements, *, subtract_openings: bool = True):
+    """(element, vertices (N, 3), faces (M, 3)) in world coordinates, metres. With
+    ``subtract_openings=False`` the elements' openings are left in (much faster: no
+    3D booleans)."""
     import ifcopenshell.geom
 
     if not elements:
         return
     settings = ifcopenshell.geom.settings()
     settings.set("use-world-coords", True)
+    settings.set("disable-opening-subtractions", not subtract_openings)
     iterator = ifcopenshell.geom.iterator(
         settings, model, max(1, min(2, multiprocessing.cpu_count())), include=elements,
         geometry_library=GEOMETRY_LIBRARY)
@@ -172,15 +177,40 @@ def element_meshes(model, elements):
 
 def cut_elements(model, height: float, elements=None) -> dict:
     """{GlobalId: (type, name, section geometry)} of the elements (default: every
-    IfcElement not :data:`EXCLUDED`) whose mesh meets the plane z = ``height``."""
+    IfcElement not :data:`EXCLUDED`) whose mesh meets the plane z = ``height``.
+
+    Openings are subtracted in the plane, not in 3D: the section of an element less
+    its openings is the element's section less theirs (each opening only from the
+    element it voids, ``IfcRelVoidsElement``). Meshing without the 3D booleans is
+    about six times faster (FZK-Haus: 0.6 s of CPU instead of 3.8 s)."""
     if elements is None:
         elements = [e for e in model.by_type("IfcElement")
                     if not any(e.is_a(kind) for kind in EXCLUDED)]
-    sections = {}
-    for element, vertices, faces in element_meshes(model, elements):
+    wanted = {e.id() for e in elements}
+    hosts = {}  # opening id -> the GlobalId of the element it voids
+    for relation in model.by_type("IfcRelVoidsElement"):
+        if relation.RelatingBuildingElement.id() in wanted:
+            hosts[relation.RelatedOpeningElement.id()] = \
+                relation.RelatingBuildingElement.GlobalId
+    openings = [model.by_id(i) for i in hosts]
+    sections, holes = {}, {}
+    for element, vertices, faces in element_meshes(model, list(elements) + openings,
+                                                   subtract_openings=False):
         geometry = section_of_mesh(vertices, faces, height)
-        if not geometry.is_empty:
+        if geometry.is_empty:
+            continue
+        if element.id() in hosts:
+            holes.setdefault(hosts[element.id()], []).append(geometry)
+        else:
             sections[element.GlobalId] = (element.is_a(), element.Name or "", geometry)
+    for key, cut in holes.items():
+        if key in sections:
+            kind, name, geometry = sections[key]
+            geometry = geometry.difference(shapely.union_all(cut))
+            if geometry.is_empty:
+                del sections[key]
+            else:
+                sections[key] = (kind, name, geometry)
     return sections
 
 
