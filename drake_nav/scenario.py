@@ -11,6 +11,10 @@ Decisions where SPEC §9 is silent:
 
 * ``obstacles`` may be omitted (an empty site); ``name`` may be too (it defaults to
   the file's stem).
+* ``map`` (SPEC §13, :class:`MapSource`, docs/maps.md): an occupancy grid or an IFC
+  model whose polygons are added to ``obstacles`` at load (modelled, ``map[i]``);
+  ``bounds`` may then be omitted (the map's extent). The expanded scenario keeps its
+  ``map`` entry as a record; nothing expands it twice.
 * ``goal_tolerance`` (m, default 0.1) is the radius within which a goal counts as
   reached, and ``time_limit`` (s, default 120) ends a simulation that has not
   finished; both are optional.
