@@ -70,7 +70,7 @@ def test_husky_plans_between_random_points_of_the_depot(depot):
 @pytest.mark.parametrize("site", ["house", "depot"])
 def test_veshp_erg_drives_on_the_imported_maps(site, house, depot):
     plans = house if site == "house" else depot
-    pairs = plans.planned_pairs()
+    pairs = plans.roomy_pairs()
     if site == "depot":  # two of the shorter ones: a depot run is ~100 s of CPU
         pairs = sorted(pairs, key=lambda p: sum((a - b) ** 2 for a, b in zip(*p)))[:2]
     for row in site_maps.simulate_pairs(plans.scenario, pairs[:2]):

@@ -52,9 +52,9 @@ def run(args) -> dict:
     depot = grid_plans(args.grid, args.pairs, args.seed)
     return {
         "ifc": {**house.report(), "simulations": simulate_pairs(
-            house.scenario, house.planned_pairs()[:args.simulations])},
+            house.scenario, house.roomy_pairs()[:args.simulations])},
         "grid": {**depot.report(), "simulations": simulate_pairs(
-            depot.scenario, depot.planned_pairs()[:args.simulations])},
+            depot.scenario, depot.roomy_pairs()[:args.simulations])},
     }
 
 
@@ -70,6 +70,19 @@ class MapPlans:
 
     def planned_pairs(self):
         return [(r["start"], r["goal"]) for r in self.rows if "length_m" in r]
+
+    def roomy_pairs(self):
+        """The planned pairs whose start and goal leave the governor room: at least its
+        cruise clearance beyond the robot's radius from the source obstacles. (The
+        planner accepts a goal 1 cm from the inflated obstacles; the governor keeps its
+        margins and stops short of it, reporting ``stuck``.)"""
+        from drake_nav.governor.parameters import governor_parameters
+
+        robot = self.scenario.robot_model
+        room = robot.radius + governor_parameters(robot).cruise_clearance(robot.v_max)
+        return [(a, b) for a, b in self.planned_pairs()
+                if min(shapely.distance(shapely.points([a, b]), self.source_obstacles))
+                >= room]
 
     def report(self) -> dict:
         planned = [r for r in self.rows if "length_m" in r]
