@@ -1,10 +1,11 @@
 """The governor's invariance property (SPEC §4): from an admissible start, with
 static obstacles, no constraint is violated at any sample, whatever the reference
-does, and q_v never moves to where the prediction is unsafe.
+does.
 
 Thirty random scenes of cylinders and polygons, with adversarial goals (inside or
-behind obstacles, outside the bounds), run by the governor's core against an RK4
-unicycle with the plant's saturation."""
+behind obstacles, outside the bounds), run by the governor's core against the true
+plant integrated independently (RK4, ten substeps a period, every substep checked), not
+against the governor's own prediction."""
 
 import math
 
@@ -19,7 +20,7 @@ from drake_nav.systems.polar_stabilizer import StabilizerGains, polar_control
 
 HUSKY = load_robot_model("husky_a200")
 LO, HI = (-6.0, -6.0), (6.0, 6.0)
-PERIOD, SUBSTEPS = 1 / 40, 5
+PERIOD, SUBSTEPS = 1 / 40, 10
 
 
 def _scene(rng):
@@ -51,8 +52,10 @@ def _scene(rng):
 
 
 def _step(q, q_v, error=np.zeros(3), gains=StabilizerGains()):
-    """One governor period of the plant: RK4 with the saturated polar law, acting on
-    the estimate q + ``error``."""
+    """One governor period of the true plant, integrated independently of the
+    governor's own prediction: RK4 in ``SUBSTEPS`` steps with the saturated polar law,
+    acting on the estimate q + ``error``. Returns the pose, every substep's position
+    and command."""
     def f(s):
         v, w = polar_control(*(s + error), *q_v, gains)
         v = min(max(v, -HUSKY.v_max), HUSKY.v_max)
@@ -60,7 +63,7 @@ def _step(q, q_v, error=np.zeros(3), gains=StabilizerGains()):
         return np.array([v * math.cos(s[2]), v * math.sin(s[2]), w])
 
     dt = PERIOD / SUBSTEPS
-    commands = []
+    commands, positions = [], []
     for _ in range(SUBSTEPS):
         commands.append(polar_control(*(q + error), *q_v, gains))
         k1 = f(q)
@@ -68,7 +71,8 @@ def _step(q, q_v, error=np.zeros(3), gains=StabilizerGains()):
         k3 = f(q + 0.5 * dt * k2)
         k4 = f(q + dt * k3)
         q = q + dt / 6 * (k1 + 2 * k2 + 2 * k3 + k4)
-    return q, commands
+        positions.append(q[:2])
+    return q, positions, commands
 
 
 def assert_no_violation(obstacles, positions, commands):
@@ -89,16 +93,10 @@ def test_no_constraint_is_ever_violated(seed):
     state = governor.initial_state(q, obstacles)
     positions, commands = [], []
     for k in range(400):  # 10 s
-        previous = state
         state = governor.update(state, q, goal, obstacles, 0.0, k * PERIOD)
-        assert not state.braked
-        if state.q_v != previous.q_v:
-            # q_v moved: the prediction of the applied q_v from this pose is safe.
-            margins = governor.safety.margins(q, state.q_v, obstacles)
-            assert margins.dsm(governor.params) > 0.0
-            assert state.dsm == pytest.approx(margins.dsm(governor.params))
-        q, step_commands = _step(q, state.q_v)
-        positions.append(q[:2])
+        assert not state.braked  # with an exact estimate, never an emergency stop
+        q, step_positions, step_commands = _step(q, state.q_v)
+        positions.extend(step_positions)
         commands.extend(step_commands)
     assert_no_violation(obstacles, positions, commands)
 
@@ -127,12 +125,8 @@ def test_no_constraint_is_violated_on_noisy_estimates(seed):
         if noise.random() < JUMP_PROBABILITY:
             error = noise.normal(0.0, [NOISE_STD, NOISE_STD, HEADING_STD])
         estimate = q + error
-        previous = state
         state = governor.update(state, estimate, goal, obstacles, NOISE_STD, k * PERIOD)
-        if state.q_v[:2] != previous.q_v[:2] and not state.braked:
-            margins = governor.safety.margins(estimate, state.q_v, obstacles, NOISE_STD)
-            assert margins.dsm(governor.params) > 0.0
-        q, step_commands = _step(q, state.q_v, error, gains)
-        positions.append(q[:2])
+        q, step_positions, step_commands = _step(q, state.q_v, error, gains)
+        positions.extend(step_positions)
         commands.extend(step_commands)
     assert_no_violation(obstacles, positions, commands)

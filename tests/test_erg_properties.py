@@ -48,8 +48,8 @@ def test_no_constraint_is_ever_violated_whatever_the_reference(obstacles, start,
     for k in range(320):  # 8 s; the reference jumps every `switch_every` updates
         goal = np.array(goals[(k // switch_every) % len(goals)])
         state = governor.update(state, q, goal, obstacles, 0.0, k * PERIOD)
-        q, step_commands = _step(q, state.q_v)
-        positions.append(q[:2])
+        q, step_positions, step_commands = _step(q, state.q_v)
+        positions.extend(step_positions)
         commands.extend(step_commands)
     assert_no_violation(obstacles, positions, commands)
     assert shapely.box(*LO, *HI).contains(shapely.Point(q[:2]))

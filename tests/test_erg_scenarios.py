@@ -25,7 +25,8 @@ def test_paper_experiments(name):
     _assert_safe_success(result)
     # Only the governor's margins set the pace: Δ_T ≥ 0 and the logged margins
     # are those of a safe prediction.
-    assert np.all(result.dsm >= 0) and np.all(result.margins[:, 2] > -1e-9)
+    # The raw obstacle margin (not clipped at 0 as Δ_T is) never goes below zero.
+    assert np.all(result.margins[:, 2] > -1e-9)
 
 
 def _cube(cx, cy, half=0.45):

@@ -19,7 +19,8 @@ def test_veshp_erg_reaches_every_goal_safely(name, unmodelled):
     summary = result.summary
     assert summary["reached_goal"] and not result.stuck, summary
     assert not summary["collision"] and summary["constraint_violations"] == 0, summary
-    assert np.all(result.dsm >= 0) and np.all(result.margins[:, 2] > -1e-9)
+    # The raw obstacle margin (not clipped at 0 as Δ_T is) never goes below zero.
+    assert np.all(result.margins[:, 2] > -1e-9)
     # The robot drives the planned path: at most a detour round the bucket longer.
     assert summary["path_length_m"] < summary["planned_length_m"] + 1.2
     # No crawling: the mean speed is at least 3/4 of the governor's cruise speed
