@@ -220,6 +220,7 @@ def simulate(
         result.margins = log("margins_log").data().T
         result.dsm = log("dsm_log").data()[0]
         result.stuck = stuck
+    summary["detections"] = None  # oracle: nothing is sensed
     if navigation.HasSubsystemNamed("obstacle_mapper"):
         mapper = navigation.GetSubsystemByName("obstacle_mapper")
         lidar = navigation.GetSubsystemByName("lidar")

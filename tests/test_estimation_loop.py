@@ -45,7 +45,9 @@ def test_station_exports_the_measurement_ports():
 @pytest.mark.parametrize("method", METHODS)
 def test_only_the_loggers_read_the_true_pose(method):
     diagram = MakeNavigationDiagram(_two_rooms(0.5), method)
-    assert _consumers(diagram, "station", "pose") == {"pose_log"}
+    # The referee's logger, and the laser (a sensor: it scans the true world from the
+    # true pose, as the pose sensor inside the station measures it).
+    assert _consumers(diagram, "station", "pose") == {"pose_log", "lidar"}
     readers = _consumers(diagram, "ekf", "estimated_pose")
     controller = "nmpc" if method.endswith("nmpc") else "stabilizer"
     assert {"goal_sequencer", "planner", controller, "estimate_log"} <= readers

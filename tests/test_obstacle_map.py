@@ -87,7 +87,7 @@ def test_a_detection_contains_what_it_saw(obstacle, heading, noisy):
         ranges = ranges + rng.choice([-3.0, 3.0], len(ranges)) * LIDAR.noise_m
         way = rng.uniform(0, 2 * math.pi)
         estimate += [3 * sp * math.cos(way), 3 * sp * math.sin(way), rng.choice([-3, 3]) * sh]
-    m = _map().update(ranges, angles, estimate, sp, sh)
+    m = _map(max_uncertainty=math.inf).update(ranges, angles, estimate, sp, sh)
     hits, between = _seen_boundary(pose, obstacle, world)
     if not len(hits):
         assert m.version == 0 and not m.obstacles()
@@ -276,7 +276,7 @@ def test_what_every_scan_saw_stays_in_the_map(obstacles, poses, noisy):
     angles = LIDAR.angles()
     sp, sh = (0.05, 0.005) if noisy else (0.0, 0.0)
     rng = np.random.default_rng(len(poses))
-    m = _map()
+    m = _map(max_uncertainty=math.inf)
     seen = []
     for pose in poses:
         ranges = cast_rays(pose, angles, world, LIDAR.range_max)
@@ -312,3 +312,19 @@ def test_detections_whose_polygons_overlap_merge():
     assert np.all(_inside(_union(both), _seen_boundary(pose, b, [a, b])[0]))
     # With the default link distance they are linked directly: the same one detection.
     assert len(_map().update(ranges, angles, pose).detections) == 1
+
+
+def test_returns_the_estimate_is_unsure_of_are_left_for_a_better_scan():
+    """A scan from a pose whose heading is uncertain (3 σ_h · range above
+    ``max_uncertainty``) maps nothing far away; the same scan, well localised, maps it."""
+    post = Obstacle(cylinder=Cylinder([4.0, 0.0], 0.3), modelled=False)
+    pose = np.array([0.0, 0.0, 0.0])
+    angles = LIDAR.angles()
+    ranges = cast_rays(pose, angles, [post], LIDAR.range_max)
+    unsure = _map().update(ranges, angles, pose, 0.0, 0.02)  # 3 · 0.02 · 3.7 m > 8 cm
+    assert unsure.obstacles() == []
+    sure = unsure.update(ranges, angles, pose, 0.0, 0.002)
+    assert len(sure.obstacles()) >= 1
+    grown = max(shapely.distance(shapely.points(np.asarray(o.shape().exterior.coords)),
+                                 post.shape()).max() for o in sure.obstacles())
+    assert grown <= sure.settings.growth_bound(3.7) + 1e-9

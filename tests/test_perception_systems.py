@@ -110,15 +110,15 @@ def test_obstacle_mapper_uses_the_position_std_and_clones_alike():
     truth = cast_rays(POSE, angles, [BOX, POST], CONFIG.range_max)
     mapper = ObstacleMapper(CONFIG, [BOX], robot_radius=0.6)
     margins = []
-    for std in (None, 0.05):
+    for std in (None, 0.02):
         context = _mapper_context(mapper, truth, std)
         _step(mapper, context)
         margins.append(mapper.obstacle_map(context).detections[0].margin)
-    assert margins[1] == pytest.approx(margins[0] + 3 * 0.05, abs=1e-9)
+    assert margins[1] == pytest.approx(margins[0] + 3 * 0.02, abs=1e-9)
     context = _mapper_context(mapper, truth)
-    mapper.GetInputPort("heading_std").FixValue(context, [0.01])
+    mapper.GetInputPort("heading_std").FixValue(context, [0.005])
     _step(mapper, context)
-    assert mapper.obstacle_map(context).detections[0].margin > margins[0] + 3 * 0.01 * 2.5
+    assert mapper.obstacle_map(context).detections[0].margin > margins[0] + 3 * 0.005 * 2.5
     context = _mapper_context(mapper, truth, 0.02)
     clone = context.Clone()
     for c in (context, clone):

@@ -62,6 +62,9 @@ def test_veshp_pd_on_the_construction_site_is_collision_free():
 
 
 def test_veshp_pd_meets_the_unmodelled_obstacle():
-    """With the unmodelled bucket on the shortest path, the ungoverned robot hits it."""
-    summary = simulate(load_scenario("construction_site"), "veshp+pd").summary
+    """The paper's Table 1: with the unmodelled bucket on the shortest path and unknown to
+    the planner (oracle perception: only the governor would know it), the ungoverned
+    robot hits it."""
+    summary = simulate(load_scenario("construction_site"), "veshp+pd",
+                       perception="oracle").summary
     assert summary["collision"]
