@@ -32,7 +32,7 @@ from diagrams.perception import AddPerception, check_perception
 from diagrams.station import MakeRobotStation
 from drake_nav.errors import InputError
 from drake_nav.estimation import scenario_sensor
-from drake_nav.governor.parameters import governor_parameters
+from drake_nav.governor.parameters import governor_parameters, with_profile
 from drake_nav.hardware import DEFAULT_SENSOR
 from drake_nav.options import check_nonnegative
 from drake_nav.planning import (FallbackPlanner, FreeStartPlanner, StraightLinePlanner,
@@ -248,6 +248,7 @@ def MakeNavigationDiagram(
     meshcat=None,
     goal_request: bool = False,
     perception: str | None = None,
+    profile: str | None = None,
 ) -> Diagram:
     """The closed loop of ``method`` on ``scenario`` with the station's ``plant`` model
     (``kinematic`` or ``realistic``); logs at 1/``log_period`` Hz; ``seed`` seeds the
@@ -266,8 +267,13 @@ def MakeNavigationDiagram(
     hardware, which has no laser driver yet) gives the governor every obstacle from
     t = 0.
 
+    ``profile`` names the governor's and stabilizer's parameter set
+    (``models/profiles/``; default ``fast``, ``paper`` for the paper's Table 1).
+
     The scenario and the options are checked first (typed InputErrors)."""
     validate_scenario(scenario, source=getattr(scenario, "name", "") or "<scenario>")
+    scenario = with_profile(scenario, profile or getattr(scenario, "profile", None),
+                            "profile")
     check_nonnegative(log_period, "log_period")
     planner_name, controller = parse_method(method)
     perception = check_perception(perception or ("oracle" if hardware else "lidar"),

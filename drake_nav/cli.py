@@ -72,6 +72,9 @@ def _add_simulate(commands) -> None:
     p.add_argument("--perception", default=None, choices=("lidar", "oracle"),
                    help="lidar (default; oracle with --via-lcm): sense the unmodelled "
                         "obstacles and replan; oracle: the governor knows them from t = 0")
+    p.add_argument("--profile", default=None,
+                   help="the governor's and stabilizer's parameter set in models/profiles/ "
+                        "(default fast; paper: the paper's, as in Table 1)")
     p.add_argument("--meshcat", action="store_true",
                    help="show the run live in Meshcat, in real time (prints the URL)")
     p.add_argument("--html", type=_output_file("--html"), default=None,
@@ -90,6 +93,10 @@ def _simulate(args) -> int:
     from drake_nav.simulation import simulate
     from drake_nav.visualization import meshcat_view
 
+    from drake_nav.governor.parameters import load_profile
+
+    if args.profile is not None:
+        load_profile(args.profile, "--profile")
     scenario = load_scenario(args.scenario)
     meshcat = None
     if args.meshcat or args.html is not None:
@@ -99,7 +106,7 @@ def _simulate(args) -> int:
         include_unmodelled=not args.no_unmodelled, time_limit=args.time_limit,
         plant=args.plant, seed=args.seed, via_lcm=args.via_lcm,
         meshcat=meshcat, realtime_rate=1.0 if args.meshcat else 0.0,
-        perception=args.perception,
+        perception=args.perception, profile=args.profile,
     )
     summary = result.summary
     if summary.get("blocked"):

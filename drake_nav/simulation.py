@@ -13,6 +13,7 @@ from pydrake.systems.framework import EventStatus
 from diagrams import MakeLcmLoopbackDiagram, MakeNavigationDiagram
 from drake_nav.geometry import ObstacleSet
 from drake_nav.errors import InputError
+from drake_nav.governor.parameters import with_profile
 from drake_nav.metrics import score_run
 from drake_nav.options import check_nonnegative, check_seconds
 from drake_nav.planning import Path
@@ -70,6 +71,7 @@ def simulate(
     stop_when_reached: bool = False,
     lcm_faults=(),
     perception: str | None = None,
+    profile: str | None = None,
 ) -> SimulationResult:
     """Simulates ``method`` on ``scenario`` until every goal is reached (as the robot
     believes) or ``time_limit`` (default: the scenario's) passes, and scores the run
@@ -94,6 +96,9 @@ def simulate(
     mapped and replanned round) or ``oracle`` (the governor knows them from t = 0);
     over LCM only ``oracle``.
 
+    ``profile`` names the governor's and stabilizer's parameter set (``fast`` by
+    default, ``paper`` for the paper's; ``models/profiles/``, docs/speed.md).
+
     The summary's ``outcome`` (docs/replanning.md): ``collision`` if the true robot
     touched an obstacle, else ``reached`` (every goal, in order), ``blocked`` (the
     planner found no path in the known map: the robot held its place; ``blocked``
@@ -108,6 +113,8 @@ def simulate(
         raise InputError("LCM faults need via_lcm=True", field="lcm_faults")
     if not include_unmodelled:
         scenario = scenario.without_unmodelled()
+    scenario = with_profile(scenario, profile or getattr(scenario, "profile", None),
+                            "profile")
     if via_lcm:
         diagram = MakeLcmLoopbackDiagram(scenario, method, seed=seed, meshcat=meshcat,
                                          faults=lcm_faults, perception=perception)
@@ -115,7 +122,7 @@ def simulate(
     else:
         diagram = navigation = MakeNavigationDiagram(
             scenario, method, plant=plant, seed=seed, meshcat=meshcat,
-            perception=perception)
+            perception=perception, profile=scenario.profile)
     simulator = Simulator(diagram)
     context = simulator.get_mutable_context()
     goals = navigation.GetSubsystemByName("goal_sequencer")
@@ -199,6 +206,7 @@ def simulate(
                        accel_max=robot.accel_max if realistic else math.inf,
                        alpha_max=robot.alpha_max if realistic else math.inf)
     summary["t_bound_s"] = bound
+    summary["profile"] = scenario.profile
     summary["time_ratio"] = summary["time_s"] / bound if bound > 0 else None
     ekf = navigation.GetSubsystemByName("ekf")
     counts = ekf.measurement_counts(ekf.GetMyContextFromRoot(context))

@@ -7,7 +7,9 @@ to the exact obstacle, so the same numbers hold for any robot size.
 
 
 import dataclasses as dc
+import functools
 import math
+import pathlib
 
 from drake_nav.errors import InputError
 
@@ -138,3 +140,112 @@ def governor_parameters(robot) -> GovernorParameters:
             raise InputError(f"unknown governor parameter (known: {', '.join(sorted(known))})",
                              field=key)
     return dc.replace(GovernorParameters(), **{k: float(v) for k, v in overrides.items()})
+
+
+# --------------------------------------------------------------------------------------
+# Named parameter profiles (models/profiles/NAME.yaml; docs/speed.md).
+
+#: The profile used when none is named: tuned for speed, every step still checked by
+#: the prediction. ``paper`` is the paper's parameters (Table 1).
+DEFAULT_PROFILE = "fast"
+
+
+@dc.dataclass
+class RobotTuning:
+    """A profile's entry for one robot model: ``governor`` overrides fields of
+    :class:`GovernorParameters`, ``stabilizer`` the gains k1, k2, k3, on top of the
+    robot model file's own ``governor:`` and ``stabilizer:`` mappings."""
+
+    governor: dict[str, float] | None = None
+    stabilizer: dict[str, float] | None = None
+
+
+@dc.dataclass
+class Profile:
+    """A named parameter set (``models/profiles/NAME.yaml``): a ``description`` and,
+    per robot model name, a :class:`RobotTuning`. A robot the profile does not name
+    keeps its model file's parameters."""
+
+    description: str = ""
+    robots: dict[str, RobotTuning] = dc.field(default_factory=dict)
+
+
+def profiles_dir():
+    from drake_nav import MODELS_DIR
+
+    return MODELS_DIR / "profiles"
+
+
+def profile_names() -> list[str]:
+    """The profiles in ``models/profiles/``."""
+    return sorted(p.stem for p in profiles_dir().glob("*.yaml"))
+
+
+def load_profile(name: str, field: str = "--profile") -> Profile:
+    """The profile ``name``; an unknown name is an InputError naming ``field``, a bad
+    file a ScenarioError naming the file and the field."""
+    known = profile_names()
+    if not isinstance(name, str) or name not in known:
+        raise InputError(f"unknown profile {name!r} (choose from {', '.join(known)})",
+                         field=field)
+    return _load_profile_file(str(profiles_dir() / f"{name}.yaml"))
+
+
+@functools.cache
+def _load_profile_file(path: str) -> Profile:
+    from drake_nav.scenario import _load_typed
+
+    return _load_typed(pathlib.Path(path), Profile)
+
+
+def apply_profile(robot, name: str, field: str = "--profile"):
+    """The robot model (:class:`~drake_nav.scenario.RobotModel`) with the profile's
+    governor and stabilizer overrides merged over its own (checked: an unknown or bad
+    parameter is an InputError naming the profile's file and the field)."""
+    tuning = load_profile(name, field).robots.get(robot.name)
+    if tuning is None:
+        return robot
+    merged = dc.replace(
+        robot,
+        governor={**(robot.governor or {}), **(tuning.governor or {})} or None,
+        stabilizer={**(robot.stabilizer or {}), **(tuning.stabilizer or {})} or None)
+    from drake_nav.systems.polar_stabilizer import StabilizerGains
+
+    source = str(profiles_dir() / f"{name}.yaml")
+    for check in (governor_parameters, lambda r: StabilizerGains.for_sensor(0.0, r)):
+        try:
+            check(merged)
+        except InputError as error:
+            raise InputError(error.reason, source=source,
+                             field=f"robots.{robot.name}.{error.field}") from None
+    return merged
+
+
+@functools.cache
+def _profiled_class(base, name: str):
+    """A subclass of the scenario class ``base`` whose ``robot_model`` has the profile
+    applied; it has the same dataclass fields, so ``dataclasses.replace`` (as the
+    diagram builders use) keeps the profile."""
+
+    def robot_model(self):
+        return apply_profile(base.robot_model.fget(self), name)
+
+    def __reduce__(self):  # picklable for the parallel benchmarks
+        return (with_profile, (base(**{f.name: getattr(self, f.name)
+                                       for f in dc.fields(self)}), name))
+
+    return type(f"{base.__name__}[{name}]", (base,),
+                {"robot_model": property(robot_model), "profile": name,
+                 "__reduce__": __reduce__, "__module__": __name__})
+
+
+def with_profile(scenario, name: str | None = None, field: str = "--profile"):
+    """``scenario`` whose robot model has the profile ``name`` (default
+    :data:`DEFAULT_PROFILE`) applied; ``scenario.profile`` names it."""
+    name = DEFAULT_PROFILE if name is None else name
+    load_profile(name, field)
+    base = type(scenario)
+    while getattr(base, "profile", None) is not None:  # already profiled: re-profile
+        base = base.__mro__[1]
+    profiled = _profiled_class(base, name)
+    return profiled(**{f.name: getattr(scenario, f.name) for f in dc.fields(scenario)})
