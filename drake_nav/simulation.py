@@ -2,8 +2,12 @@
 
 from __future__ import annotations
 
+import contextlib
+import ctypes
 import dataclasses as dc
+import functools
 import math
+import pathlib
 import time
 
 import numpy as np
@@ -23,6 +27,45 @@ from drake_nav.visualization.meshcat_view import recording
 
 
 REFEREE_LOGS = ("pose_log", "estimate_log", "command_log", "reference_log")
+#: Drake's integrator never steps farther than this (s). The plants are a kinematic
+#: unicycle and its first-order velocity lag (time constant 0.1 s), driven by a
+#: command that only changes at the discrete events (the 40 Hz governor and ekf, the
+#: 60 Hz pose sensor) and logged at 100 Hz: those events already cut every step
+#: to at most 10 ms, so this bound is a backstop, not what sets the step.
+MAX_STEP = 0.01
+
+
+@contextlib.contextmanager
+def _single_threaded_blas():
+    """numpy's OpenBLAS on one thread while the loop runs: its matrices are 3 × 3 (the
+    ekf's), and on a loaded machine OpenBLAS's worker threads spin for each call
+    (``np.linalg.solve`` of a 3 × 3 took ~0.6 ms instead of ~15 µs: a third of the
+    simulation's time in a profile on the shared 2-core machine). Restored after."""
+    library = _openblas()
+    if library is None:
+        yield
+        return
+    before = library.openblas_get_num_threads64_()
+    library.openblas_set_num_threads64_(1)
+    try:
+        yield
+    finally:
+        library.openblas_set_num_threads64_(before)
+
+
+@functools.cache
+def _openblas():
+    """numpy's bundled OpenBLAS (ctypes), or None where it is not found."""
+    try:
+        libs = pathlib.Path(np.__file__).parent.parent / "numpy.libs"
+        for candidate in sorted(libs.glob("libopenblas*.so*")):
+            library = ctypes.CDLL(str(candidate))
+            if hasattr(library, "openblas_set_num_threads64_") and hasattr(
+                    library, "openblas_get_num_threads64_"):
+                return library
+    except OSError:
+        pass
+    return None
 
 
 @dc.dataclass
@@ -163,9 +206,9 @@ def simulate(
         return EventStatus.DidNothing()
 
     simulator.set_monitor(monitor)
-    simulator.get_mutable_integrator().set_maximum_step_size(0.01)
+    simulator.get_mutable_integrator().set_maximum_step_size(MAX_STEP)
     simulator.set_target_realtime_rate(realtime_rate)
-    with recording(meshcat, navigation, context):
+    with recording(meshcat, navigation, context), _single_threaded_blas():
         started = time.perf_counter()
         simulator.Initialize()
         simulator.AdvanceTo(scenario.time_limit if time_limit is None else time_limit)

@@ -10,7 +10,7 @@ import importlib
 
 #: subject name -> module name in this package.
 SUBJECTS: dict[str, str] = {name: name for name in (
-    "barn", "erg", "montecarlo", "nmpc", "planner", "scenarios", "table1", "viz")}
+    "barn", "erg", "montecarlo", "nmpc", "planner", "scenarios", "speed", "table1", "viz")}
 
 
 def load(subject: str):

@@ -7,6 +7,8 @@ from drake_nav.scenario import load_scenario
 from drake_nav.simulation import simulate
 
 METHODS = ("pd", "veshp+pd", "erg", "veshp+erg")
+#: Table 1 reproduces the paper: its parameters (models/profiles/paper.yaml).
+PROFILE = "paper"
 
 #: Paper Table 1: method -> (path m, time s, collision) without / with ("*") the
 #: unmodelled obstacle.
@@ -28,18 +30,21 @@ def run(args) -> dict:
     rows = []
     cases = [(m, u) for u in (False, True) for m in METHODS]
     for method, unmodelled in tqdm(cases, desc="table1", disable=None):
-        summary = simulate(scenario, method, include_unmodelled=unmodelled).summary
+        summary = simulate(scenario, method, include_unmodelled=unmodelled,
+                           profile=PROFILE).summary
         rows.append({
             "method": method,
             "unmodelled": unmodelled,
             "path_length_m": round(summary["path_length_m"], 3),
             "time_s": round(summary["time_s"], 2),
+            "t_bound_s": round(summary["t_bound_s"], 2),
+            "time_ratio": summary["time_ratio"],
             "collision": summary["collision"],
             "reached_goal": summary["reached_goal"],
             "constraint_violations": summary["constraint_violations"],
             "min_clearance_m": summary["min_clearance_m"],
         })
-    result = {"scenario": scenario.name, "rows": rows, "pattern": paper_pattern(rows)}
+    result = {"scenario": scenario.name, "profile": PROFILE, "rows": rows, "pattern": paper_pattern(rows)}
     print(format_table(rows))
     return result
 

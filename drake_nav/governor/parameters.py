@@ -51,6 +51,8 @@ class GovernorParameters:
       velocity lags the command (not in the paper; 0 by default; see
       :mod:`~drake_nav.governor.safety_margin` for the bound); δ + it must stay
       below δ_m, so that a resting reference keeps a positive margin.
+    * ``cruise_margin`` (m, ≥ 0): added to :meth:`cruise_clearance`, the clearance
+      the planner keeps where it can (0 by default, the paper's behaviour).
     * ``margin_cap``: margins above it are reported as the cap (they cannot set
       Δ_T, which κ_u Δu ≤ κ_u (1 − δ_u) v_max bounds anyway).
 
@@ -82,6 +84,7 @@ class GovernorParameters:
     std_factor: float = 3.0
     model_margin: float = 0.0
     margin_cap: float = 2.0
+    cruise_margin: float = 0.0
     stuck_time: float = 10.0
     stuck_distance: float = 0.1
     loop_radius: float = 2.0
@@ -100,14 +103,16 @@ class GovernorParameters:
         reference below :meth:`cruise_speed`: κ_o (d − δ − model_margin) ≥ s. The
         planner keeps the governor's path this far from modelled obstacles where it
         can, and the field goes round an obstacle until the way past it is this clear
-        (0.53 m for the Husky)."""
-        return (self.obstacle_margin + self.model_margin
+        (0.53 m for the Husky), plus ``cruise_margin`` (m, default 0): room for
+        the robot, which lags ρ = s / k1 behind q_v, to cut a corner of q_v's path at
+        speed without its predicted clearance falling below δ."""
+        return (self.obstacle_margin + self.model_margin + self.cruise_margin
                 + self.cruise_speed(v_max) / self.kappa_o)
 
     def __post_init__(self):
         for field in dc.fields(self):
             value = getattr(self, field.name)
-            if field.name in ("model_margin", "alignment_free") and value == 0.0:
+            if field.name in ("model_margin", "alignment_free", "cruise_margin") and value == 0.0:
                 continue
             if not (math.isfinite(value) and value > 0):
                 raise InputError(f"must be a positive number, got {value}", field=field.name)

@@ -124,7 +124,10 @@ class PolarStabilizer(LeafSystem):
         self.gains = gains
         self.DeclareVectorInputPort("pose", 3)
         self.DeclareVectorInputPort("reference", 3)
-        self.DeclareVectorOutputPort("command", 2, self._calc_command)
+        # A function of the inputs only (not of time): Drake caches it across the
+        # integrator's stages, which change only the plant's state and the time.
+        self.DeclareVectorOutputPort("command", 2, self._calc_command,
+                                     prerequisites_of_calc={self.all_input_ports_ticket()})
 
     def _calc_command(self, context, output):
         q = self.get_input_port(0).Eval(context)
