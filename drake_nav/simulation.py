@@ -209,10 +209,11 @@ def simulate(
     simulator.get_mutable_integrator().set_maximum_step_size(MAX_STEP)
     simulator.set_target_realtime_rate(realtime_rate)
     with recording(meshcat, navigation, context), _single_threaded_blas():
-        started = time.perf_counter()
+        started, cpu_started = time.perf_counter(), time.process_time()
         simulator.Initialize()
         simulator.AdvanceTo(scenario.time_limit if time_limit is None else time_limit)
         wall_time = time.perf_counter() - started
+        cpu_time = time.process_time() - cpu_started
     # The referee's logs record the final state too (a run may stop between samples).
     referee_logs = [navigation.GetSubsystemByName(name) for name in REFEREE_LOGS]
     if via_lcm:
@@ -237,6 +238,9 @@ def simulate(
         wall_time_s=wall_time,
     )
     summary["time_s"] = float(context.get_time())
+    # The process's CPU time over the same span: on a shared machine the wall time
+    # also counts the time other processes held the cores.
+    summary["cpu_time_s"] = cpu_time
     blocked = planner.blocked(planner_context)
     stuck = governor is not None and bool(governor.memory(governor_context).stuck)
     summary["outcome"] = run_outcome(summary, bool(blocked), stuck)

@@ -102,6 +102,14 @@ class GovernorState:
     resting: bool = True
     closest: float = math.inf
 
+    def __deepcopy__(self, memo):
+        # Immutable (frozen, of numbers and tuples): Drake clones the abstract state
+        # at every update, and a real deep copy was ~5 % of a simulation's time.
+        return self
+
+    def __copy__(self):
+        return self
+
 
 class ReferenceGovernor:
     """The governor of a robot (:class:`~drake_nav.scenario.RobotModel`) in the
