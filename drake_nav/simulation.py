@@ -11,7 +11,7 @@ import pathlib
 import time
 
 import numpy as np
-from pydrake.systems.analysis import Simulator
+from pydrake.systems.analysis import ResetIntegratorFromFlags, Simulator
 from pydrake.systems.framework import EventStatus
 
 from diagrams import MakeLcmLoopbackDiagram, MakeNavigationDiagram
@@ -27,11 +27,16 @@ from drake_nav.visualization.meshcat_view import recording
 
 
 REFEREE_LOGS = ("pose_log", "estimate_log", "command_log", "reference_log")
-#: Drake's integrator never steps farther than this (s). The plants are a kinematic
-#: unicycle and its first-order velocity lag (time constant 0.1 s), driven by a
-#: command that only changes at the discrete events (the 40 Hz governor and ekf, the
-#: 60 Hz pose sensor) and logged at 100 Hz: those events already cut every step
-#: to at most 10 ms, so this bound is a backstop, not what sets the step.
+#: Drake's integrator: explicit second-order Runge-Kutta, steps of at most MAX_STEP
+#: (s). The plants are a kinematic unicycle and its first-order velocity lag (time
+#: constant 0.1 s, acceleration limits), driven by a command that only changes at
+#: the discrete events (the 40 Hz governor and ekf, the 60 Hz pose sensor; the
+#: stabilizer reads their discrete states) and logged at 100 Hz: those events cut
+#: every step to at most 10 ms anyway, within which the input is constant and the
+#: motion smooth. The error-controlled RK3 (Drake's default) took exactly the same
+#: steps with 3 evaluations each; RK2 takes 2 (a third fewer Python derivative calls)
+#: and the trajectory differs by < 1 µm on construction_site (docs/speed.md).
+INTEGRATOR = "runge_kutta2"
 MAX_STEP = 0.01
 
 
@@ -206,7 +211,7 @@ def simulate(
         return EventStatus.DidNothing()
 
     simulator.set_monitor(monitor)
-    simulator.get_mutable_integrator().set_maximum_step_size(MAX_STEP)
+    ResetIntegratorFromFlags(simulator, INTEGRATOR, MAX_STEP)
     simulator.set_target_realtime_rate(realtime_rate)
     with recording(meshcat, navigation, context), _single_threaded_blas():
         started, cpu_started = time.perf_counter(), time.process_time()

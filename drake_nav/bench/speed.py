@@ -10,8 +10,9 @@ bound along the executed planned path, :mod:`drake_nav.time_bound`), ``time_rati
 ``collisions``, ``violations`` (logged samples that break a constraint),
 ``update_ms_median`` (the controller's per-step wall time) and ``wall_time_s``.
 ``summary``: per method, profile and plant, the number of runs, failures, collisions
-and violations, the median ``time_ratio`` over the random sites and its ratio to
-``veshp+nmpc``'s median on the same sites and plant (``vs_nmpc``), the
+and violations, the median ``time_ratio`` over the random sites it reached, and ``vs_nmpc``: its
+median over the sites that ``veshp+nmpc`` reached too (``paired_sites``) over
+NMPC's median there, on the same plant; the
 construction site's time and ratio, and the median update time. Times are
 wall-clock on this machine (shared: compare the rows of one run).
 """
@@ -21,7 +22,7 @@ from __future__ import annotations
 import numpy as np
 
 from drake_nav.bench.parallel import default_jobs, map_parallel
-from drake_nav.options import argument, check_count, check_seed
+from drake_nav.options import argument, check_count, check_seed, check_seconds
 
 PLANTS = ("kinematic", "realistic")
 ERG, NMPC = "veshp+erg", "veshp+nmpc"
@@ -37,6 +38,9 @@ def add_arguments(parser) -> None:
     parser.add_argument("--plants", default=",".join(PLANTS),
                         help="comma-separated plants (kinematic, realistic)")
     parser.add_argument("--no-nmpc", action="store_true", help="skip veshp+nmpc")
+    parser.add_argument("--time-limit", type=argument(check_seconds), default=None,
+                        help="simulated seconds per run (default: each scenario's); a run "
+                             "still under way then is a timeout")
     parser.add_argument("--jobs", type=int, default=default_jobs(),
                         help="runs simulated at once (default: one per core)")
 
@@ -55,13 +59,14 @@ def run(args) -> dict:
                              field="--plants")
     sites = ["construction_site", *(args.seed + k for k in range(args.sites))]
     controllers = [(ERG, p) for p in profiles] + ([] if args.no_nmpc else [(NMPC, None)])
-    jobs = [(site, method, profile, plant)
+    jobs = [(site, method, profile, plant, args.time_limit)
             for site in sites for plant in plants for method, profile in controllers]
     rows = map_parallel(run_one, jobs, args.jobs, "speed")
     return {"rows": rows, "summary": summarize(rows), "sites": len(sites)}
 
 
-def run_one(site, method: str, profile: str | None, plant: str) -> dict:
+def run_one(site, method: str, profile: str | None, plant: str,
+            time_limit: float | None = None) -> dict:
     """One run: a row of the JSON. ``site`` is a scenario name or a random site's seed."""
     from drake_nav.scenario import load_scenario
     from drake_nav.simulation import simulate
@@ -69,7 +74,7 @@ def run_one(site, method: str, profile: str | None, plant: str) -> dict:
 
     scenario = load_scenario(site) if isinstance(site, str) else random_construction_site(site)
     result = simulate(scenario, method, plant=plant, seed=0 if isinstance(site, str) else site,
-                      perception="oracle", profile=profile)
+                      perception="oracle", profile=profile, time_limit=time_limit)
     s = result.summary
     log = result.controller_log
     return {
@@ -85,6 +90,7 @@ def run_one(site, method: str, profile: str | None, plant: str) -> dict:
         "update_ms_median": (None if log is None or not len(log)
                              else round(float(np.median(log[:, 0])), 4)),
         "wall_time_s": round(s["wall_time_s"], 3),
+        "cpu_time_s": round(s["cpu_time_s"], 3),
     }
 
 
@@ -108,8 +114,13 @@ def summarize(rows) -> list[dict]:
         site = next((r for r in group if r["site"] == "construction_site"), None)
         median = _median([r["time_ratio"] for r in random_sites(group)
                           if r["outcome"] == "reached"])
-        nmpc = _median([r["time_ratio"] for r in random_sites(groups.get((NMPC, None, plant), []))
-                        if r["outcome"] == "reached"])
+        # NMPC on the same sites: those both reached (a paired comparison).
+        nmpc_rows = {r["site"]: r for r in random_sites(groups.get((NMPC, None, plant), []))
+                     if r["outcome"] == "reached"}
+        paired = [r for r in random_sites(group)
+                  if r["outcome"] == "reached" and r["site"] in nmpc_rows]
+        mine = _median([r["time_ratio"] for r in paired])
+        nmpc = _median([nmpc_rows[r["site"]]["time_ratio"] for r in paired])
         out.append({
             "method": method, "profile": profile, "plant": plant, "runs": len(group),
             "not_reached": sum(r["outcome"] != "reached" for r in group),
@@ -118,7 +129,8 @@ def summarize(rows) -> list[dict]:
             "construction_site_time_s": site and site["time_s"],
             "construction_site_time_ratio": site and site["time_ratio"],
             "montecarlo_median_time_ratio": median,
-            "vs_nmpc": None if median is None or not nmpc else round(median / nmpc, 4),
+            "paired_sites": len(paired),
+            "vs_nmpc": None if mine is None or not nmpc else round(mine / nmpc, 4),
             "update_ms_median": _median([r["update_ms_median"] for r in group]),
         })
     return out

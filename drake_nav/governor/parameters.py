@@ -53,6 +53,9 @@ class GovernorParameters:
       below δ_m, so that a resting reference keeps a positive margin.
     * ``cruise_margin`` (m, ≥ 0): added to :meth:`cruise_clearance`, the clearance
       the planner keeps where it can (0 by default, the paper's behaviour).
+    * ``omega_model_margin`` (rad/s, ≥ 0): the ω limit of the prediction is also
+      tightened by this, for a base whose turn rate lags the command (0 by default;
+      see :mod:`~drake_nav.governor.safety_margin`).
     * ``margin_cap``: margins above it are reported as the cap (they cannot set
       Δ_T, which κ_u Δu ≤ κ_u (1 − δ_u) v_max bounds anyway).
 
@@ -85,6 +88,7 @@ class GovernorParameters:
     model_margin: float = 0.0
     margin_cap: float = 2.0
     cruise_margin: float = 0.0
+    omega_model_margin: float = 0.0
     stuck_time: float = 10.0
     stuck_distance: float = 0.1
     loop_radius: float = 2.0
@@ -112,7 +116,8 @@ class GovernorParameters:
     def __post_init__(self):
         for field in dc.fields(self):
             value = getattr(self, field.name)
-            if field.name in ("model_margin", "alignment_free", "cruise_margin") and value == 0.0:
+            if field.name in ("model_margin", "alignment_free", "cruise_margin",
+                              "omega_model_margin") and value == 0.0:
                 continue
             if not (math.isfinite(value) and value > 0):
                 raise InputError(f"must be a positive number, got {value}", field=field.name)
@@ -124,6 +129,8 @@ class GovernorParameters:
         if not self.obstacle_margin + self.model_margin < self.cancellation:
             raise InputError("need obstacle_margin + model_margin < cancellation",
                              field="model_margin")
+        if not self.omega_model_margin < 0.5:
+            raise InputError("must be below 0.5 rad/s", field="omega_model_margin")
         if not (self.delta_p < 1 and self.delta_u < 1):
             raise InputError("delta_p and delta_u must be below 1", field="delta_p")
         if not self.alignment_cone < math.pi:

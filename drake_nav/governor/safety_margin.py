@@ -25,7 +25,12 @@ limit is not reached while τ J ≤ τ a_max), and the position drifts from the
 prediction by ∫ e dt ≤ 2 τ |e|_max ≤ 2 τ² k1 · 2 v_lim: 2.9 cm for the Husky
 (τ = 0.1 s, v_lim = 0.9 m/s), within its ``model_margin`` of 0.03 m. The governor
 also re-predicts every period from the estimate of the lagged motion, so the drift
-never accumulates over more than one prediction.
+never accumulates over more than one prediction. The same lag makes the heading trail
+the prediction by up to ~τ |ω|, and the polar law's ω grows with the heading error
+(∂ω/∂α ≈ k2 + k1): ``omega_model_margin`` (rad/s, 0 by default) tightens the ω limit
+further for such a base (measured on the Monte Carlo sites with the fast profile, which
+uses the whole ω margin: the lagged base commanded up to 0.35 rad/s above the
+predicted ω; docs/speed.md).
 Δ_T = max(0, min(κ_p Δp, κ_u Δu, κ_o Δo)). Margins above ``margin_cap`` are
 reported as the cap; obstacles whose bounding box is farther than that from the
 prediction are not looked at.
@@ -143,8 +148,10 @@ class SafetyMargin:
                  gains: StabilizerGains = StabilizerGains()):
         self.params, self.gains = params, gains
         self.radius = float(robot.radius)
-        self.v_limit = (1.0 - params.delta_u) * float(robot.v_max)
-        self.omega_limit = (1.0 - params.delta_u) * float(robot.omega_max)
+        self.v_max, self.omega_max = float(robot.v_max), float(robot.omega_max)
+        self.v_limit = (1.0 - params.delta_u) * self.v_max
+        # The ω limit is also tightened by the lagged base's turn-rate margin.
+        self.omega_limit = (1.0 - params.delta_u) * self.omega_max - params.omega_model_margin
         lo, hi = np.asarray(bounds_min, float), np.asarray(bounds_max, float)
         half = 0.5 * (hi - lo)
         self.lower = lo + params.delta_p * half  # the tightened bounds
@@ -163,8 +170,8 @@ class SafetyMargin:
         margins = self._margins(xs, ys, max(max_v, terminal[0]), max(max_w, terminal[1]),
                                 radius, q_v, obstacles, position_std)
         p = self.params
-        hard = (max(max_v, terminal[0]) > self.v_limit / (1 - p.delta_u)
-                or max(max_w, terminal[1]) > self.omega_limit / (1 - p.delta_u)
+        hard = (max(max_v, terminal[0]) > self.v_max
+                or max(max_w, terminal[1]) > self.omega_max
                 or margins.position + self.tightening <= 0.0
                 or margins.obstacle + p.obstacle_margin <= 0.0)
         return Prediction(np.c_[xs, ys], max_v, max_w, radius, margins, hard, terminal)

@@ -1,5 +1,35 @@
-description: experiment x6
+# The default profile: the same guarantee (every step of q_v is checked by the
+# prediction; delta_p = delta_u = 0.1 and the obstacle margin delta are the paper's),
+# with the margin used aggressively. Measured and argued in docs/speed.md.
+description: fast governed missions (default)
 robots:
   husky_a200:
-    governor: {kappa_u: 30.0, kappa_o: 40.0, kappa_p: 10.0, horizon: 2.5, model_margin: 0.055, max_heading_rate: 1.2, cruise_margin: 0.3}
-    stabilizer: {k1: 1.5}
+    governor:
+      # Cruise speed kappa_u (1 - delta_u) v_max / (1 + kappa_u): 0.45 m/s with the
+      # paper's kappa_u = 1, 0.87 m/s with 30 (the tightened limit is 0.9 m/s).
+      kappa_u: 30.0
+      # Near obstacles the step is kappa_o x the clearance margin left (m/s per m):
+      # with 1 the reference crawls wherever the predicted motion is within 0.9 m.
+      kappa_o: 40.0
+      kappa_p: 10.0
+      # T = 2 s is 3 time constants of rho at k1 = 1.5 (the terminal check covers
+      # the rest); 40 steps instead of 80 per prediction.
+      horizon: 2.0
+      # 2 tau^2 k1 2 v_lim = 2 (0.1)^2 1.5 (2 x 0.9) = 5.4 cm for the realistic base
+      # (safety_margin.py); k1 2 v_lim = 2.7 m/s^2 stays below accel_max = 3.
+      model_margin: 0.055
+      # theta_v turns at most 1.2 rad per m of margin (~1 rad/s at cruise, paper 2):
+      # leaves room in the omega margin for the lagged base's heading error.
+      max_heading_rate: 1.2
+      # The lagged base's heading trails the prediction, and the polar law's omega
+      # is steep near the set-point: the fast profile uses the whole omega margin,
+      # and without this the realistic plant on the Monte Carlo sites commanded up
+      # to 2.15 rad/s > omega_max (docs/speed.md). The predicted limit is 1.4 rad/s.
+      omega_model_margin: 0.4
+      # The planner keeps 0.3 m more where it can: the robot lags 0.58 m behind
+      # q_v at cruise and cuts its corners.
+      cruise_margin: 0.3
+    stabilizer:
+      # The robot lags rho = s / k1 behind q_v: 1.1 m at 0.87 m/s with the paper's
+      # k1 = 0.8, 0.58 m with 1.5 (less corner cutting, a quicker arrival).
+      k1: 1.5
