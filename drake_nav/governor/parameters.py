@@ -56,6 +56,10 @@ class GovernorParameters:
     * ``omega_model_margin`` (rad/s, ≥ 0): the ω limit of the prediction is also
       tightened by this, for a base whose turn rate lags the command (0 by default;
       see :mod:`~drake_nav.governor.safety_margin`).
+    * ``velocity_lag`` (s, ≥ 0): the prediction's base follows the command through a
+      first-order lag of this time constant (and the robot model's acceleration
+      limits), from the governor's own estimate of the base's velocity; 0 (default):
+      the kinematic model (7), the paper's.
     * ``margin_cap``: margins above it are reported as the cap (they cannot set
       Δ_T, which κ_u Δu ≤ κ_u (1 − δ_u) v_max bounds anyway).
 
@@ -89,6 +93,7 @@ class GovernorParameters:
     margin_cap: float = 2.0
     cruise_margin: float = 0.0
     omega_model_margin: float = 0.0
+    velocity_lag: float = 0.0
     stuck_time: float = 10.0
     stuck_distance: float = 0.1
     loop_radius: float = 2.0
@@ -117,7 +122,7 @@ class GovernorParameters:
         for field in dc.fields(self):
             value = getattr(self, field.name)
             if field.name in ("model_margin", "alignment_free", "cruise_margin",
-                              "omega_model_margin") and value == 0.0:
+                              "omega_model_margin", "velocity_lag") and value == 0.0:
                 continue
             if not (math.isfinite(value) and value > 0):
                 raise InputError(f"must be a positive number, got {value}", field=field.name)
@@ -129,8 +134,6 @@ class GovernorParameters:
         if not self.obstacle_margin + self.model_margin < self.cancellation:
             raise InputError("need obstacle_margin + model_margin < cancellation",
                              field="model_margin")
-        if not self.omega_model_margin < 0.5:
-            raise InputError("must be below 0.5 rad/s", field="omega_model_margin")
         if not (self.delta_p < 1 and self.delta_u < 1):
             raise InputError("delta_p and delta_u must be below 1", field="delta_p")
         if not self.alignment_cone < math.pi:

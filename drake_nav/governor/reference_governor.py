@@ -23,6 +23,8 @@ state: it turns towards the direction φ of the navigation field,
 
     θ̇_v = Δ_T · w_g · clip(k_θ · wrap(φ − θ_v), ±max_heading_rate),
 
+(and at most at the prediction's ω limit (1 − δ_u) ω_max − ``omega_model_margin``,
+which binds only where Δ_T is large, with the fast profile's κ at rest),
 so it changes continuously, never faster than Δ_T allows, and the stabilizer sees
 the robot behind a reference that faces its own direction of travel (β ≈ 0). The
 position part moves by Δ_T · c(e) · F, where c(e) is 1 while θ_v is within
@@ -69,7 +71,7 @@ from drake_nav.geometry import ObstacleSet
 from drake_nav.governor.navigation_field import NavigationField
 from drake_nav.governor.parameters import GovernorParameters
 from drake_nav.governor.safety_margin import Margins, SafetyMargin
-from drake_nav.systems.polar_stabilizer import StabilizerGains, wrap_angle
+from drake_nav.systems.polar_stabilizer import StabilizerGains, polar_control, wrap_angle
 
 #: The smallest fraction of a step tried after refusals.
 MIN_STEP_SCALE = 1.0 / 16.0
@@ -87,7 +89,9 @@ class GovernorState:
     ``step_scale``
     the fraction of the step tried; ``braked`` whether the last update had to stop
     the robot; ``resting`` whether p_v stayed put in the last update; ``closest``
-    p_v's smallest distance (m) to the goal so far, for the stuck test."""
+    p_v's smallest distance (m) to the goal so far, for the stuck test; ``velocity``
+    the governor's estimate of the base's (v, ω) for a lagged prediction (the
+    stabilizer's command through the prediction's lag model)."""
 
     q_v: tuple
     margins: Margins
@@ -101,6 +105,7 @@ class GovernorState:
     braked: bool = False
     resting: bool = True
     closest: float = math.inf
+    velocity: tuple = (0.0, 0.0)
 
     def __deepcopy__(self, memo):
         # Immutable (frozen, of numbers and tuples): Drake clones the abstract state
@@ -132,7 +137,7 @@ class ReferenceGovernor:
         for the field once, here rather than in the first update."""
         q_v = tuple(float(c) for c in pose)
         self.field.prepare(obstacles)
-        margins = self.safety.margins(pose, q_v, obstacles, position_std)
+        margins = self.safety.margins(pose, q_v, obstacles, position_std, (0.0, 0.0))
         return GovernorState(q_v, margins, margins.dsm(self.params),
                              anchor=(*q_v, float(time)),
                              loop_anchor=(*q_v[:2], float(time)))
@@ -153,7 +158,8 @@ class ReferenceGovernor:
             # The robot is in the terminal zone, whatever p_v within ρ_stop: leave from
             # where it is, not from a point beside it (if that is safe too).
             snapped = (float(pose[0]), float(pose[1]), theta_v)
-            if self.safety.margins(pose, snapped, obstacles, position_std).dsm(p) > 0.0:
+            if self.safety.margins(pose, snapped, obstacles, position_std,
+                                   state.velocity).dsm(p) > 0.0:
                 state = dc.replace(state, q_v=snapped)
         candidate, latches = self._candidate(state, pose, goal, obstacles, position_std)
         step_scale, braked = state.step_scale, False
@@ -163,7 +169,8 @@ class ReferenceGovernor:
         for trial in dict.fromkeys((candidate, turn_only)):
             if trial == state.q_v:
                 continue
-            margins = self.safety.margins(pose, trial, obstacles, position_std)
+            margins = self.safety.margins(pose, trial, obstacles, position_std,
+                                          state.velocity)
             if margins.dsm(p) > 0.0:
                 q_v = trial
                 if trial == candidate:
@@ -172,17 +179,34 @@ class ReferenceGovernor:
         else:
             step_scale = max(MIN_STEP_SCALE, 0.5 * step_scale)
             q_v = state.q_v
-            prediction = self.safety.predict(pose, q_v, obstacles, position_std)
+            prediction = self.safety.predict(pose, q_v, obstacles, position_std,
+                                             state.velocity)
             margins = prediction.margins
             if prediction.violates_hard_limits:
                 # The held reference would break a constraint itself (not only its
-                # margin): stop the robot where it is.
+                # margin): stop the robot where it is — or, for a lagged base, where
+                # it coasts to (τ v ahead along its heading; the polar law would
+                # otherwise see the set-point behind it, α = π), if that is safe.
                 q_v, braked = tuple(float(c) for c in pose), True
-                margins = self.safety.margins(pose, q_v, obstacles, position_std)
+                margins = self.safety.margins(pose, q_v, obstacles, position_std,
+                                              state.velocity)
+                ahead = self.safety.lag * state.velocity[0]
+                if ahead > 0.0:
+                    coast = (q_v[0] + ahead * math.cos(q_v[2]),
+                             q_v[1] + ahead * math.sin(q_v[2]), q_v[2])
+                    coasting = self.safety.margins(pose, coast, obstacles, position_std,
+                                                   state.velocity)
+                    if coasting.dsm(p) > 0.0:
+                        q_v, margins = coast, coasting
         anchor, loop_anchor, stuck, closest = self._stuck_test(state, q_v, goal, time)
+        velocity = state.velocity
+        if self.safety.lag > 0:  # the base over the next period, under q_v's command
+            velocity = self.safety.lagged(
+                velocity, polar_control(*pose, *q_v, self.gains),
+                self.period / self.params.step)
         return GovernorState(q_v, margins, margins.dsm(p), tuple(sorted(latches.items())),
                              goal, anchor, stuck, loop_anchor, step_scale, braked,
-                             q_v[:2] == state.q_v[:2], closest)
+                             q_v[:2] == state.q_v[:2], closest, velocity)
 
     def _candidate(self, state, pose, goal, obstacles, position_std):
         """The stepped reference and the field's latches."""
@@ -207,7 +231,15 @@ class ReferenceGovernor:
             x, y = goal
         else:
             x, y = x + dx, y + dy
-        return (x, y, theta + self._turn_scale(state, pose) * turn), latches
+        # θ_v never turns faster than the prediction lets the robot turn: with large κ
+        # (the fast profile) Δ_T at rest reaches tens, and θ_v would jump by tenths of
+        # a radian per period (the step would still be checked, but q_v must change
+        # continuously, SPEC §4 defect 5).
+        # Nor past the field's direction: with a large Δ_T the discrete step
+        # period · Δ_T · k_θ exceeds 1 and θ_v would overshoot it back and forth.
+        limit = min(self.period * self.safety.omega_limit, abs(error))
+        dtheta = min(limit, max(-limit, self._turn_scale(state, pose) * turn))
+        return (x, y, theta + dtheta), latches
 
     def _turn_scale(self, state, pose) -> float:
         """The step (s·m) that scales θ_v's turn: that of p_v, except where the robot

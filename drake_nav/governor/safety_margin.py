@@ -90,6 +90,7 @@ import math
 
 import numpy as np
 
+from drake_nav.errors import InputError
 from drake_nav.geometry import ObstacleSet
 from drake_nav.governor.parameters import GovernorParameters
 from drake_nav.systems.polar_stabilizer import StabilizerGains
@@ -149,9 +150,20 @@ class SafetyMargin:
         self.params, self.gains = params, gains
         self.radius = float(robot.radius)
         self.v_max, self.omega_max = float(robot.v_max), float(robot.omega_max)
+        # The base's velocity lag in the prediction (0: the kinematic model, eq. 7):
+        # per step the velocity moves by the fraction ``lag_gain`` of the command's
+        # difference, at most by the acceleration limits (robot model) times Δt.
+        self.lag = float(params.velocity_lag)
+        self.lag_gain = 1.0 - math.exp(-params.step / self.lag) if self.lag > 0 else 1.0
+        self.dv_max = float(getattr(robot, "accel_max", math.inf)) * params.step
+        self.dw_max = float(getattr(robot, "alpha_max", math.inf)) * params.step
         self.v_limit = (1.0 - params.delta_u) * self.v_max
         # The ω limit is also tightened by the lagged base's turn-rate margin.
         self.omega_limit = (1.0 - params.delta_u) * self.omega_max - params.omega_model_margin
+        if not self.omega_limit > 0:
+            raise InputError(f"leaves no turn rate: (1 - delta_u) omega_max = "
+                             f"{(1.0 - params.delta_u) * self.omega_max}",
+                             field="omega_model_margin")
         lo, hi = np.asarray(bounds_min, float), np.asarray(bounds_max, float)
         half = 0.5 * (hi - lo)
         self.lower = lo + params.delta_p * half  # the tightened bounds
@@ -162,11 +174,13 @@ class SafetyMargin:
         self.omega_bound = max(math.hypot(gains.k1 + gains.k2, gains.k1 * math.sqrt(gains.k3)),
                                gains.k2 * (1.0 + 1.0 / math.sqrt(gains.k3)))
 
-    def predict(self, q, q_v, obstacles: ObstacleSet, position_std: float = 0.0) -> Prediction:
+    def predict(self, q, q_v, obstacles: ObstacleSet, position_std: float = 0.0,
+                velocity=None) -> Prediction:
         """The prediction from the pose estimate ``q`` with ``q_v`` held (both
-        [x, y, θ], world frame)."""
+        [x, y, θ], world frame). ``velocity``: the base's current (v, ω) for a lagged
+        prediction (``velocity_lag`` > 0; None: at the first command)."""
         xs, ys, max_v, max_w, radius, terminal = self._simulate(
-            q, q_v, self.boundary_band(position_std))
+            q, q_v, self.boundary_band(position_std), velocity)
         margins = self._margins(xs, ys, max(max_v, terminal[0]), max(max_w, terminal[1]),
                                 radius, q_v, obstacles, position_std)
         p = self.params
@@ -176,8 +190,19 @@ class SafetyMargin:
                 or margins.obstacle + p.obstacle_margin <= 0.0)
         return Prediction(np.c_[xs, ys], max_v, max_w, radius, margins, hard, terminal)
 
-    def margins(self, q, q_v, obstacles: ObstacleSet, position_std: float = 0.0) -> Margins:
-        return self.predict(q, q_v, obstacles, position_std).margins
+    def margins(self, q, q_v, obstacles: ObstacleSet, position_std: float = 0.0,
+                velocity=None) -> Margins:
+        return self.predict(q, q_v, obstacles, position_std, velocity).margins
+
+    def lagged(self, velocity, command, steps: float = 1.0):
+        """The base's (v, ω) after ``steps`` prediction steps of ``command`` from
+        ``velocity`` (the prediction's lag model; the command itself without lag)."""
+        if self.lag <= 0:
+            return (float(command[0]), float(command[1]))
+        gain = 1.0 - (1.0 - self.lag_gain) ** steps
+        dv = _clip(gain * (command[0] - velocity[0]), self.dv_max * steps)
+        dw = _clip(gain * (command[1] - velocity[1]), self.dw_max * steps)
+        return (velocity[0] + dv, velocity[1] + dw)
 
     def boundary_band(self, position_std: float = 0.0) -> float:
         """The half-width e (m) of the band around the terminal zone's boundary
@@ -189,7 +214,7 @@ class SafetyMargin:
         band = self.params.std_factor * position_std + g.k1 * g.rho_stop * self.params.step
         return min(0.5 * g.rho_stop, band)
 
-    def _simulate(self, q, q_v, band=0.0):
+    def _simulate(self, q, q_v, band=0.0, velocity=None):
         """Explicit steps of the closed loop in scalar ``math`` (numpy is slow on
         scalars); the law is :func:`polar_control`, inlined. Returns the predicted
         x and y, the largest |v| and |ω| along them (within ``band`` of the terminal
@@ -201,6 +226,9 @@ class SafetyMargin:
         xv, yv, tv = float(q_v[0]), float(q_v[1]), float(q_v[2])
         xs, ys = [x], [y]
         max_v = max_w = 0.0
+        lag = self.lag > 0
+        va, wa = velocity if (lag and velocity is not None) else (None, None)
+        gain, dv_max, dw_max = self.lag_gain, self.dv_max, self.dw_max
         for k in range(self.steps):
             dx, dy = xv - x, yv - y
             rho = math.hypot(dx, dy)
@@ -209,7 +237,7 @@ class SafetyMargin:
                 # never grow again. Its motion is followed to the horizon's end (or to
                 # rest), so that the terminal disk is the final ρ, not the ρ of entry.
                 return self._terminal(xs, ys, max_v, max_w, x, y, th, xv, yv, tv,
-                                      self.steps - k, rho_stop - band)
+                                      self.steps - k, rho_stop - band, va, wa)
             psi = math.atan2(dy, dx)
             a = _wrap(psi - th)
             b = _wrap(psi - tv)
@@ -223,6 +251,12 @@ class SafetyMargin:
                 max_w = abs(w)
             if rho < rho_stop + band:  # an estimate a little nearer is in the zone
                 max_w = max(max_w, k2 * abs(_wrap(tv - th)))
+            if lag:  # the base's velocity follows the command with its lag
+                if va is None:
+                    va, wa = v, w
+                va += min(dv_max, max(-dv_max, gain * (v - va)))
+                wa += min(dw_max, max(-dw_max, gain * (w - wa)))
+                v, w = va, wa
             heading = th + 0.5 * w * dt
             x += v * dt * math.cos(heading)
             y += v * dt * math.sin(heading)
@@ -231,9 +265,12 @@ class SafetyMargin:
             ys.append(y)
         _, a, b = _polar(x, y, th, xv, yv, tv)
         radius = math.sqrt(math.hypot(xv - x, yv - y) ** 2 + a * a + k3 * b * b)
+        if lag:  # the base coasts about τ |v| beyond where the command takes it
+            radius += self.lag * abs(va)
         return xs, ys, max_v, max_w, radius, (k1 * radius, self.omega_bound * radius)
 
-    def _terminal(self, xs, ys, max_v, max_w, x, y, th, xv, yv, tv, steps, inner):
+    def _terminal(self, xs, ys, max_v, max_w, x, y, th, xv, yv, tv, steps, inner,
+                  va=None, wa=None):
         """The rest of the prediction in the terminal zone: v = k1 (p_v − p)·h, ω =
         k2 wrap(θ_v − θ) (the stabilizer's law there), for at most ``steps`` steps;
         it stops early once the robot is at rest (its translation along the heading
@@ -242,16 +279,25 @@ class SafetyMargin:
         (m), the polar law's ω counts too: an estimate a little farther is outside
         the zone."""
         k1, k2, k3, dt = self.gains.k1, self.gains.k2, self.gains.k3, self.params.step
+        lag = self.lag > 0
+        gain, dv_max, dw_max = self.lag_gain, self.dv_max, self.dw_max
         for _ in range(steps):
             c, s_ = math.cos(th), math.sin(th)
             along = (xv - x) * c + (yv - y) * s_
             error = _wrap(tv - th)
             if inner <= math.hypot(xv - x, yv - y):
                 max_w = max(max_w, abs(_polar_omega(x, y, th, xv, yv, tv, k1, k2, k3)))
-            if abs(along) < REST_DISTANCE and abs(error) < REST_ANGLE:
+            if abs(along) < REST_DISTANCE and abs(error) < REST_ANGLE and (
+                    not lag or va is None or (abs(va) < REST_DISTANCE and abs(wa) < REST_ANGLE)):
                 break
             v, w = k1 * along, k2 * error
             max_v, max_w = max(max_v, abs(v)), max(max_w, abs(w))
+            if lag:
+                if va is None:
+                    va, wa = v, w
+                va += min(dv_max, max(-dv_max, gain * (v - va)))
+                wa += min(dw_max, max(-dw_max, gain * (w - wa)))
+                v, w = va, wa
             heading = th + 0.5 * w * dt
             x += v * dt * math.cos(heading)
             y += v * dt * math.sin(heading)
@@ -259,6 +305,8 @@ class SafetyMargin:
             xs.append(x)
             ys.append(y)
         rho = math.hypot(xv - x, yv - y)
+        if lag and va is not None:
+            rho += self.lag * abs(va)
         return xs, ys, max_v, max_w, rho, (k1 * rho, k2 * abs(_wrap(tv - th)))
 
     def _margins(self, xs, ys, max_v, max_w, radius, q_v, obstacles, std) -> Margins:
@@ -290,6 +338,10 @@ class SafetyMargin:
                 own = obstacles.subset(inside).signed_distance(points[:1]).min()
                 obstacle_margin = min(obstacle_margin, float(own) - reach)
         return Margins(min(cap, position_margin), min(cap, input_margin), obstacle_margin)
+
+
+def _clip(value, limit):
+    return min(limit, max(-limit, value))
 
 
 def _wrap(angle):

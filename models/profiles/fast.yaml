@@ -21,11 +21,16 @@ robots:
       # theta_v turns at most 1.2 rad per m of margin (~1 rad/s at cruise, paper 2):
       # leaves room in the omega margin for the lagged base's heading error.
       max_heading_rate: 1.2
-      # The lagged base's heading trails the prediction, and the polar law's omega
-      # is steep near the set-point: the fast profile uses the whole omega margin,
-      # and without this the realistic plant on the Monte Carlo sites commanded up
-      # to 2.15 rad/s > omega_max (docs/speed.md). The predicted limit is 1.4 rad/s.
-      omega_model_margin: 0.4
+      # The prediction's base follows the command through the Husky's 0.1 s
+      # velocity lag (and its acceleration limits), from the governor's estimate of
+      # its velocity: the realistic plant then turns as predicted.
+      velocity_lag: 0.1
+      # The polar law's omega is steep near the set-point (~(k2 + k1 k3) / rho per m
+      # of estimate error) and the fast profile uses the whole omega margin: without
+      # this the realistic plant with sparse noisy poses commanded up to 2.15 rad/s
+      # > omega_max (0.2 gave 2.10, 0.4 gave 2.18 on a Monte Carlo site: estimate
+      # jumps of 2-3 cm at 0.2 m from q_v; docs/speed.md). Predicted limit 1.2 rad/s.
+      omega_model_margin: 0.6
       # The planner keeps 0.3 m more where it can: the robot lags 0.58 m behind
       # q_v at cruise and cuts its corners.
       cruise_margin: 0.3
