@@ -26,11 +26,10 @@ robots:
       # its velocity: the realistic plant then turns as predicted.
       velocity_lag: 0.1
       # The polar law's omega is steep near the set-point (~(k2 + k1 k3) / rho per m
-      # of estimate error) and the fast profile uses the whole omega margin: without
-      # this the realistic plant with sparse noisy poses commanded up to 2.15 rad/s
-      # > omega_max (0.2 gave 2.10, 0.4 gave 2.18 on a Monte Carlo site: estimate
-      # jumps of 2-3 cm at 0.2 m from q_v; docs/speed.md). Predicted limit 1.2 rad/s.
-      omega_model_margin: 0.6
+      # of estimate error) and the fast profile uses the whole omega margin: the
+      # sparse noisy estimate jumps by 2-3 cm. Predicted limit 1.4 rad/s; measured
+      # peaks <= 1.52 rad/s with k3 = 1 (docs/speed.md).
+      omega_model_margin: 0.4
       # The planner keeps 0.3 m more where it can: the robot lags 0.58 m behind
       # q_v at cruise and cuts its corners.
       cruise_margin: 0.3
@@ -38,3 +37,7 @@ robots:
       # The robot lags rho = s / k1 behind q_v: 1.1 m at 0.87 m/s with the paper's
       # k1 = 0.8, 0.58 m with 1.5 (less corner cutting, a quicker arrival).
       k1: 1.5
+      # k3 weights the final heading (beta): with k1 k3 = 4.5 (paper k3 = 3) omega
+      # jumped by ~0.8 rad/s when the estimate jumped at 0.2 m from a q_v facing
+      # 0.8 rad away (2.06-2.18 rad/s > omega_max on the lagged base); k1 k3 = 1.5.
+      k3: 1.0
