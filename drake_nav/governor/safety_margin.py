@@ -31,6 +31,13 @@ the prediction by up to ~τ |ω|, and the polar law's ω grows with the heading 
 further for such a base (measured on the Monte Carlo sites with the fast profile, which
 uses the whole ω margin: the lagged base commanded up to 0.35 rad/s above the
 predicted ω; docs/speed.md).
+With ``velocity_lag`` τ > 0 (the fast profile, docs/speed.md) the predicted base
+follows the command through that first-order lag and the robot model's acceleration
+limits, starting from the governor's own estimate of the base's velocity (its
+commands through the same model, ``GovernorState.velocity``); the input margin is
+still measured on the *commands*. The terminal radius then grows by τ |v| (the base
+coasts that far beyond where the command takes it). τ = 0 (the default) is the
+kinematic prediction above, exactly.
 Δ_T = max(0, min(κ_p Δp, κ_u Δu, κ_o Δo)). Margins above ``margin_cap`` are
 reported as the cap; obstacles whose bounding box is farther than that from the
 prediction are not looked at.
