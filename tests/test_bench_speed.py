@@ -1,0 +1,24 @@
+"""``drake-nav bench speed``: the summary of its rows (no simulation here; the rows
+themselves are simulate's summary fields)."""
+
+from drake_nav.bench.speed import summarize
+
+
+def _row(site, method, profile, plant, ratio, outcome="reached", violations=0):
+    return {"site": site, "method": method, "profile": profile, "plant": plant,
+            "outcome": outcome, "time_s": 10 * ratio, "t_bound_s": 10.0,
+            "time_ratio": ratio, "collisions": 0, "violations": violations,
+            "update_ms_median": 0.4}
+
+
+def test_summary_pairs_nmpc_on_the_sites_both_reached():
+    rows = [_row("construction_site", "veshp+erg", "fast", "kinematic", 1.2),
+            _row("montecarlo:0", "veshp+erg", "fast", "kinematic", 1.3),
+            _row("montecarlo:1", "veshp+erg", "fast", "kinematic", 2.0, violations=1),
+            _row("montecarlo:0", "veshp+nmpc", None, "kinematic", 1.0),
+            _row("montecarlo:1", "veshp+nmpc", None, "kinematic", 9.0, outcome="timeout")]
+    erg, nmpc = summarize(rows)
+    assert erg["construction_site_time_ratio"] == 1.2
+    assert erg["montecarlo_median_time_ratio"] == 1.65
+    assert erg["paired_sites"] == 1 and erg["vs_nmpc"] == 1.3
+    assert erg["violations"] == 1 and nmpc["not_reached"] == 1
