@@ -77,6 +77,9 @@ def _add_simulate(commands) -> None:
     p.add_argument("--latency", default=0.0,
                    type=options.argument(lambda s: options.check_nonnegative(s, "--latency")),
                    help="with --via-lcm: the fake Husky's pose latency (s), with jitter")
+    p.add_argument("--profile", default=None,
+                   help="the governor's and stabilizer's parameter set in models/profiles/ "
+                        "(default fast; paper: the paper's, as in Table 1)")
     p.add_argument("--meshcat", action="store_true",
                    help="show the run live in Meshcat, in real time (prints the URL)")
     p.add_argument("--html", type=_output_file("--html"), default=None,
@@ -95,6 +98,10 @@ def _simulate(args) -> int:
     from drake_nav.simulation import simulate
     from drake_nav.visualization import meshcat_view
 
+    from drake_nav.governor.parameters import load_profile
+
+    if args.profile is not None:
+        load_profile(args.profile, "--profile")
     scenario = load_scenario(args.scenario)
     meshcat = None
     if args.meshcat or args.html is not None:
@@ -104,7 +111,7 @@ def _simulate(args) -> int:
         include_unmodelled=not args.no_unmodelled, time_limit=args.time_limit,
         plant=args.plant, seed=args.seed, via_lcm=args.via_lcm, latency=args.latency,
         meshcat=meshcat, realtime_rate=1.0 if args.meshcat else 0.0,
-        perception=args.perception,
+        perception=args.perception, profile=args.profile,
     )
     summary = result.summary
     if summary.get("blocked"):

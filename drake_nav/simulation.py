@@ -2,17 +2,22 @@
 
 from __future__ import annotations
 
+import contextlib
+import ctypes
 import dataclasses as dc
+import functools
 import math
+import pathlib
 import time
 
 import numpy as np
-from pydrake.systems.analysis import Simulator
+from pydrake.systems.analysis import ResetIntegratorFromFlags, Simulator
 from pydrake.systems.framework import EventStatus
 
 from diagrams import MakeLcmLoopbackDiagram, MakeNavigationDiagram
 from drake_nav.geometry import ObstacleSet
 from drake_nav.errors import InputError
+from drake_nav.governor.parameters import with_profile
 from drake_nav.metrics import score_run
 from drake_nav.options import check_nonnegative, check_seconds
 from drake_nav.planning import Path
@@ -22,6 +27,50 @@ from drake_nav.visualization.meshcat_view import recording
 
 
 REFEREE_LOGS = ("pose_log", "estimate_log", "command_log", "reference_log")
+#: Drake's integrator: explicit second-order Runge-Kutta, steps of at most MAX_STEP
+#: (s). The plants are a kinematic unicycle and its first-order velocity lag (time
+#: constant 0.1 s, acceleration limits), driven by a command that only changes at
+#: the discrete events (the 40 Hz governor and ekf, the 60 Hz pose sensor; the
+#: stabilizer reads their discrete states) and logged at 100 Hz: those events cut
+#: every step to at most 10 ms anyway, within which the input is constant and the
+#: motion smooth. The error-controlled RK3 (Drake's default) took exactly the same
+#: steps with 3 evaluations each; RK2 takes 2 (a third fewer Python derivative calls)
+#: and the trajectory differs by < 1 µm on construction_site (docs/speed.md).
+INTEGRATOR = "runge_kutta2"
+MAX_STEP = 0.01
+
+
+@contextlib.contextmanager
+def _single_threaded_blas():
+    """numpy's OpenBLAS on one thread while the loop runs: its matrices are 3 × 3 (the
+    ekf's), and on a loaded machine OpenBLAS's worker threads spin for each call
+    (``np.linalg.solve`` of a 3 × 3 took ~0.6 ms instead of ~15 µs: a third of the
+    simulation's time in a profile on the shared 2-core machine). Restored after."""
+    library = _openblas()
+    if library is None:
+        yield
+        return
+    before = library.openblas_get_num_threads64_()
+    library.openblas_set_num_threads64_(1)
+    try:
+        yield
+    finally:
+        library.openblas_set_num_threads64_(before)
+
+
+@functools.cache
+def _openblas():
+    """numpy's bundled OpenBLAS (ctypes), or None where it is not found."""
+    try:
+        libs = pathlib.Path(np.__file__).parent.parent / "numpy.libs"
+        for candidate in sorted(libs.glob("libopenblas*.so*")):
+            library = ctypes.CDLL(str(candidate))
+            if hasattr(library, "openblas_set_num_threads64_") and hasattr(
+                    library, "openblas_get_num_threads64_"):
+                return library
+    except OSError:
+        pass
+    return None
 
 
 @dc.dataclass
@@ -76,6 +125,7 @@ def simulate(
     lcm_faults=(),
     latency: float = 0.0,
     perception: str | None = None,
+    profile: str | None = None,
 ) -> SimulationResult:
     """Simulates ``method`` on ``scenario`` until every goal is reached (as the robot
     believes) or ``time_limit`` (default: the scenario's) passes, and scores the run
@@ -102,6 +152,9 @@ def simulate(
     mapped and replanned round) or ``oracle`` (the governor knows them from t = 0);
     over LCM only ``oracle``.
 
+    ``profile`` names the governor's and stabilizer's parameter set (``fast`` by
+    default, ``paper`` for the paper's; ``models/profiles/``, docs/speed.md).
+
     The summary's ``outcome`` (docs/replanning.md): ``collision`` if the true robot
     touched an obstacle, else ``reached`` (every goal, in order), ``blocked`` (the
     planner found no path in the known map: the robot held its place; ``blocked``
@@ -118,6 +171,8 @@ def simulate(
         raise InputError("a latency needs via_lcm=True", field="latency")
     if not include_unmodelled:
         scenario = scenario.without_unmodelled()
+    scenario = with_profile(scenario, profile or getattr(scenario, "profile", None),
+                            "profile")
     if via_lcm:
         diagram = MakeLcmLoopbackDiagram(scenario, method, seed=seed, meshcat=meshcat,
                                          faults=lcm_faults, plant=plant, latency=latency,
@@ -126,7 +181,7 @@ def simulate(
     else:
         diagram = navigation = MakeNavigationDiagram(
             scenario, method, plant=plant, seed=seed, meshcat=meshcat,
-            perception=perception)
+            perception=perception, profile=scenario.profile)
     simulator = Simulator(diagram)
     context = simulator.get_mutable_context()
     goals = navigation.GetSubsystemByName("goal_sequencer")
@@ -167,13 +222,14 @@ def simulate(
         return EventStatus.DidNothing()
 
     simulator.set_monitor(monitor)
-    simulator.get_mutable_integrator().set_maximum_step_size(0.01)
+    ResetIntegratorFromFlags(simulator, INTEGRATOR, MAX_STEP)
     simulator.set_target_realtime_rate(realtime_rate)
-    with recording(meshcat, navigation, context):
-        started = time.perf_counter()
+    with recording(meshcat, navigation, context), _single_threaded_blas():
+        started, cpu_started = time.perf_counter(), time.process_time()
         simulator.Initialize()
         simulator.AdvanceTo(scenario.time_limit if time_limit is None else time_limit)
         wall_time = time.perf_counter() - started
+        cpu_time = time.process_time() - cpu_started
     # The referee's logs record the final state too (a run may stop between samples).
     referee_logs = [navigation.GetSubsystemByName(name) for name in REFEREE_LOGS]
     if via_lcm:
@@ -198,6 +254,9 @@ def simulate(
         wall_time_s=wall_time,
     )
     summary["time_s"] = float(context.get_time())
+    # The process's CPU time over the same span: on a shared machine the wall time
+    # also counts the time other processes held the cores.
+    summary["cpu_time_s"] = cpu_time
     blocked = planner.blocked(planner_context)
     stuck = governor is not None and bool(governor.memory(governor_context).stuck)
     summary["outcome"] = run_outcome(summary, bool(blocked), stuck)
@@ -210,6 +269,7 @@ def simulate(
                        accel_max=robot.accel_max if realistic else math.inf,
                        alpha_max=robot.alpha_max if realistic else math.inf)
     summary["t_bound_s"] = bound
+    summary["profile"] = scenario.profile
     summary["time_ratio"] = summary["time_s"] / bound if bound > 0 else None
     ekf = navigation.GetSubsystemByName("ekf")
     counts = ekf.measurement_counts(ekf.GetMyContextFromRoot(context))

@@ -14,7 +14,7 @@ import importlib
 #: subject name -> module name in this package.
 SUBJECTS: dict[str, str] = {name: name for name in (
     "barn", "erg", "montecarlo", "nmpc", "planner", "replan", "scenarios", "site_maps",
-    "table1", "viz")}
+    "speed", "table1", "viz")}
 
 
 def load(subject: str):

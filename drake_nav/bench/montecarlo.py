@@ -28,19 +28,27 @@ def add_arguments(parser) -> None:
                         help="parameter values to cross with the seeds (docs/campaigns.md)")
     parser.add_argument("--time-limit", type=options.argument(options.check_seconds),
                         default=None, help="simulated seconds per run (default: the site's)")
+    parser.add_argument("--profile", default=None,
+                        help="the governor's parameter profile (default fast; paper)")
     campaign.add_arguments(parser)
 
 
 def run(args) -> dict:
     from diagrams import parse_method
 
+    from drake_nav.governor.parameters import DEFAULT_PROFILE, load_profile
+
     parse_method(args.method)
+    profile = args.profile or DEFAULT_PROFILE
+    load_profile(profile, "--profile")
     if args.runs < 1:
         raise InputError(f"must be at least 1, got {args.runs}", field="--runs")
     values = sweep.load_sweep(args.sweep) if args.sweep is not None else {}
     time_limit = args.time_limit
     runs = []
+    fixed = {} if "profile" in values or args.profile is None else {"profile": profile}
     for params in sweep.combinations(values):
+        params = {**fixed, **params}
         for k in range(args.runs):
             seed = args.seed + k
             identity = {"method": args.method, "seed": seed, "time_limit": time_limit,
@@ -51,7 +59,9 @@ def run(args) -> dict:
     done = campaign.ok_rows(rows)
     counts = {key: int(sum(row[key] for row in done))
               for key in ("success", "collision", "violation", "timeout", "stuck")}
-    return {"method": args.method, "runs": len(rows), **counts,
+    ratios = [row["time_ratio"] for row in rows if row["success"] and row["time_ratio"]]
+    return {"method": args.method, "profile": profile, "runs": len(rows), **counts,
+            "time_ratio_median": float(np.median(ratios)) if ratios else None,
             "success_rate": counts["success"] / len(rows),
             "constraint_violations": int(sum(row["constraint_violations"] for row in done)),
             "min_clearance_m": float(np.min([row["min_clearance_m"] for row in done]))
@@ -84,6 +94,8 @@ def run_site(seed: int, method: str, time_limit=None, **params) -> dict:
         "stuck": result.stuck,  # the governor stopped the run (safe, at rest)
         "constraint_violations": summary["constraint_violations"],
         "time_s": summary["time_s"],
+        "t_bound_s": summary["t_bound_s"],
+        "time_ratio": summary["time_ratio"],
         "path_length_m": summary["path_length_m"],
         "planned_length_m": summary["planned_length_m"],
         "min_clearance_m": summary["min_clearance_m"],

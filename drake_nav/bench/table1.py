@@ -5,6 +5,8 @@ from drake_nav.bench import campaign
 from drake_nav.scenario import load_scenario
 
 METHODS = ("pd", "veshp+pd", "erg", "veshp+erg")
+#: Table 1 reproduces the paper: its parameters (models/profiles/paper.yaml).
+PROFILE = "paper"
 
 #: Paper Table 1: method -> (path m, time s, collision) without / with ("*") the
 #: unmodelled obstacle.
@@ -42,9 +44,10 @@ def run_case(scenario, method: str, unmodelled: bool) -> dict:
     JSON (every field of the run's summary; path and time rounded as the paper's)."""
     from drake_nav.simulation import simulate
 
-    # The paper's assumption: the governor knows the unmodelled obstacle from t = 0.
+    # The paper's assumption (the governor knows the unmodelled obstacle from t = 0)
+    # and its parameters.
     summary = simulate(scenario, method, include_unmodelled=unmodelled,
-                       perception="oracle").summary
+                       perception="oracle", profile=PROFILE).summary
     return {
         **summary,
         "method": method,

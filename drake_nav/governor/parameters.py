@@ -7,7 +7,9 @@ to the exact obstacle, so the same numbers hold for any robot size.
 
 
 import dataclasses as dc
+import functools
 import math
+import pathlib
 
 from drake_nav.errors import InputError
 
@@ -49,6 +51,15 @@ class GovernorParameters:
       velocity lags the command (not in the paper; 0 by default; see
       :mod:`~drake_nav.governor.safety_margin` for the bound); δ + it must stay
       below δ_m, so that a resting reference keeps a positive margin.
+    * ``cruise_margin`` (m, ≥ 0): added to :meth:`cruise_clearance`, the clearance
+      the planner keeps where it can (0 by default, the paper's behaviour).
+    * ``omega_model_margin`` (rad/s, ≥ 0): the ω limit of the prediction is also
+      tightened by this, for a base whose turn rate lags the command (0 by default;
+      see :mod:`~drake_nav.governor.safety_margin`).
+    * ``velocity_lag`` (s, ≥ 0): the prediction's base follows the command through a
+      first-order lag of this time constant (and the robot model's acceleration
+      limits), from the governor's own estimate of the base's velocity; 0 (default):
+      the kinematic model (7), the paper's.
     * ``margin_cap``: margins above it are reported as the cap (they cannot set
       Δ_T, which κ_u Δu ≤ κ_u (1 − δ_u) v_max bounds anyway).
 
@@ -80,6 +91,9 @@ class GovernorParameters:
     std_factor: float = 3.0
     model_margin: float = 0.0
     margin_cap: float = 2.0
+    cruise_margin: float = 0.0
+    omega_model_margin: float = 0.0
+    velocity_lag: float = 0.0
     stuck_time: float = 10.0
     stuck_distance: float = 0.1
     loop_radius: float = 2.0
@@ -98,14 +112,17 @@ class GovernorParameters:
         reference below :meth:`cruise_speed`: κ_o (d − δ − model_margin) ≥ s. The
         planner keeps the governor's path this far from modelled obstacles where it
         can, and the field goes round an obstacle until the way past it is this clear
-        (0.53 m for the Husky)."""
-        return (self.obstacle_margin + self.model_margin
+        (0.53 m for the Husky), plus ``cruise_margin`` (m, default 0): room for
+        the robot, which lags ρ = s / k1 behind q_v, to cut a corner of q_v's path at
+        speed without its predicted clearance falling below δ."""
+        return (self.obstacle_margin + self.model_margin + self.cruise_margin
                 + self.cruise_speed(v_max) / self.kappa_o)
 
     def __post_init__(self):
         for field in dc.fields(self):
             value = getattr(self, field.name)
-            if field.name in ("model_margin", "alignment_free") and value == 0.0:
+            if field.name in ("model_margin", "alignment_free", "cruise_margin",
+                              "omega_model_margin", "velocity_lag") and value == 0.0:
                 continue
             if not (math.isfinite(value) and value > 0):
                 raise InputError(f"must be a positive number, got {value}", field=field.name)
@@ -138,3 +155,112 @@ def governor_parameters(robot) -> GovernorParameters:
             raise InputError(f"unknown governor parameter (known: {', '.join(sorted(known))})",
                              field=key)
     return dc.replace(GovernorParameters(), **{k: float(v) for k, v in overrides.items()})
+
+
+# --------------------------------------------------------------------------------------
+# Named parameter profiles (models/profiles/NAME.yaml; docs/speed.md).
+
+#: The profile used when none is named: tuned for speed, every step still checked by
+#: the prediction. ``paper`` is the paper's parameters (Table 1).
+DEFAULT_PROFILE = "fast"
+
+
+@dc.dataclass
+class RobotTuning:
+    """A profile's entry for one robot model: ``governor`` overrides fields of
+    :class:`GovernorParameters`, ``stabilizer`` the gains k1, k2, k3, on top of the
+    robot model file's own ``governor:`` and ``stabilizer:`` mappings."""
+
+    governor: dict[str, float] | None = None
+    stabilizer: dict[str, float] | None = None
+
+
+@dc.dataclass
+class Profile:
+    """A named parameter set (``models/profiles/NAME.yaml``): a ``description`` and,
+    per robot model name, a :class:`RobotTuning`. A robot the profile does not name
+    keeps its model file's parameters."""
+
+    description: str = ""
+    robots: dict[str, RobotTuning] = dc.field(default_factory=dict)
+
+
+def profiles_dir():
+    from drake_nav import MODELS_DIR
+
+    return MODELS_DIR / "profiles"
+
+
+def profile_names() -> list[str]:
+    """The profiles in ``models/profiles/``."""
+    return sorted(p.stem for p in profiles_dir().glob("*.yaml"))
+
+
+def load_profile(name: str, field: str = "--profile") -> Profile:
+    """The profile ``name``; an unknown name is an InputError naming ``field``, a bad
+    file a ScenarioError naming the file and the field."""
+    known = profile_names()
+    if not isinstance(name, str) or name not in known:
+        raise InputError(f"unknown profile {name!r} (choose from {', '.join(known)})",
+                         field=field)
+    return _load_profile_file(str(profiles_dir() / f"{name}.yaml"))
+
+
+@functools.cache
+def _load_profile_file(path: str) -> Profile:
+    from drake_nav.scenario import _load_typed
+
+    return _load_typed(pathlib.Path(path), Profile)
+
+
+def apply_profile(robot, name: str, field: str = "--profile"):
+    """The robot model (:class:`~drake_nav.scenario.RobotModel`) with the profile's
+    governor and stabilizer overrides merged over its own (checked: an unknown or bad
+    parameter is an InputError naming the profile's file and the field)."""
+    tuning = load_profile(name, field).robots.get(robot.name)
+    if tuning is None:
+        return robot
+    merged = dc.replace(
+        robot,
+        governor={**(robot.governor or {}), **(tuning.governor or {})} or None,
+        stabilizer={**(robot.stabilizer or {}), **(tuning.stabilizer or {})} or None)
+    from drake_nav.systems.polar_stabilizer import StabilizerGains
+
+    source = str(profiles_dir() / f"{name}.yaml")
+    for check in (governor_parameters, lambda r: StabilizerGains.for_sensor(0.0, r)):
+        try:
+            check(merged)
+        except InputError as error:
+            raise InputError(error.reason, source=source,
+                             field=f"robots.{robot.name}.{error.field}") from None
+    return merged
+
+
+@functools.cache
+def _profiled_class(base, name: str):
+    """A subclass of the scenario class ``base`` whose ``robot_model`` has the profile
+    applied; it has the same dataclass fields, so ``dataclasses.replace`` (as the
+    diagram builders use) keeps the profile."""
+
+    def robot_model(self):
+        return apply_profile(base.robot_model.fget(self), name)
+
+    def __reduce__(self):  # picklable for the parallel benchmarks
+        return (with_profile, (base(**{f.name: getattr(self, f.name)
+                                       for f in dc.fields(self)}), name))
+
+    return type(f"{base.__name__}[{name}]", (base,),
+                {"robot_model": property(robot_model), "profile": name,
+                 "__reduce__": __reduce__, "__module__": __name__})
+
+
+def with_profile(scenario, name: str | None = None, field: str = "--profile"):
+    """``scenario`` whose robot model has the profile ``name`` (default
+    :data:`DEFAULT_PROFILE`) applied; ``scenario.profile`` names it."""
+    name = DEFAULT_PROFILE if name is None else name
+    load_profile(name, field)
+    base = type(scenario)
+    while getattr(base, "profile", None) is not None:  # already profiled: re-profile
+        base = base.__mro__[1]
+    profiled = _profiled_class(base, name)
+    return profiled(**{f.name: getattr(scenario, f.name) for f in dc.fields(scenario)})
