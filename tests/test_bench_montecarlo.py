@@ -24,7 +24,7 @@ def test_one_site_is_run_on_the_realistic_plant_and_scored():
                                            ({"resume": True}, "--resume")])
 def test_bad_options_are_typed_errors(change, field):
     args = Namespace(**{"runs": 1, "method": "veshp+erg", "seed": 0, "jobs": 1, "sweep": None,
-                        "time_limit": None, "scheduler": None, "results": None,
+                        "time_limit": None, "scheduler": None, "results": None, "profile": None,
                         "resume": False, **change})
     with pytest.raises(InputError, match=field):
         run(args)

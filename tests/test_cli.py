@@ -12,7 +12,8 @@ FIELDS = {"scenario", "method", "reached_goal", "collision", "constraint_violati
           "path_length_m", "planned_length_m", "time_s", "min_clearance_m", "max_abs_v",
           "max_abs_omega", "max_estimation_error_m", "wall_time_s",
           # docs/cli.md: the outcome, the replanning, the time bound
-          "outcome", "blocked", "replans", "t_bound_s", "time_ratio", "detections"}
+          "outcome", "blocked", "replans", "t_bound_s", "time_ratio", "detections",
+          "cpu_time_s", "profile"}
 
 
 def test_simulate_pd_writes_every_field(tmp_path):

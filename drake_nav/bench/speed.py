@@ -21,7 +21,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from drake_nav.bench.parallel import default_jobs, map_parallel
+from drake_nav.bench import campaign
 from drake_nav.options import argument, check_count, check_seed, check_seconds
 
 PLANTS = ("kinematic", "realistic")
@@ -41,8 +41,7 @@ def add_arguments(parser) -> None:
     parser.add_argument("--time-limit", type=argument(check_seconds), default=None,
                         help="simulated seconds per run (default: each scenario's); a run "
                              "still under way then is a timeout")
-    parser.add_argument("--jobs", type=int, default=default_jobs(),
-                        help="runs simulated at once (default: one per core)")
+    campaign.add_arguments(parser)
 
 
 def run(args) -> dict:
@@ -59,9 +58,13 @@ def run(args) -> dict:
                              field="--plants")
     sites = ["construction_site", *(args.seed + k for k in range(args.sites))]
     controllers = [(ERG, p) for p in profiles] + ([] if args.no_nmpc else [(NMPC, None)])
-    jobs = [(site, method, profile, plant, args.time_limit)
+    campaign.check_options(args)
+    runs = [campaign.Run({"site": str(site), "method": method, "profile": profile,
+                          "plant": plant},
+                         {"site": site, "method": method, "profile": profile, "plant": plant,
+                          "time_limit": args.time_limit})
             for site in sites for plant in plants for method, profile in controllers]
-    rows = map_parallel(run_one, jobs, args.jobs, "speed")
+    rows = campaign.ok_rows(campaign.run_campaign(run_one, runs, args, "speed"))
     return {"rows": rows, "summary": summarize(rows), "sites": len(sites)}
 
 
