@@ -336,7 +336,7 @@ def _load_robot_file(path: Path) -> RobotModel:
     if model.lidar is not None:
         _check_lidar(model.lidar, source)
     if model.stabilizer is not None:
-        from drake_nav.systems.polar_stabilizer import StabilizerGains
+        from drake_nav.control import StabilizerGains
         try:
             StabilizerGains.for_sensor(0.0, model)
         except InputError as error:

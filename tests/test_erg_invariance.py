@@ -16,7 +16,7 @@ import shapely
 from drake_nav.geometry import ObstacleSet
 from drake_nav.governor import ReferenceGovernor
 from drake_nav.scenario import Cylinder, Obstacle, load_robot_model
-from drake_nav.systems.polar_stabilizer import StabilizerGains, polar_control
+from drake_nav.control import StabilizerGains, polar_control
 
 HUSKY = load_robot_model("husky_a200")
 LO, HI = (-6.0, -6.0), (6.0, 6.0)

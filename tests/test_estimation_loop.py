@@ -13,7 +13,7 @@ from diagrams import METHODS, MakeNavigationDiagram, MakeRobotStation
 from drake_nav.cli import main
 from drake_nav.scenario import SensorConfig, load_scenario
 from drake_nav.simulation import simulate
-from drake_nav.systems.polar_stabilizer import polar_control
+from drake_nav.control import polar_control
 
 ARRIVALS = (0.5, 0.2, 0.05)
 MAX_ESTIMATION_ERROR = 0.25  # m

@@ -2,10 +2,8 @@
 (HUSKY_STOP), end to end with the fake Husky over memq://; the measured twist and
 the frame filter of the bridge; the fake Husky's latency."""
 
-import math
 
 import numpy as np
-import pytest
 from pydrake.common.value import AbstractValue
 from pydrake.lcm import DrakeLcm
 from pydrake.systems.analysis import Simulator

@@ -10,7 +10,7 @@ from pydrake.systems.primitives import ConstantVectorSource, LogVectorOutput
 
 from drake_nav.scenario import load_robot_model
 from drake_nav.systems import PolarStabilizer, StabilizerGains, UnicyclePlant
-from drake_nav.systems.polar_stabilizer import lyapunov, polar_control, wrap_angle
+from drake_nav.control import lyapunov, polar_control, wrap_angle
 
 GAINS = StabilizerGains()
 

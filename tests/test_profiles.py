@@ -12,7 +12,7 @@ from drake_nav.governor.parameters import (DEFAULT_PROFILE, GovernorParameters,
                                            governor_parameters, load_profile,
                                            profile_names, with_profile)
 from drake_nav.scenario import load_scenario
-from drake_nav.systems.polar_stabilizer import StabilizerGains
+from drake_nav.control import StabilizerGains
 
 
 def test_paper_and_fast_profiles_exist_and_fast_is_the_default():

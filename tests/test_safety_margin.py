@@ -149,7 +149,7 @@ def test_near_the_terminal_zones_boundary_both_laws_omega_count():
     terminal law commands ω = 0, but an estimate a few centimetres farther (outside
     the zone) commands the polar law's ω ≈ 2.6 rad/s. With a noisy estimate (the band
     covers 0.95 ρ_stop) the prediction counts it; with a perfect one it does not."""
-    from drake_nav.systems.polar_stabilizer import polar_control
+    from drake_nav.control import polar_control
 
     robot = load_robot_model("husky_a200")
     gains = StabilizerGains(rho_stop=0.1)

@@ -34,7 +34,7 @@ from drake_nav.governor import ReferenceGovernor
 from drake_nav.governor.parameters import governor_parameters
 from drake_nav.options import argument, check_count, check_seed
 from drake_nav.scenario import Bounds, Cylinder, Obstacle, load_robot_model, load_scenario
-from drake_nav.systems.polar_stabilizer import polar_control
+from drake_nav.control import polar_control
 
 BOUNDS = ((-10.0, -10.0), (10.0, 10.0))
 PERIOD = 1 / 40

@@ -48,7 +48,7 @@ import math
 import numpy as np
 from scipy.stats import chi2
 
-from drake_nav.systems.polar_stabilizer import wrap_angle
+from drake_nav.control import wrap_angle
 
 #: Added to the diagonal of every measurement covariance (m², m², rad²).
 MEASUREMENT_VARIANCE_FLOOR = np.array([1e-6, 1e-6, 1e-6])

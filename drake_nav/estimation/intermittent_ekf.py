@@ -16,7 +16,7 @@ from drake_nav.estimation.ekf import (
     position_std,
     predict,
 )
-from drake_nav.systems.polar_stabilizer import wrap_angle
+from drake_nav.control import wrap_angle
 
 #: Initial uncertainty of the start pose: a robot placed by hand on a marked start,
 #: known to 5 cm and 0.05 rad (standard deviations).

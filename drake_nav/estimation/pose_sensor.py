@@ -9,7 +9,7 @@ from pydrake.systems.framework import BasicVector, EventStatus, LeafSystem
 
 from drake_nav.options import check_seed
 from drake_nav.scenario import SensorConfig
-from drake_nav.systems.polar_stabilizer import wrap_angle
+from drake_nav.control import wrap_angle
 
 #: The sensor's output before its first delivered sample: no pose, never taken, invalid.
 NO_MEASUREMENT = (0.0, 0.0, 0.0, -math.inf, 0.0)

@@ -26,7 +26,7 @@ def rest_margins(scenario, point, theta: float = 0.0):
     probability)); and its Δ_T."""
     from drake_nav.estimation import scenario_sensor
     from drake_nav.estimation.ekf import resting_position_std
-    from drake_nav.systems.polar_stabilizer import StabilizerGains
+    from drake_nav.control import StabilizerGains
 
     robot = scenario.robot_model
     sensor = scenario_sensor(scenario)

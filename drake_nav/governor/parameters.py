@@ -224,7 +224,7 @@ def apply_profile(robot, name: str, field: str = "--profile"):
         robot,
         governor={**(robot.governor or {}), **(tuning.governor or {})} or None,
         stabilizer={**(robot.stabilizer or {}), **(tuning.stabilizer or {})} or None)
-    from drake_nav.systems.polar_stabilizer import StabilizerGains
+    from drake_nav.control import StabilizerGains
 
     source = str(profiles_dir() / f"{name}.yaml")
     for check in (governor_parameters, lambda r: StabilizerGains.for_sensor(0.0, r)):

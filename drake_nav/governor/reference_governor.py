@@ -71,7 +71,7 @@ from drake_nav.geometry import ObstacleSet
 from drake_nav.governor.navigation_field import NavigationField
 from drake_nav.governor.parameters import GovernorParameters
 from drake_nav.governor.safety_margin import Margins, SafetyMargin
-from drake_nav.systems.polar_stabilizer import StabilizerGains, polar_control, wrap_angle
+from drake_nav.control import StabilizerGains, polar_control, wrap_angle
 
 #: The smallest fraction of a step tried after refusals.
 MIN_STEP_SCALE = 1.0 / 16.0

@@ -100,9 +100,8 @@ import numpy as np
 from drake_nav.errors import InputError
 from drake_nav.geometry import ObstacleSet
 from drake_nav.governor.parameters import GovernorParameters
-from drake_nav.systems.polar_stabilizer import StabilizerGains
+from drake_nav.control import StabilizerGains, polar_law, terminal_law, wrap_angle
 
-TAU = 2.0 * math.pi
 #: In the terminal zone the robot counts as at rest once its translation along its
 #: heading is below this (m) and its heading error below REST_ANGLE (rad).
 REST_DISTANCE = 1e-3
@@ -223,7 +222,7 @@ class SafetyMargin:
 
     def _simulate(self, q, q_v, band=0.0, velocity=None):
         """Explicit steps of the closed loop in scalar ``math`` (numpy is slow on
-        scalars); the law is :func:`polar_control`, inlined. Returns the predicted
+        scalars); the law is the stabilizer's own (:mod:`drake_nav.control.polar`). Returns the predicted
         x and y, the largest |v| and |ω| along them (within ``band`` of the terminal
         zone's boundary, of both laws), the terminal radius R_T (m) and the bounds
         (v, ω) on the inputs after the prediction."""
@@ -246,18 +245,13 @@ class SafetyMargin:
                 return self._terminal(xs, ys, max_v, max_w, x, y, th, xv, yv, tv,
                                       self.steps - k, rho_stop - band, va, wa)
             psi = math.atan2(dy, dx)
-            a = _wrap(psi - th)
-            b = _wrap(psi - tv)
-            ca = math.cos(a)
-            sinc = math.sin(a) / a if abs(a) > 1e-8 else 1.0 - a * a / 6.0
-            v = k1 * rho * ca
-            w = k2 * a + k1 * sinc * ca * (a + k3 * b)
+            v, w = polar_law(rho, wrap_angle(psi - th), wrap_angle(psi - tv), k1, k2, k3)
             if abs(v) > max_v:
                 max_v = abs(v)
             if abs(w) > max_w:
                 max_w = abs(w)
             if rho < rho_stop + band:  # an estimate a little nearer is in the zone
-                max_w = max(max_w, k2 * abs(_wrap(tv - th)))
+                max_w = max(max_w, k2 * abs(wrap_angle(tv - th)))
             if lag:  # the base's velocity follows the command with its lag
                 if va is None:
                     va, wa = v, w
@@ -289,15 +283,12 @@ class SafetyMargin:
         lag = self.lag > 0
         gain, dv_max, dw_max = self.lag_gain, self.dv_max, self.dw_max
         for _ in range(steps):
-            c, s_ = math.cos(th), math.sin(th)
-            along = (xv - x) * c + (yv - y) * s_
-            error = _wrap(tv - th)
+            v, w = terminal_law(x, y, th, xv, yv, tv, k1, k2)
             if inner <= math.hypot(xv - x, yv - y):
-                max_w = max(max_w, abs(_polar_omega(x, y, th, xv, yv, tv, k1, k2, k3)))
-            if abs(along) < REST_DISTANCE and abs(error) < REST_ANGLE and (
+                max_w = max(max_w, abs(polar_law(*_polar(x, y, th, xv, yv, tv), k1, k2, k3)[1]))
+            if abs(v) < k1 * REST_DISTANCE and abs(w) < k2 * REST_ANGLE and (
                     not lag or va is None or (abs(va) < REST_DISTANCE and abs(wa) < REST_ANGLE)):
                 break
-            v, w = k1 * along, k2 * error
             max_v, max_w = max(max_v, abs(v)), max(max_w, abs(w))
             if lag:
                 if va is None:
@@ -314,7 +305,7 @@ class SafetyMargin:
         rho = math.hypot(xv - x, yv - y)
         if lag and va is not None:
             rho += self.lag * abs(va)
-        return xs, ys, max_v, max_w, rho, (k1 * rho, k2 * abs(_wrap(tv - th)))
+        return xs, ys, max_v, max_w, rho, (k1 * rho, k2 * abs(wrap_angle(tv - th)))
 
     def _margins(self, xs, ys, max_v, max_w, radius, q_v, obstacles, std) -> Margins:
         p = self.params
@@ -351,20 +342,7 @@ def _clip(value, limit):
     return min(limit, max(-limit, value))
 
 
-def _wrap(angle):
-    """The angle in (−π, π] (inlined ``wrap_angle``)."""
-    wrapped = math.remainder(angle, TAU)
-    return math.pi if wrapped == -math.pi else wrapped
-
-
-def _polar_omega(x, y, th, xv, yv, tv, k1, k2, k3):
-    """The polar law's ω outside the terminal zone (``polar_control``, inlined)."""
-    _, a, b = _polar(x, y, th, xv, yv, tv)
-    sinc = math.sin(a) / a if abs(a) > 1e-8 else 1.0 - a * a / 6.0
-    return k2 * a + k1 * sinc * math.cos(a) * (a + k3 * b)
-
-
 def _polar(x, y, th, xv, yv, tv):
     dx, dy = xv - x, yv - y
     psi = math.atan2(dy, dx)
-    return (math.hypot(dx, dy), math.remainder(psi - th, TAU), math.remainder(psi - tv, TAU))
+    return math.hypot(dx, dy), wrap_angle(psi - th), wrap_angle(psi - tv)

@@ -7,7 +7,7 @@ from pydrake.common.value import AbstractValue
 from pydrake.systems.framework import BasicVector, LeafSystem, NumericParameterIndex
 
 from drake_nav.hardware.lcmtypes import husky_command_t
-from drake_nav.systems.unicycle_plant import saturate, wheel_speeds
+from drake_nav.control.kinematics import saturate, wheel_speeds
 
 
 class CommandSender(LeafSystem):

@@ -11,7 +11,7 @@ from pydrake.systems.framework import BasicVector, EventStatus, LeafSystem
 
 from drake_nav.hardware.lcmtypes import husky_pose_t
 from drake_nav.hardware.subscriber import UndecodableMessage
-from drake_nav.systems.polar_stabilizer import wrap_angle
+from drake_nav.control import wrap_angle
 
 
 @dc.dataclass(frozen=True)

@@ -21,7 +21,7 @@ from drake_nav.hardware.realtime import MAX_LAG, HealthReport, LoopGuard
 from drake_nav.hardware.remote_stop import terminal_keys
 from drake_nav.options import check_seconds
 from drake_nav.scenario import Scenario, validate_scenario
-from drake_nav.systems.polar_stabilizer import wrap_angle
+from drake_nav.control import wrap_angle
 
 #: How long to wait for the robot's first pose before giving up (s).
 FIRST_POSE_TIMEOUT = 10.0

@@ -260,7 +260,7 @@ class NmpcProblem:
         linearisation cannot move sideways, and SQP from there fails whenever the first
         nodes must (e.g. parallel to a wall, inside the margin)."""
         # Imported here: drake_nav.systems imports this package (NmpcController).
-        from drake_nav.systems.polar_stabilizer import polar_control
+        from drake_nav.control import polar_control
 
         x, y, theta = (float(c) for c in pose)
         gx, gy = (float(c) for c in goal[:2])

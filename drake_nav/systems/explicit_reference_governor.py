@@ -9,10 +9,9 @@ from pydrake.common.value import AbstractValue
 from pydrake.systems.framework import BasicVector, LeafSystem
 
 from drake_nav.geometry import ObstacleSet
-# Modules, not names: drake_nav.governor imports drake_nav.systems.polar_stabilizer.
 from drake_nav.governor import reference_governor
 from drake_nav.governor.parameters import GovernorParameters
-from drake_nav.systems.polar_stabilizer import StabilizerGains
+from drake_nav.control import StabilizerGains
 
 
 class ExplicitReferenceGovernor(LeafSystem):

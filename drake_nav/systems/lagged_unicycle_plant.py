@@ -3,7 +3,7 @@
 import numpy as np
 from pydrake.systems.framework import BasicVector, LeafSystem
 
-from drake_nav.systems.unicycle_plant import _clip, wheel_speeds
+from drake_nav.control.kinematics import clip as _clip, wheel_speeds
 
 
 class LaggedUnicyclePlant(LeafSystem):

@@ -1,30 +1,18 @@
 """The differential-drive robot as a kinematic unicycle (paper eq. 7)."""
 
-import math
 
 import numpy as np
 from pydrake.autodiffutils import AutoDiffXd
 from pydrake.systems.framework import BasicVector_, LeafSystem_
 from pydrake.systems.scalar_conversion import TemplateSystem
 
+from drake_nav.control.kinematics import clip, saturate, wheel_speeds
 
-def _clip(value, limit):
-    """``value`` clipped to ±``limit``; a NaN or infinite value (a broken command) is 0."""
-    if not abs(value) < math.inf:
-        return type(value)(0.0)
-    return min(max(value, -limit), limit)
+__all__ = ["UnicyclePlant", "UnicyclePlant_", "saturate", "wheel_speeds"]
 
 
-def saturate(robot, v, omega) -> np.ndarray:
-    """[v, ω] clipped at the robot's limits ±v_max, ±omega_max, as its base does; a
-    non-finite request is applied as 0 (the base stops on a broken command)."""
-    return np.array([_clip(v, float(robot.v_max)), _clip(omega, float(robot.omega_max))])
-
-
-def wheel_speeds(robot, v, omega) -> np.ndarray:
-    """[φ̇_r, φ̇_l] (rad/s) = (v ± ω·track/2) / wheel_radius for an applied [v, ω]."""
-    half_track = 0.5 * robot.track
-    return np.array([v + omega * half_track, v - omega * half_track]) / robot.wheel_radius
+# The base's saturation and wheel kinematics (drake_nav.control.kinematics).
+_clip = clip
 
 
 @TemplateSystem.define("UnicyclePlant_", T_list=[float, AutoDiffXd])
