@@ -174,12 +174,7 @@ def _wire_erg(builder, scenario, pose, selector, obstacles):
         gains=stabilizer_gains(scenario), follow_path=planned))
     selector.tolerance = min(selector.tolerance, ERG_WAYPOINT_TOLERANCE)
     selector.pass_plane = True
-    # A waypoint closer to an (unmodelled) obstacle than the field lets q_v go is
-    # skipped: q_v could never reach it.
-    selector.blocked_clearance = (scenario.robot_model.radius,
-                                  governor.governor.params.cancellation)
     builder.Connect(obstacles, governor.GetInputPort("obstacles"))
-    builder.Connect(obstacles, selector.GetInputPort("obstacles"))
     builder.Connect(pose, governor.GetInputPort("pose"))
     # The estimate's uncertainty widens the governor's safety margins.
     builder.Connect(builder.GetSubsystemByName("ekf").GetOutputPort("position_std"),

@@ -8,9 +8,10 @@ failure is a defect of the stack, not a scene nobody could drive:
 * :func:`doorway`: a wall across a yard with one doorway, ``extra`` m wider than the
   passable width;
 * :func:`drum_in_corridor`: an unmodelled drum or bucket on the straight way along a
-  corridor, leaving at least one side passable;
-* :func:`tight_start_goal`: a start and a goal as close to an obstacle and to the
-  bounds as the loader accepts;
+  corridor, the gap beside it ``extra`` m (from 0.1 up) wider than the passable
+  width;
+* :func:`tight_start_goal`: a start (near an obstacle or near the bounds) and a goal
+  (near the bounds) as close as the loader accepts;
 * :func:`closed_doorway`: an unmodelled wall closes the doorway on the straight way;
   with ``other_door`` a second doorway exists (``reached``, by replanning), else none
   does (``blocked``).
@@ -130,9 +131,11 @@ def closed_doorway(seed: int, other_door: bool, robot: str = "husky_a200"):
             "reached" if other_door else "blocked")
 
 
-def tight_start_goal(seed: int, robot: str = "husky_a200"):
-    """A yard with one pallet stack; the start is pushed towards the stack and the goal
-    towards the bounds, each as close as the loader accepts (bisection to 1 mm)."""
+def tight_start_goal(seed: int, robot: str = "husky_a200", start_near: str = "obstacle"):
+    """A yard with one pallet stack; the start is pushed towards the stack (or, with
+    ``start_near="bounds"``, towards the bounds on the side away from the goal) and
+    the goal towards the bounds, each as close as the loader accepts (bisection to
+    1 mm)."""
     rng = np.random.default_rng(seed)
     half = (8.0, 6.0)
     cx, cy = rng.uniform(-2.0, 2.0), rng.uniform(-1.0, 1.0)
@@ -149,11 +152,17 @@ def tight_start_goal(seed: int, robot: str = "husky_a200"):
         return True
 
     far_goal = np.array([-corner[0] * 0.5, -corner[1]])
-    start = _closest_accepted(np.array([cx, cy]) + 4.0 * towards, np.array([cx, cy]),
-                              lambda p: accepted(p, far_goal))
+    if start_near == "bounds":  # from the yard's middle on the goal's side, outwards
+        free = np.array([-corner[0] * 0.5, rng.uniform(-3.0, 3.0)])
+        target = np.array([-corner[0], free[1] + rng.uniform(-2.0, 2.0)])
+    elif start_near == "obstacle":
+        free, target = np.array([cx, cy]) + 4.0 * towards, np.array([cx, cy])
+    else:
+        raise ValueError(f"start_near must be 'obstacle' or 'bounds', got {start_near!r}")
+    start = _closest_accepted(free, target, lambda p: accepted(p, far_goal))
     goal = _closest_accepted(np.array([-corner[0] * 0.5, corner[1]]), corner,
                              lambda p: accepted(start, p))
-    scenario = _scenario(f"tight_{seed}", robot, half, (*start, float(angle + math.pi)),
+    scenario = _scenario(f"tight_{seed}_{start_near}", robot, half, (*start, float(angle + math.pi)),
                          goal, [pallet])
     return scenario, "reached"
 

@@ -8,7 +8,7 @@ import pytest
 from drake_nav.errors import InputError
 from drake_nav.geometry import ObstacleSet
 from drake_nav.governor import GovernorParameters, NavigationField
-from drake_nav.scenario import Obstacle
+from drake_nav.scenario import Cylinder, Obstacle
 
 CUBE = Obstacle(polygon=[[-2.45, -0.45], [-1.55, -0.45], [-1.55, 0.45], [-2.45, 0.45]])
 RADIUS = 0.6
@@ -159,3 +159,22 @@ def test_no_zero_in_the_pocket_of_a_blocked_pair():
     field, obstacles = _field([rebar, pallets])
     trail = _follow(field, obstacles, (1.13, 2.3), np.array([1.5, -3.0]), -1.0, steps=1500)
     assert np.linalg.norm(trail[-1] - [1.5, -3.0]) < 0.03
+
+
+def test_a_goal_the_robot_cannot_stop_at_keeps_p_v_off_by_the_full_cancellation():
+    """Defect 4: a goal's δ_m,i is lowered to half-way between its clearance and δ so
+    that p_v can reach it, but a goal inside an obstacle (a waypoint an unmodelled
+    bucket covers) cannot be reached at all: there p_v is kept δ_m off and the vortex
+    (not faded out near such a goal) takes it round, never to a point where F = 0."""
+    bucket = Obstacle(cylinder=Cylinder([0.0, 0.0], 0.4))
+    field, obstacles = _field([bucket])
+    goal = np.array([0.3, 0.0])  # inside the bucket
+    assert field.cancellation(-1.0, PARAMS.obstacle_margin) == PARAMS.cancellation
+    p, latches, heading = np.array([-3.0, 0.05]), {}, 0.0
+    for _ in range(1500):
+        (fx, fy), latches = field.evaluate(p, goal, obstacles, latches, heading=heading)
+        assert math.hypot(fx, fy) > 0.1
+        heading = math.atan2(fy, fx)
+        p = p + 0.02 * np.array([fx, fy])
+        assert obstacles.clearance([p], RADIUS)[0] > PARAMS.obstacle_margin
+    assert p[0] > 0.4  # went round, past the bucket

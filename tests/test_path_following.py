@@ -21,6 +21,8 @@ from drake_nav.systems import WaypointSelector
 RADIUS = 0.6
 PARAMS = GovernorParameters()
 CUBE = Obstacle(polygon=[[-2.45, -0.45], [-1.55, -0.45], [-1.55, 0.45], [-2.45, 0.45]])
+#: The cube as an obstacle the planner did not know (only those are engaged).
+BUCKET_CUBE = Obstacle(polygon=CUBE.polygon, modelled=False)
 NOTCH = Obstacle(polygon=[[0, 0], [1, 0], [1, 1], [0.5, 0.4], [0, 1]])  # not convex
 
 
@@ -53,7 +55,7 @@ def test_an_obstacle_beside_a_clear_way_does_not_act():
     goes straight, as the planner's segment does."""
     goal = (-4.0, 0.45 + RADIUS + 0.3)
     start = (0.0, goal[1])
-    field, obstacles = _follower([CUBE])
+    field, obstacles = _follower([BUCKET_CUBE])
     plain = NavigationField(RADIUS, (-9, -9), (9, 9), PARAMS)
     (fx, fy), latches = field.evaluate((-1.8, start[1]), goal, obstacles, {}, heading=math.pi)
     assert (fx, fy) == pytest.approx((-1.0, 0.0)) and latches == {}
@@ -64,7 +66,7 @@ def test_an_obstacle_beside_a_clear_way_does_not_act():
 def test_an_obstacle_in_the_way_is_gone_round_and_released_once_the_way_is_clear():
     """An (unmodelled) cube on the way: the field goes round it; the direction is
     released only when the way past it keeps the cruise clearance, not at δ_m."""
-    field, obstacles = _follower([CUBE])
+    field, obstacles = _follower([BUCKET_CUBE])
     goal = (-4.0, 0.0)
     (fx, fy), latches = field.evaluate((-0.8, 0.0), goal, obstacles, {}, heading=math.pi)
     assert latches  # engaged: the cube blocks the straight way
@@ -83,19 +85,31 @@ def test_an_obstacle_in_the_way_is_gone_round_and_released_once_the_way_is_clear
 
 
 def test_going_round_an_obstacle_does_not_push_p_v_into_its_neighbour():
-    """A drum in the way, a wall beside p_v that the way to the goal passes clear of:
-    going round the drum (clockwise: north), p_v heads into the wall, which then acts
-    too (two_rooms' doorway, where p_v otherwise stalled against the partition)."""
-    drum = Obstacle(cylinder=Cylinder([2.0, 0.0], 0.3))
-    wall = Obstacle(polygon=[[0.0, 0.9], [1.8, 0.9], [1.8, 1.1], [0.0, 1.1]])
-    goal, p_v = (4.0, 0.0), (0.9, 0.0)
+    """An unmodelled drum in the way, a modelled wall beside it (the planner planned
+    round the wall, so it is never engaged): going round the drum (clockwise:
+    north), p_v heads for the wall, which acts only below its δ_m (defect 4's stiff
+    part): p_v
+    never comes closer to it than δ_m less an eighth of δ_m − δ per push, slides
+    past and reaches the goal (two_rooms' doorway, the partition beside a drum)."""
+    drum = Obstacle(cylinder=Cylinder([2.0, 0.0], 0.3), modelled=False)
+    # 1.55 m north of the drum: 5 cm more than the field needs, 2 (r + δ_m).
+    wall = Obstacle(polygon=[[0.0, 1.85], [2.6, 1.85], [2.6, 2.05], [0.0, 2.05]])
+    goal = np.array([4.5, 0.0])
     field, obstacles = _follower([drum, wall])
-    assert obstacles.segment_distance(*p_v, *goal, 1) - RADIUS > PARAMS.cancellation
-    (fx, fy), latches = field.evaluate(p_v, goal, obstacles, {0: -1}, heading=0.0)
-    alone, drum_only = _follower([drum])
-    (ax, ay), _ = alone.evaluate(p_v, goal, drum_only, {0: -1}, heading=0.0)
-    assert ay > 0.3  # round the drum alone: north, into the wall
-    assert fy < ay - 0.1  # the wall holds p_v off
+    assert obstacles.segment_distance(0.9, 0.0, *goal, 1) - RADIUS > PARAMS.cancellation
+    p, latches, heading = np.array([0.3, 0.3]), {}, 0.0
+    lowest = math.inf
+    for _ in range(2000):
+        (fx, fy), latches = field.evaluate(p, goal, obstacles, latches, heading=heading)
+        if np.linalg.norm(p - goal) < 0.03:
+            break
+        assert math.hypot(fx, fy) > 0.05  # no zero of the field on the way
+        heading = math.atan2(fy, fx)
+        p = p + 0.01 * np.array([fx, fy])
+        lowest = min(lowest, obstacles.clearance([p], RADIUS)[0])
+    assert np.linalg.norm(p - goal) < 0.03
+    steep = PARAMS.cancellation - PARAMS.obstacle_margin
+    assert lowest > PARAMS.cancellation - 2 * steep / 8 > PARAMS.obstacle_margin
 
 
 def test_the_governor_follows_a_planned_corner_without_crawling():
@@ -224,19 +238,37 @@ def test_p_v_leaves_the_robot_only_along_a_direction_the_robot_faces():
 
 
 def test_the_planner_clearances_for_the_governor_widest_first():
-    """erg: the cruise clearance, two steps towards δ_m + 1 cm, then δ_m + 1 cm and
-    δ_m + 5 mm (two_rooms' 2.2 m doorway closes at the Husky's cruise clearance,
-    2 (0.6 + 0.53) > 2.2, and opens at the first step, 2 (0.6 + 0.41) < 2.2)."""
-    from diagrams.navigation import PLANNERS, waypoint_clearance
+    """erg: the cruise clearance first, then narrower ones, down to just above δ_m
+    (the field keeps p_v δ_m from every obstacle, so a waypoint nearer than that could
+    not be reached); the fallback planner's path keeps the first clearance that has a
+    path, which every wider one lacks, and its segments keep it from every obstacle."""
+    from diagrams.navigation import PLANNERS, planning_scenario, waypoint_clearance
 
-    husky = load_scenario("two_rooms")
-    assert waypoint_clearance(husky, "erg") == pytest.approx(
-        (0.53, 0.4067, 0.2833, 0.16, 0.155), abs=1e-4)
-    assert waypoint_clearance(husky, "pd") == 0.05
-    planner = PLANNERS["veshp"](husky, waypoint_clearance(husky, "erg"))
-    path = planner.plan(husky.start[:2], husky.goals[0])
-    assert planner.last_clearance == pytest.approx(0.4067, abs=1e-4)
-    assert path.length == pytest.approx(8.545, abs=1e-3)
+    for name in ("two_rooms", "construction_site", "lab_two_cubes"):
+        scenario = load_scenario(name)
+        robot = scenario.robot_model
+        params = governor_parameters(robot)
+        clearances = waypoint_clearance(scenario, "erg")
+        assert clearances[0] == pytest.approx(params.cruise_clearance(robot.v_max))
+        assert list(clearances) == sorted(clearances, reverse=True)
+        assert params.cancellation < clearances[-1] < params.cancellation + 0.01
+        assert waypoint_clearance(scenario, "pd") == 0.05
+        planning = planning_scenario(scenario, "erg")
+        planner = PLANNERS["veshp"](planning, clearances)
+        path = planner.plan(scenario.start[:2], scenario.goals[0])
+        used = planner.last_clearance
+        for wider in clearances[:clearances.index(used)]:
+            with pytest.raises(NoPathError):
+                VeshpPlanner.from_scenario(planning, clearance=wider).plan(
+                    scenario.start[:2], scenario.goals[0])
+        line = shapely.LineString(path.waypoints)
+        modelled = [o.shape() for o in scenario.modelled_obstacles]
+        inner = shapely.LineString(path.waypoints[1:-1]) if len(path.waypoints) > 3 else None
+        assert path.length >= math.dist(scenario.start[:2], scenario.goals[0]) - 1e-9
+        if inner is not None:  # the ends may be joined to the free space
+            gap = min(inner.distance(shape) for shape in modelled)
+            assert gap >= robot.radius + used - 1e-3, (name, gap)
+        assert line.length == pytest.approx(path.length)
 
 
 def test_on_hardware_the_terminal_zone_is_sized_to_the_real_sensor():
@@ -349,29 +381,10 @@ def test_a_latched_obstacle_is_released_beside_a_goal_nearer_than_the_cruise_cle
     the way can never keep more than the goal's clearance, so the cube is released
     and p_v goes straight to the goal instead of being held off it by the radial
     term."""
-    field, obstacles = _follower([CUBE])
+    field, obstacles = _follower([BUCKET_CUBE])
     goal = (-2.0, 0.45 + RADIUS + 0.3)
     p_v = (-1.99, goal[1] - 0.005)
     (fx, fy), latches = field.evaluate(p_v, goal, obstacles, {0: 1}, heading=math.pi)
     assert latches == {}
     a = np.subtract(goal, p_v)
     assert (fx, fy) == pytest.approx(a / np.linalg.norm(a))
-
-
-def test_the_side_round_an_obstacle_is_not_a_squeeze_when_the_other_is_free():
-    """A bucket in the way, a column north of it leaving a gap the field can pass but
-    narrower than the cruise clearance (0.35 m of clearance in all), the south free;
-    the goal leans north, so north is the shorter way: the field still goes south (in
-    the squeeze its direction swings at every step and q_v stalls)."""
-    bucket = Obstacle(cylinder=Cylinder([0.0, 0.0], 0.4))
-    column = Obstacle(cylinder=Cylinder([0.0, 0.4 + 0.3 + 2 * RADIUS + 0.35], 0.3))
-    goal, p_v = (4.0, 0.4), (-1.6, 0.2)
-    field, obstacles = _follower([bucket, column])
-    gap = 2 * RADIUS + 0.35  # > 2 (r + δ_m): the field could go through it
-    assert 2 * (RADIUS + PARAMS.cancellation) < gap
-    _, latches = field.evaluate(p_v, goal, obstacles, {}, heading=0.0)
-    assert latches.get(0) == 1  # counter-clockwise from the west: south
-    # Without the column, north (clockwise) is the shorter way it takes.
-    alone, bucket_only = _follower([bucket])
-    _, latches = alone.evaluate(p_v, goal, bucket_only, {}, heading=0.0)
-    assert latches.get(0) == -1

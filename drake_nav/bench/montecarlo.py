@@ -4,7 +4,9 @@ Each run is a :func:`~drake_nav.sitegen.random_construction_site` (seeded by the
 index and ``--seed``): walls, containers, pallets and columns, a start and a goal with a
 path, and one unmodelled bucket on that path; half the 60 Hz pose measurements are lost
 (2 cm, 0.02 rad of noise), and the robot is the realistic plant (velocity lag and
-acceleration limits). Counts successes, collisions, violated constraints and timeouts.
+acceleration limits). Counts successes, collisions, violated constraints and timeouts,
+and each run's ``outcome`` among the sites with a route in the true map
+(``route_exists``: ``reached`` is right there) and among the others (``blocked``).
 
 ``--sweep FILE.yaml`` (:mod:`drake_nav.bench.sweep`) crosses parameter values (sensor,
 plant, robot model, ...) with the ``--runs`` seeds; the runs go to a Dask cluster and
@@ -53,17 +55,39 @@ def run(args) -> dict:
               for key in ("success", "collision", "violation", "timeout", "stuck")}
     return {"method": args.method, "runs": len(rows), **counts,
             "success_rate": counts["success"] / len(rows),
+            **outcome_counts(done),
             "constraint_violations": int(sum(row["constraint_violations"] for row in done)),
             "min_clearance_m": float(np.min([row["min_clearance_m"] for row in done]))
             if done else None,
             "errors": len(rows) - len(done), "sweep": values, "sites": rows}
 
 
+OUTCOMES = ("reached", "blocked", "stuck", "timeout", "collision")
+
+
+def outcome_counts(rows) -> dict:
+    """``outcomes``: how many runs ended in each outcome (SPEC §12); ``with_route``
+    and ``without_route``: the same among the runs whose site has a route in the true
+    map (:func:`~drake_nav.sitegen.route_exists`: there the right outcome is
+    ``reached``) and among the others (``blocked``); ``reached_rate_with_route`` and
+    ``blocked_rate_without_route`` (None without such runs)."""
+    def count(selected):
+        return {o: int(sum(row.get("outcome") == o for row in selected)) for o in OUTCOMES}
+    with_route = [row for row in rows if row.get("route_exists")]
+    without = [row for row in rows if not row.get("route_exists")]
+    return {"outcomes": count(rows), "with_route": count(with_route),
+            "without_route": count(without),
+            "reached_rate_with_route": (count(with_route)["reached"] / len(with_route)
+                                        if with_route else None),
+            "blocked_rate_without_route": (count(without)["blocked"] / len(without)
+                                           if without else None)}
+
+
 def run_site(seed: int, method: str, time_limit=None, **params) -> dict:
     """One random site, with a sweep's ``params`` applied: a row of the JSON (every
     field of the run's summary, and the campaign's own)."""
     from drake_nav.simulation import simulate
-    from drake_nav.sitegen import random_construction_site
+    from drake_nav.sitegen import random_construction_site, route_exists
 
     site, sensor, keywords = sweep.split(params)
     scenario = random_construction_site(seed, **site)
@@ -77,6 +101,10 @@ def run_site(seed: int, method: str, time_limit=None, **params) -> dict:
     return {
         **summary,
         "seed": seed,
+        "outcome": summary["outcome"],
+        # Whether the true map has a route (the right outcome is then ``reached``,
+        # else ``blocked``).
+        "route_exists": bool(route_exists(scenario)),
         "success": success,
         "collision": summary["collision"],
         "violation": violation,

@@ -2,117 +2,100 @@
 
 The field gives the direction in which the applied reference's position p_v may
 move towards the local goal r; the dynamic safety margin Δ_T gives the speed
-(``drake_nav.governor.reference_governor``). It is computed from the exact
-obstacles (closest point and outward normal n of each cylinder or polygon, from
-:class:`~drake_nav.geometry.ObstacleSet`) and the workspace walls (the position bounds,
-tightened as in the safety margin). Distances are clearances d: the signed
-distance from the robot's disk at p_v to the obstacle, less ``std_factor`` standard
-deviations of the estimate; for a wall, the distance to the tightened bound.
+(``drake_nav.governor.reference_governor``), and every step is *checked* by the
+prediction there, so no rule below is needed for safety: each one is there for
+liveness, and each is justified by an equation of the paper or a defect of SPEC §4.
+Distances are clearances d: the signed distance from the robot's disk at p_v to the
+exact obstacle (cylinder or polygon, from :class:`~drake_nav.geometry.ObstacleSet`),
+less ``std_factor`` standard deviations of the estimate; for a wall, the distance to
+the position bound tightened as in the safety margin.
 
-    F = a + Σ_i b_i n_i + Σ_obstacles w_i (s_i ‖a‖ − a·t_i) t_i,   ρ_NF = F / max(1, ‖F‖)
+    F = a + Σ_i b_i n_i + Σ_i w_i (s_i ‖a‖ − a·t_i) t_i,   ρ_NF = F / max(1, ‖F‖)
 
-* attraction (17): a = (r − p_v) / max(‖r − p_v‖, η);
-* radial repulsion (19–20): b_i = clip((ε − d_i) / (ε − δ_m,i), 0, 1), from 0 at the
-  influence clearance ε to 1 at the cancellation clearance δ_m,i;
-* rotational field (21–22): t_i = n_i turned by +90° (counter-clockwise round the
-  obstacle), s_i = ±1 the latched direction; inside the vortex clearance ε* it
-  replaces the attraction's tangential part a·t_i by ‖a‖ along s_i t_i, with the
-  weight w_i = min(1, b_i / (−a·n_i)) — as far as the radial part holds p_v off —
-  faded in as the attraction turns into the obstacle (a·n_i from +0.2 to −0.2; no
-  fade-in over distance, which could cancel the tangential part), and faded out when
-  the goal is nearer to p_v than the obstacle (‖r − p_v‖ < d_i + 0.3: then it
-  cannot be in the way). So where the obstacle blocks the way to the goal, p_v
-  follows its boundary in the chosen direction even against the attraction's
-  tangential part (as round a blocked pair, below), and it leaves the boundary as soon
-  as the goal lies away from it. Walls repel but have no vortex (a straight wall
-  cannot be gone round).
+The paper's field (``erg``):
 
-The radial magnitude is the profile 1 − s², s = (d − δ_m,i)/(ε − δ_m,i): felt
-early, flat at δ_m,i, so p_v keeps its distance where there is room.
+* attraction (17): a = (r − p_v) / max(‖r − p_v‖, η).
+* radial repulsion (19–20) of every obstacle and wall within the influence clearance
+  ε, along its outward normal n_i: b_i = 1 − s², s = (d_i − δ_m,i)/(ε − δ_m,i), from 0
+  at ε to 1 at the cancellation clearance δ_m,i (the paper's linear b reaches 1 at δ;
+  see defects 2 and 4 for the shape and the end point).
+* rotational field (21–23) of every obstacle within the vortex clearance ε*: t_i = n_i
+  turned by +90°, s_i = ±1 the direction (defect 3). It replaces the attraction's
+  tangential part a·t_i by ‖a‖ along s_i t_i — the paper's field "perpendicular to the
+  line connecting the robot and the obstacle" — with the weight w_i = min(1, b_i /
+  (−a·n_i)), as far as the radial part cancels the attraction (22: it acts "where
+  radial-attractive cancellation occurs"), faded in as the attraction turns into the
+  obstacle (the paper's α: a·n_i from +0.2 to −0.2, so an obstacle the attraction
+  leads away from has no vortex), and faded out as the goal, if the robot can stop
+  there, comes nearer to p_v than the obstacle (‖r − p_v‖ − d_i from 0.3 m to 0:
+  then the obstacle is not between them and there is nothing to cancel).
+  Walls repel but have no vortex (the paper's δ_wall: a straight wall cannot be
+  gone round).
 
-How the five defects of the printed field (SPEC §4) are avoided:
+The fixes of SPEC §4, and nothing else:
 
 1. ε = 0.9 m (influence) and ε* = 0.7 m (vortex zone), the paper's numbers with the
    names swapped so that ε* ∈ (0, ε); δ_m = 0.15 m, δ (``obstacle_margin``, the
    safety margin of the prediction, the paper's δ_wall) = 0.05 m, and the robot's
    radius is its circumscribed radius (0.6 m for the Husky), all in
    :class:`~drake_nav.governor.parameters.GovernorParameters`, which rejects any
-   order other than δ < δ_m < ε* < ε. δ_m is small enough for the reference to pass a
-   gap of 2(r + δ_m) = 1.5 m.
+   order other than δ < δ_m < ε* < ε.
 2. No cancellation at the vortex boundary: b(ε*) = 1 − ((ε* − δ_m)/(ε − δ_m))² = 0.46
    < 1, so attraction and repulsion cannot cancel outside δ_m, and inside ε* the
    rotational part is at least b: with the goal straight behind an obstacle,
-   F = (b − 1) n + s b t, never zero (‖F‖ ≥ 1/√2); at δ_m, F = (a·n + 1) n + s ‖a‖ t.
+   F = (b − 1) n + s b t, never zero.
 3. No chattering: the direction s_i is chosen once, when p_v enters the vortex zone
-   with the attraction pointing into the obstacle, and kept (latched) until p_v
-   leaves the influence zone or the goal changes. Two obstacles closer together
-   than the field lets p_v pass — 2 (r + extra) + δ_m,i + δ_m,j, the field keeping
-   p_v δ_m,i from each (:meth:`NavigationField.blocked`) — are *blocked*
-   neighbours: an obstacle entering the vortex zone next to a latched blocked
-   neighbour takes its direction, so p_v follows a chain of them keeping it on the
-   same hand (as a bug algorithm follows one boundary) instead of turning back into
-   the pocket between two of them. The relation is direct, not transitive: two
-   partitions of a doorway, joined only through the walls, are not neighbours, and
-   p_v goes through the doorway (clockwise round one, counter-clockwise round the
-   other), which one shared direction would forbid. It is chosen *globally*: the
-   field itself is rolled out from p_v for both directions (``lookahead_length``
-   metres, plain scalar steps, other obstacles choosing by the local rule below) and
-   the direction whose roll-out reaches the goal, or ends nearer to it, wins; a roll-
-   out that stalls (the field vanishes or p_v circles) loses. Two roll-outs within
-   ``tie_tolerance`` of each other (a symmetric scene) are a tie, broken by the local
-   rule: the side the attraction leans to, then the side θ_v faces, then
-   counter-clockwise — deterministic even at exact symmetry (goal straight behind
-   the cube).
-4. No deadlock: the radial magnitude reaches 1 at δ_m,i, so at that clearance
-   F·n_i = a·n_i + 1 ≥ 0 (plus the other terms): the field has no inward component
-   there and p_v never goes closer than δ_m,i > δ. A reference at rest therefore
-   always has a positive obstacle margin (at least δ_m − δ minus the terminal
-   radius), so whenever Δ_T falls to 0 during a transient, the robot settles
-   towards the held reference, the prediction becomes its rest and Δ_T becomes
-   positive again. A goal whose own clearance is below δ_m would be unreachable
-   with this rule, so for each obstacle δ_m,i = min(δ_m, (d_i(r) + δ)/2): halfway
-   between the goal's clearance and the safety margin.
+   with the attraction pointing into the obstacle, and latched until p_v leaves the
+   influence zone or the goal changes (hysteresis). For ``erg`` alone (no planner)
+   it is chosen *globally*, as SPEC §4 allows: the field itself is rolled out from
+   p_v for both directions (``lookahead_length`` metres) and the direction whose
+   roll-out reaches the goal, or ends nearer to it, wins (a roll-out that stalls
+   loses); roll-outs within ``TIE_TOLERANCE`` are a tie, broken by the local rule —
+   the side the attraction leans to, then the side θ_v faces, then counter-clockwise
+   (deterministic even at exact symmetry). Two obstacles closer together than the
+   field lets p_v pass — 2 (r + extra) + δ_m,i + δ_m,j (:meth:`NavigationField.blocked`)
+   — are one obstacle for this choice: one entering the vortex zone next to a latched
+   blocked neighbour takes its direction (a chattering between two vortices that
+   drive p_v into each other's pocket is the same defect). The relation is direct,
+   not transitive, so a doorway between two partitions joined through the walls is
+   gone through. Behind a planner the path has chosen the side already, and the
+   local rule alone is used (no roll-outs, no chaining).
+4. No deadlock: the radial magnitude reaches 1 at δ_m,i and grows by ``STIFFNESS``
+   per δ_m − δ below it, so at δ_m,i F·n_i = a·n_i + 1 ≥ 0 and p_v stops short of δ:
+   a reference at rest always has a positive obstacle margin, and whenever Δ_T falls
+   to 0 in a transient the robot settles and Δ_T becomes positive again. A goal
+   whose own clearance is below δ_m would be unreachable with this rule, so
+   δ_m,i = min(δ_m, (d_i(r) + δ)/2), halfway between the goal's clearance and δ —
+   unless the robot cannot stop at r at all (d_i(r) ≤ δ: a waypoint an unmodelled
+   obstacle covers), where p_v is kept δ_m off as from any other obstacle.
 5. θ_v is designed in ``reference_governor`` (it turns continuously towards the
    direction of this field, at a rate governed by Δ_T, and settles at the goal).
 
-The field is a function of p_v and of the latched directions only, so a roll-out of
-it is exactly the path the governor's p_v follows (at a speed that Δ_T sets).
+Following a planned path (``follow_path``, ``veshp+erg``). The local goal r is the
+next waypoint of the current shortest path, which the planner keeps (with every
+obstacle the stack knows modelled or detected) at least δ_m + 5 mm from every
+obstacle, swept by the robot's disk; the planner replans from q_v when a detection
+blocks it. The repulsion's purpose in (19–23) — to keep p_v off obstacles the
+attraction drives it into — is then served by the path itself, and the full field
+would only bend p_v off the path (every obstacle within ε repels) and hold it off
+waypoints on inflated corners. So behind a planner:
 
-Following a planned path (``follow_path``, veshp+erg). Behind the VESHP planner the
-local goal r is the next waypoint, and the planner guarantees that the segment to it,
-swept by the robot's disk, keeps its clearance (the governor's cruise clearance where
-it can, at least δ_m + 1 cm) from every modelled obstacle. The field above would still
-push p_v off that segment (every obstacle within ε repels, the vortex turns p_v round
-obstacles that are not in the way) and hold it off waypoints placed on inflated
-corners. So here an obstacle acts only when it is *in the way*:
-
-* engaged: the straight way from p_v to r, swept by the disk, comes closer to it than
-  δ_m,i (:meth:`NavigationField.clear_way`, with
-  :meth:`~drake_nav.geometry.ObstacleSet.segment_distance`). If nothing is engaged,
-  F = a: p_v goes straight along the planned segment, whatever lies beside it. A
-  planned segment never engages a modelled obstacle, so only an unmodelled obstacle
-  (or a deviation from the path) makes p_v leave the path;
-* released: once the field goes round an obstacle (its direction latched), it stays
-  engaged until the way past it keeps ``release_clearance`` (the cruise clearance:
-  0.53 m for the Husky), capped at r's own clearance from it. This hysteresis makes
-  p_v rejoin the path on a way the obstacle margin does not slow (released at δ_m,
-  p_v would graze the obstacle along its tangent at a crawl);
-* neighbours: while something is engaged, the other obstacles whose clearance is
-  within ε act too when the way along p_v's current direction (the field of the
-  engaged ones, over ε) comes within δ_m,j of them, so a detour never pushes p_v into
-  an obstacle beside it (two_rooms: round the drum, into the doorway's partition).
-
-The vortex side is chosen as above (roll-outs of this same field), except that a side
-whose roll-out squeezes through a gap narrower than ``release_clearance`` (the least sum
-of p_v's clearances from two things facing each other, :func:`_passage`) loses to one
-that does not, if that one gets on: in such a squeeze the field swings at every step
-and q_v stalls, though the way is the shorter. The wrong-side
-vortices of the full field near the path's own obstacles cannot occur: they are not
-engaged. The workspace walls act only near their δ_m: the radial term grows from 0 at
-(1 + ``WALL_BAND``) δ_m (capped at r's own clearance) to 1 at δ_m, continuously, so a
-path along the bounds is not pushed off and p_v squeezed between a vortex and a bound
-slides along it instead of chattering. Every step is still checked by the prediction (``reference_governor``),
-so ignoring an obstacle here never makes the motion unsafe, only straighter.
+* an obstacle is *engaged* — acts with its full radial and rotational terms, as
+  above — only when it is in the way: the straight way from p_v to r, swept by the
+  disk, comes closer to it than δ_m,i (:meth:`NavigationField.clear_way`). Only an
+  obstacle the planner did not know when it planned (with ``--perception oracle``,
+  an unmodelled one), or a deviation from the path, engages one. Once engaged (its
+  direction latched) it is released when the way keeps ``release_clearance`` (the
+  cruise clearance, capped at r's own clearance): the hysteresis of defect 3, which
+  also lets p_v rejoin the path on a way the obstacle margin does not slow;
+* every other obstacle acts only below its δ_m,i, with the stiff part of the radial
+  term alone (0 at δ_m,i, continuous): defect 4's rule that p_v never goes much
+  closer than δ_m, so a detour round an engaged obstacle cannot drive p_v into its
+  neighbour (a path never comes that close to a known obstacle, so it is not felt
+  along one);
+* the walls (the tightened bounds) likewise act only near their δ_m: from 0 at
+  (1 + ``WALL_BAND``) δ_m (capped at r's own clearance) to 1 at δ_m, continuously,
+  so a path along the bounds is not pushed off.
 """
 
 from __future__ import annotations
@@ -168,6 +151,7 @@ class NavigationField:
         self._goal_key = None
         self._goal_clearance = None  # per obstacle: signed distance − radius at r
         self._goal_walls = None
+        self._planned_key, self._planned_flags = None, None
         self._pairs_key = None
         self._close = None  # per obstacle: {neighbour: gap (m)} of the close pairs
 
@@ -199,8 +183,21 @@ class NavigationField:
         need = 2.0 * (self.radius + extra) + self._dm(i, extra) + self._dm(j, extra)
         return gap < need
 
+    def _planned(self, obstacles: ObstacleSet):
+        """Per obstacle, whether the planner planned round it (``modelled``): behind
+        a planner such an obstacle is never engaged."""
+        if self._planned_key != obstacles.fingerprint:
+            self._planned_key = obstacles.fingerprint
+            self._planned_flags = [bool(getattr(o, "modelled", True))
+                                   for o in obstacles.obstacles]
+        return self._planned_flags
+
     def _dm(self, i: int, extra: float) -> float:
         return self.cancellation(self._goal_clearance[i] - extra, self.params.obstacle_margin)
+
+    def _reachable(self, i: int, extra: float) -> bool:
+        """Whether the robot can stop at r as far as obstacle ``i`` goes (d(r) > δ)."""
+        return self._goal_clearance[i] - extra > self.params.obstacle_margin
 
     def _prepare_goal(self, goal, obstacles: ObstacleSet) -> None:
         key = (float(goal[0]), float(goal[1]), obstacles.fingerprint)
@@ -220,7 +217,11 @@ class NavigationField:
         return ((x - lx, 1.0, 0.0), (ux - x, -1.0, 0.0), (y - ly, 0.0, 1.0), (uy - y, 0.0, -1.0))
 
     def cancellation(self, goal_clearance: float, margin: float) -> float:
-        """δ_m,i for an obstacle (or wall, ``margin`` 0) at ``goal_clearance`` from r."""
+        """δ_m,i for an obstacle (``margin`` δ) or a wall (``margin`` 0) at
+        ``goal_clearance`` from r (defect 4): min(δ_m, (d(r) + margin)/2), or δ_m
+        where the robot cannot stop at r at all (an obstacle with d(r) ≤ δ)."""
+        if margin > 0.0 and goal_clearance <= margin:
+            return self.params.cancellation
         return max(0.0, min(self.params.cancellation, 0.5 * (goal_clearance + margin)))
 
     # -- the field ----------------------------------------------------------------
@@ -236,18 +237,16 @@ class NavigationField:
         reach = self.radius + extra + self.params.influence
         candidates = obstacles.near((x, y), (x, y), reach) if len(obstacles) else ()
         latches = dict(latches)
-        decide = self._decide_by_lookahead if lookahead else None
+        decide = (self._decide_by_lookahead if lookahead and not self.follow_path
+                  else None)
         context = (float(goal[0]), float(goal[1]), obstacles, extra, candidates)
-        fx, fy, _, _ = self._field(x, y, context, latches, math.cos(heading),
+        fx, fy, _ = self._field(x, y, context, latches, math.cos(heading),
                                    math.sin(heading), decide)
         return (fx, fy), latches
 
     def _field(self, x, y, context, latches, hx, hy, decide):
-        """(F_x, F_y, the smallest clearance less its safety margin, the narrowest
-        passage) at (x, y); updates ``latches`` in place. The passage is the least sum
-        of the clearances of two things within ε (obstacles, walls) facing each other
-        (outward normals more than 120° apart): how wide a gap p_v is in, less the
-        robot's diameter (inf in the open). ``decide(i, x, y, latches, hx, hy, context,
+        """(F_x, F_y, the smallest clearance less its safety margin) at (x, y);
+        updates ``latches`` in place. ``decide(i, x, y, latches, hx, hy, context,
         sides)`` chooses a new direction (None: the local rule)."""
         gx, gy, obstacles, extra, candidates = context
         p = self.params
@@ -260,7 +259,7 @@ class NavigationField:
         attraction = math.hypot(ax, ay)
         fx, fy = ax, ay
         lowest = math.inf
-        walls, sides = [], []
+        walls = []
         for (d, nx, ny), (d_goal, _, _) in zip(self._walls(x, y), self._goal_walls):
             d -= extra
             lowest = min(lowest, d)
@@ -271,8 +270,6 @@ class NavigationField:
                      if self.follow_path else eps)
             if d < outer:
                 walls.append((d, nx, ny, inner, outer))
-            if d < eps:
-                sides.append((d, nx, ny))
         near = []
         boxes = obstacles.boxes if len(obstacles) else None
         reach = self.radius + extra + eps
@@ -284,13 +281,15 @@ class NavigationField:
             d = sd - self.radius - extra
             if d < eps:
                 near.append((i, d, nx, ny))
-                sides.append((d, nx, ny))
                 lowest = min(lowest, d - p.obstacle_margin)
-        passage = _passage(sides)
-        engaged = near
+        engaged, aside = near, []
         if self.follow_path:
-            engaged = [o for o in near
-                       if not self.clear_way(obstacles, x, y, gx, gy, o[0], extra, o[0] in latches)]
+            engaged = []
+            planned = self._planned(obstacles)
+            for o in near:
+                clear = planned[o[0]] or self.clear_way(obstacles, x, y, gx, gy, o[0],
+                                                         extra, o[0] in latches)
+                (aside if clear else engaged).append(o)
         for d, nx, ny, inner, outer in walls:
             b = _profile(d, outer, inner, steep)
             fx, fy = fx + b * nx, fy + b * ny
@@ -299,22 +298,19 @@ class NavigationField:
         for i, d, nx, ny in engaged:
             dfx, dfy = self._obstacle_term(i, d, nx, ny, *terms)
             fx, fy = fx + dfx, fy + dfy
-        if self.follow_path and (engaged or walls):
-            # Going round: the obstacles in the way of where p_v now goes (its
-            # direction, over ε) act too, so that it is not pushed into one of them.
-            norm = math.hypot(fx, fy)
-            if norm > 1e-9:
-                ux, uy = x + eps * fx / norm, y + eps * fy / norm
-                for i, d, nx, ny in near:
-                    if i not in seen and not self.clear_way(obstacles, x, y, ux, uy, i, extra):
-                        dfx, dfy = self._obstacle_term(i, d, nx, ny, *terms)
-                        fx, fy = fx + dfx, fy + dfy
+        for i, d, nx, ny in aside:
+            # Not in the way (behind a planner): only defect 4's stiff part below
+            # δ_m,i, so a detour cannot drive p_v into an obstacle beside it.
+            dm = self._dm(i, extra)
+            if d < dm:
+                b = STIFFNESS * (dm - d) / steep
+                fx, fy = fx + b * nx, fy + b * ny
         for i in [i for i in latches if i not in seen]:
             del latches[i]  # left the influence zone: released
         norm = math.hypot(fx, fy)
         if norm > 1.0:
             fx, fy = fx / norm, fy / norm
-        return fx, fy, lowest, passage
+        return fx, fy, lowest
 
     def _obstacle_term(self, i, d, nx, ny, ax, ay, attraction, to_goal, x, y, hx, hy,
                        context, latches, decide, seen):
@@ -329,7 +325,7 @@ class NavigationField:
         inward = -(ax * nx + ay * ny)
         # A blocked neighbour of a latched obstacle is followed in its direction
         # whatever the attraction: the neighbour's vortex drives p_v into it.
-        chained = ((d < eps_v or i in latches) and
+        chained = (not self.follow_path and (d < eps_v or i in latches) and
                    next((s for j, s in latches.items() if j != i
                          and self.blocked(i, j, extra)), None))
         if chained or ((d < eps_v or i in latches) and inward > -INWARD_BAND):
@@ -346,7 +342,8 @@ class NavigationField:
             weight = ((1.0 if chained else
                        min(1.0, (inward + INWARD_BAND) / (2 * INWARD_BAND)))
                       * min(1.0, b / max(inward, INWARD_BAND))
-                      * max(0.0, min(1.0, (to_goal - d) / GOAL_RAMP)))
+                      * (max(0.0, min(1.0, (to_goal - d) / GOAL_RAMP))
+                         if self._reachable(i, extra) else 1.0))
             along = weight * (side * attraction - (ax * tx + ay * ty))
             fx, fy = fx + along * tx, fy + along * ty
         return fx, fy
@@ -380,35 +377,23 @@ class NavigationField:
     # -- choosing a direction by roll-outs (defect 3) ------------------------------
 
     def _decide_by_lookahead(self, index, x, y, latches, hx, hy, context, sides) -> int:
-        outcomes = {side: self.rollout(context, x, y, {**latches, index: side}, hx, hy)
-                    for side in (1, -1)}
-        (cost_ccw, narrow_ccw), (cost_cw, narrow_cw) = outcomes[1], outcomes[-1]
-        # Following a path, a side that squeezes through a gap narrower than the
-        # release clearance (between the obstacle and a wall, the bounds or another
-        # obstacle) loses to a side that does not, if that one gets on: in the
-        # squeeze the field swings round at every step and the reference stalls.
-        squeeze = self.release_clearance
-        free_ccw, free_cw = narrow_ccw >= squeeze, narrow_cw >= squeeze
-        if free_ccw != free_cw:
-            free, cost = (1, cost_ccw) if free_ccw else (-1, cost_cw)
-            if cost < 2.0 * self.params.lookahead_length:
-                return free
-        if abs(cost_ccw - cost_cw) > TIE_TOLERANCE:
-            return 1 if cost_ccw < cost_cw else -1
+        costs = {side: self.rollout(context, x, y, {**latches, index: side}, hx, hy)
+                 for side in (1, -1)}
+        if abs(costs[1] - costs[-1]) > TIE_TOLERANCE:
+            return 1 if costs[1] < costs[-1] else -1
         return self._local_rule(*sides)
 
     def rollout_cost(self, context, x, y, latches, hx, hy) -> float:
         """The cost of :meth:`rollout`."""
-        return self.rollout(context, x, y, latches, hx, hy)[0]
+        return self.rollout(context, x, y, latches, hx, hy)
 
     def rollout(self, context, x, y, latches, hx, hy):
-        """(cost, narrowest passage) of following the field from (x, y) with
+        """The cost of following the field from (x, y) with
         ``latches``. The cost is the length travelled if it reaches the goal within
         ``lookahead_length``; else that length plus the remaining distance to the
         goal, plus the length again if it stalls: the field vanishes, p_v circles, or
         p_v is pulled where the robot does not fit (a clearance below the safety
-        margin: the governor would stop there). The narrowest passage (m, see
-        :meth:`_field`) is the least along the way."""
+        margin: the governor would stop there)."""
         gx, gy, obstacles, extra, _ = context
         p = self.params
         h, steps = p.lookahead_step, max(1, round(p.lookahead_length / p.lookahead_step))
@@ -416,39 +401,24 @@ class NavigationField:
         window = max(2, round(1.0 / h))  # stall test over the last metre
         reach = window * h + self.radius + extra + p.influence
         trail = [(x, y)]
-        narrowest = math.inf
         for k in range(steps):
             if k % window == 0:  # the obstacles the next metre can meet
                 candidates = obstacles.near((x, y), (x, y), reach) if len(obstacles) else ()
                 context = (gx, gy, obstacles, extra, candidates)
             remaining = math.hypot(gx - x, gy - y)
             if remaining <= h:
-                return k * h + remaining, narrowest
-            fx, fy, lowest, passage = self._field(x, y, context, latches, hx, hy, None)
-            narrowest = min(narrowest, passage)
+                return k * h + remaining
+            fx, fy, lowest = self._field(x, y, context, latches, hx, hy, None)
             norm = math.hypot(fx, fy)
             if norm < 1e-3 or lowest < 0.0:
-                return 2 * p.lookahead_length + remaining, narrowest  # stalled or blocked
+                return 2 * p.lookahead_length + remaining  # stalled or blocked
             hx, hy = fx / norm, fy / norm
             x, y = x + h * hx, y + h * hy
             trail.append((x, y))
             if k >= window and math.dist(trail[-1], trail[-1 - window]) < 0.3 * window * h:
                 # circling
-                return 2 * p.lookahead_length + math.hypot(gx - x, gy - y), narrowest
-        return p.lookahead_length + math.hypot(gx - x, gy - y), narrowest
-
-
-def _passage(sides) -> float:
-    """The least d_i + d_j over pairs of (clearance d, outward normal n) with
-    n_i·n_j < −1/2: the width of the gap between two things facing each other, less
-    the robot's diameter. Touching pieces of one wall (parallel normals) and a corner
-    (perpendicular ones) are not a gap."""
-    narrowest = math.inf
-    for k, (d, nx, ny) in enumerate(sides):
-        for e, mx, my in sides[k + 1:]:
-            if nx * mx + ny * my < -0.5:
-                narrowest = min(narrowest, d + e)
-    return narrowest
+                return 2 * p.lookahead_length + math.hypot(gx - x, gy - y)
+        return p.lookahead_length + math.hypot(gx - x, gy - y)
 
 
 def _profile(d: float, outer: float, inner: float, steep: float) -> float:

@@ -50,8 +50,9 @@ but the robot then leaves along its heading instead of from a point up to ρ_sto
 beside it, which the polar law could only reach with a sharp turn.
 
 Stuck (a goal unreachable without a planner). If p_v has stayed within
-``stuck_distance`` of one point for ``stuck_time`` (turning θ_v on the spot, or
-jittering with the estimate, does not count as moving), or within ``loop_radius``
+``stuck_distance`` of one point for ``stuck_time`` (jittering with the estimate
+does not count as moving; turning θ_v by more than ``STUCK_TURN`` on the spot
+does, since θ_v only turns towards the field's direction), or within ``loop_radius``
 of one point for ``loop_time`` (circling in a trap), while
 away from the goal and without coming ``stuck_distance`` closer to it than ever
 before (a crawl through a narrow passage is progress), the governor reports ``stuck``: a local minimum of the field
@@ -71,6 +72,9 @@ from drake_nav.governor.parameters import GovernorParameters
 from drake_nav.governor.safety_margin import Margins, SafetyMargin
 from drake_nav.systems.polar_stabilizer import StabilizerGains, wrap_angle
 
+#: θ_v turned by more than this (rad) since the stuck test's anchor is progress:
+#: θ_v only turns towards the field's direction, so the turn is bounded (≤ π).
+STUCK_TURN = 0.5
 #: The smallest fraction of a step tried after refusals.
 MIN_STEP_SCALE = 1.0 / 16.0
 
@@ -226,7 +230,7 @@ class ReferenceGovernor:
     def _stuck_test(self, state, q_v, goal, time):
         """(anchor, loop anchor, stuck, closest): stuck when, away from the goal, p_v
         has stayed within ``stuck_distance`` of a point for ``stuck_time`` (held,
-        jittering with the estimate or turning on the spot), or within
+        jittering with the estimate), or within
         ``loop_radius`` of a point for ``loop_time`` (circling in a trap). Coming
         ``stuck_distance`` closer to the goal than ever before (for this goal) is
         progress and restarts both clocks: a reference crawling through a narrow
@@ -239,7 +243,10 @@ class ReferenceGovernor:
         if distance < closest - p.stuck_distance or closest == math.inf:
             closest = distance
             anchor, loop = (*q_v, float(time)), (*q_v[:2], float(time))
-        if math.hypot(q_v[0] - anchor[0], q_v[1] - anchor[1]) > p.stuck_distance:
+        if (math.hypot(q_v[0] - anchor[0], q_v[1] - anchor[1]) > p.stuck_distance
+                or abs(wrap_angle(q_v[2] - anchor[2])) > STUCK_TURN):
+            # Moved, or turned θ_v on the spot to leave (defect 4: a robot started
+            # inside δ_m turns round at the input margin's rate, slower than 10 s).
             anchor = (*q_v, float(time))
         if math.hypot(q_v[0] - loop[0], q_v[1] - loop[1]) > p.loop_radius:
             loop = (*q_v[:2], float(time))
