@@ -208,14 +208,14 @@ class ReferenceGovernor:
     def _turn_scale(self, state, pose) -> float:
         """The step (s·m) that scales θ_v's turn: that of p_v, except where the robot
         turns in place (within ρ_stop of p_v): there turning θ_v moves the robot's
-        disk nowhere, so the obstacle margin does not limit it, only the position and
-        input margins do (a robot started a few centimetres off a wall would
-        otherwise turn round at Δ_o × 2 rad/s and the stuck test end the run). The
-        step is still checked by the prediction like any other."""
+        disk nowhere, so neither the obstacle margin nor the position margin limits
+        it, only the input margin does (a robot started a few centimetres off a wall
+        or a bound would otherwise turn round at Δ_o or κ_p Δp × 2 rad/s, for a
+        minute). The step is still checked by the prediction like any other."""
         dsm = state.dsm
         if math.hypot(pose[0] - state.q_v[0], pose[1] - state.q_v[1]) < self.gains.rho_stop:
             p, m = self.params, state.margins
-            dsm = max(dsm, min(p.kappa_p * m.position, p.kappa_u * m.input))
+            dsm = max(dsm, p.kappa_u * m.input)
         return self.period * dsm * state.step_scale
 
     def _alignment(self, error: float) -> float:

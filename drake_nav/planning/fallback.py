@@ -68,27 +68,45 @@ class FreeStartPlanner:
     ``strict`` planner's error (for :class:`FallbackPlanner` to try a narrower
     clearance). Joined to the nearest free point, a robot parked 0.25 m from a cube was
     sent 0.3 m backwards first, turned round on the spot and then went round the cube;
-    a goal inside the margin costs only a last short segment."""
+    a goal inside the margin costs only a last short segment.
 
-    def __init__(self, strict, snapped):
-        self.strict, self.snapped = strict, snapped
+    After :meth:`with_obstacles` (a replan round run-time detections), a start that
+    the map *without* the detections admits (``base``) is joined too: only a detection
+    that grew round it (the map only grows) put it inside the margin, and planning the
+    whole detour at the start's own narrower clearance made each replan, from a
+    reference a little closer to the growing detection, hug it more tightly, until
+    the path went round it at δ_m, at the pace of the obstacle margin."""
+
+    def __init__(self, strict, snapped, base=None):
+        self.strict, self.snapped, self.base = strict, snapped, base
 
     def with_obstacles(self, obstacles) -> "FreeStartPlanner":
         """Both planners on the map plus ``obstacles``; when ``snapped`` is ``strict``
         with a snap (one static part), the layer is built once and shared."""
         obstacles = list(obstacles)
         strict = self.strict.with_obstacles(obstacles)
+        base = self.base or self.strict
         if _one_map(self.strict, self.snapped):
-            return FreeStartPlanner(strict, strict.with_snap(self.snapped.snap))
-        return FreeStartPlanner(strict, self.snapped.with_obstacles(obstacles))
+            return FreeStartPlanner(strict, strict.with_snap(self.snapped.snap), base)
+        return FreeStartPlanner(strict, self.snapped.with_obstacles(obstacles), base)
 
     def plan(self, start_xy, goal_xy) -> Path:
         try:
             return self.strict.plan(start_xy, goal_xy)
         except (InsideObstacleError, OutsideWorkspaceError) as error:
-            if error.field == "start":
+            if error.field == "start" and not self._free_without_detections(start_xy):
                 raise
         return self.snapped.plan(start_xy, goal_xy)
+
+    def _free_without_detections(self, start_xy) -> bool:
+        """Whether the map without the run-time detections admits ``start_xy``."""
+        if self.base is None:
+            return False
+        try:
+            self.base.plan(start_xy, start_xy)
+        except PlanningError:
+            return False
+        return True
 
 
 def _one_map(a, b) -> bool:
