@@ -15,6 +15,7 @@ def test_one_site_is_run_on_the_realistic_plant_and_scored():
     assert not row["collision"] and not row["violation"] and row["constraint_violations"] == 0
     assert row["success"] == (not row["timeout"]) and row["success"], row
     assert not row["stuck"] and row["min_clearance_m"] > 0
+    assert row["outcome"] == "reached" and row["route_exists"] is True
     assert row["path_length_m"] >= row["planned_length_m"] * 0.9
 
 
@@ -28,3 +29,22 @@ def test_bad_options_are_typed_errors(change, field):
                         "resume": False, **change})
     with pytest.raises(InputError, match=field):
         run(args)
+
+
+def test_outcomes_are_counted_among_the_sites_with_and_without_a_route():
+    """``reached`` is right where the true map has a route, ``blocked`` where it has
+    none: each is counted among its own sites."""
+    from drake_nav.bench.montecarlo import outcome_counts
+
+    rows = [{"outcome": "reached", "route_exists": True},
+            {"outcome": "stuck", "route_exists": True},
+            {"outcome": "blocked", "route_exists": False},
+            {"outcome": "timeout", "route_exists": False}]
+    counts = outcome_counts(rows)
+    assert counts["outcomes"] == {"reached": 1, "blocked": 1, "stuck": 1, "timeout": 1,
+                                  "collision": 0}
+    assert counts["with_route"]["reached"] == 1 and counts["with_route"]["stuck"] == 1
+    assert counts["without_route"]["blocked"] == 1
+    assert counts["reached_rate_with_route"] == 0.5
+    assert counts["blocked_rate_without_route"] == 0.5
+    assert outcome_counts([])["reached_rate_with_route"] is None

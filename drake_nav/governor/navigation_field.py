@@ -81,13 +81,15 @@ would only bend p_v off the path (every obstacle within ε repels) and hold it o
 waypoints on inflated corners. So behind a planner:
 
 * an obstacle is *engaged* — acts with its full radial and rotational terms, as
-  above — only when it is in the way: the straight way from p_v to r, swept by the
-  disk, comes closer to it than δ_m,i (:meth:`NavigationField.clear_way`). Only an
-  obstacle the planner did not know when it planned (with ``--perception oracle``,
-  an unmodelled one), or a deviation from the path, engages one. Once engaged (its
-  direction latched) it is released when the way keeps ``release_clearance`` (the
-  cruise clearance, capped at r's own clearance): the hysteresis of defect 3, which
-  also lets p_v rejoin the path on a way the obstacle margin does not slow;
+  above — only when the planner did not plan round it (``modelled`` False: with
+  ``--perception oracle`` an unmodelled obstacle, with ``lidar`` a detection until
+  the replan) and it is in the way: the straight way from p_v to r, swept by the
+  disk, comes closer to it than δ_m,i (:meth:`NavigationField.clear_way`). A modelled
+  obstacle is never engaged: the path was planned round it. Once engaged (its
+  direction latched) an obstacle is released when the way keeps
+  ``release_clearance`` (the cruise clearance, capped at r's own clearance): the
+  hysteresis of defect 3, which also lets p_v rejoin the path on a way the obstacle
+  margin does not slow;
 * every other obstacle acts only below its δ_m,i, with the stiff part of the radial
   term alone (0 at δ_m,i, continuous): defect 4's rule that p_v never goes much
   closer than δ_m, so a detour round an engaged obstacle cannot drive p_v into its
