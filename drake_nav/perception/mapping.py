@@ -10,7 +10,8 @@ One update:
    estimate) closer than the robot's radius are ignored (the robot itself, or an
    obstacle already in contact: no detection may cover the robot's own disk), and so
    is every ``inf`` (no return), and so is a return whose uncertainty ``u`` (below)
-   exceeds ``max_uncertainty``: the estimate is too unsure of where it was taken
+   exceeds ``max_uncertainty`` plus 3 σ of the filter's resting position deviation
+   (``position_floor``: what a localised robot achieves): the estimate is too unsure of where it was taken
    (before the first pose measurements, or far away under a heading error). Mapping
    it would grow the detection by that much for good (detections only grow), and
    could close a passage the robot needs; it is mapped from a later scan, nearer or
@@ -70,7 +71,13 @@ class MapperSettings:
     ``link_factor``, ``link_floor`` (m) of the link distance; ``split_tolerance`` (m);
     ``voxel`` (m); ``quad_segs``: segments per quarter circle of the grown corners;
     ``max_depth`` of the recursive split; ``max_uncertainty`` (m): returns less sure
-    than this are not mapped (step 1).
+    than this beyond what a localised robot achieves are not mapped (step 1);
+    ``position_floor`` (m): that achievable part, the pose filter's resting position
+    standard deviation (0: a perfect sensor). The threshold is ``max_uncertainty +
+    3 position_floor``: with the Monte Carlo sites' camera (2 cm, half the frames
+    lost) the resting 3 σ alone is 4.6 cm, and 3 σ_range + 3 σ_position exceeded the
+    bare 8 cm at every range, so nothing was ever mapped and the robot drove into
+    the bucket.
     """
 
     robot_radius: float
@@ -85,19 +92,25 @@ class MapperSettings:
     quad_segs: int = 2
     max_depth: int = 10
     max_uncertainty: float = 0.08
+    position_floor: float = 0.0
+
+    @property
+    def uncertainty_limit(self) -> float:
+        """The largest uncertainty u (m) of a mapped return."""
+        return self.max_uncertainty + 3.0 * self.position_floor
 
     def margin_bound(self, range_m: float) -> float:
         """The most (m) a detection seen from ``range_m`` away grows beyond what it saw:
         the largest mapped uncertainty, half a beam's chord, the chord's range noise
         and a voxel diagonal (module docstring)."""
-        return (self.max_uncertainty + 0.5 * range_m * self.beam_spacing
+        return (self.uncertainty_limit + 0.5 * range_m * self.beam_spacing
                 + 3.0 * self.range_noise + self.voxel * math.sqrt(2))
 
     def growth_bound(self, range_m: float) -> float:
         """The farthest (m) a detection seen from ``range_m`` away reaches beyond the
         true surface: a mapped return's own error plus the grown margin, as the
         circumscribing buffer applies it."""
-        return self.max_uncertainty + self.margin_bound(range_m) / math.cos(
+        return self.uncertainty_limit + self.margin_bound(range_m) / math.cos(
             math.pi / (4 * self.quad_segs))
 
     @classmethod
@@ -197,7 +210,7 @@ class ObstacleMap:
             return self
         sp, sh = max(float(position_std), 0.0), max(float(heading_std), 0.0)
         u = 3.0 * (s.range_noise + sp + sh * r)
-        sure = u <= s.max_uncertainty
+        sure = u <= s.uncertainty_limit
         if not sure.all():
             points, beams, r, u = points[sure], beams[sure], r[sure], u[sure]
             if not len(points):
