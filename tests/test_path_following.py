@@ -388,3 +388,59 @@ def test_a_latched_obstacle_is_released_beside_a_goal_nearer_than_the_cruise_cle
     assert latches == {}
     a = np.subtract(goal, p_v)
     assert (fx, fy) == pytest.approx(a / np.linalg.norm(a))
+
+
+def test_a_replan_start_crowded_only_by_a_detection_keeps_the_wide_clearance():
+    """A replan from q_v 0.3 m from a detection (inside the 0.53 m cruise margin, but
+    free in the map without it): the path is joined to the cruise margin's free space
+    rather than planned at q_v's own narrower clearance (each replan from a q_v a
+    little closer to a growing detection would otherwise hug it down to δ_m). A start
+    that the map itself crowds still moves on to a narrower clearance."""
+    from diagrams.navigation import PLANNERS, waypoint_clearance
+    import dataclasses as dc
+
+    cube = Obstacle(polygon=[[-1.75, -0.45], [-0.85, -0.45], [-0.85, 0.45], [-1.75, 0.45]])
+    scenario = dc.replace(load_scenario("lab_single_cube"), obstacles=[])
+    planner = PLANNERS["veshp"](scenario, waypoint_clearance(scenario, "erg"))
+    detection = Obstacle(polygon=cube.polygon, modelled=False)
+    replanner = planner.with_obstacles([detection])
+    path = replanner.plan([0.0, 0.0], [-4.0, 0.0])
+    assert replanner.last_clearance == waypoint_clearance(scenario, "erg")[0]
+    shapes = ObstacleSet([detection])
+    inner = path.waypoints[1:-1]
+    assert shapes.clearance(inner, RADIUS).min() >= replanner.last_clearance - 1e-3
+    modelled = PLANNERS["veshp"](dc.replace(scenario, obstacles=[cube]),
+                                 waypoint_clearance(scenario, "erg"))
+    modelled.plan([0.0, 0.0], [-4.0, 0.0])
+    assert modelled.last_clearance == pytest.approx(0.16)
+
+
+@pytest.mark.parametrize("seed", range(12))
+def test_the_path_following_field_goes_round_any_drum_on_the_segment(seed):
+    """Property (seeded): an unmodelled drum (r 0.2–0.6 m) anywhere on or near a planned
+    segment, with a modelled wall beside the way at a passable distance or none: the
+    field takes p_v round the drum to the waypoint, never to a zero of the field, and
+    p_v keeps more than the prediction's margin δ from both."""
+    rng = np.random.default_rng(seed)
+    radius = rng.uniform(0.2, 0.6)
+    drum = Obstacle(cylinder=Cylinder([rng.uniform(-1.0, 1.0), rng.uniform(-0.3, 0.3)],
+                                      radius), modelled=False)
+    obstacles = [drum]
+    if seed % 2:  # a wall on one side, leaving 2 (r + δ_m) + 5 cm beside the drum
+        side = rng.choice([-1.0, 1.0])
+        edge = drum.cylinder.center[1] + side * (radius + 2 * (RADIUS + 0.15) + 0.05)
+        far = edge + side * 0.2
+        obstacles.append(Obstacle(polygon=[[-3.0, min(edge, far)], [3.0, min(edge, far)],
+                                           [3.0, max(edge, far)], [-3.0, max(edge, far)]]))
+    field, shapes = _follower(obstacles)
+    goal = np.array([4.0, 0.0])
+    p, latches, heading = np.array([-4.0, 0.0]), {}, 0.0
+    for _ in range(4000):
+        (fx, fy), latches = field.evaluate(p, goal, shapes, latches, heading=heading)
+        if np.linalg.norm(p - goal) < 0.03:
+            break
+        assert math.hypot(fx, fy) > 0.02, p
+        heading = math.atan2(fy, fx)
+        p = p + 0.01 * np.array([fx, fy])
+        assert shapes.clearance([p], RADIUS)[0] > PARAMS.obstacle_margin, p
+    assert np.linalg.norm(p - goal) < 0.03
