@@ -1,6 +1,7 @@
 """The Monte Carlo campaign: one random site run as the benchmark runs it, and its
 typed errors."""
 
+import math
 from argparse import Namespace
 
 import pytest
@@ -16,7 +17,12 @@ def test_one_site_is_run_on_the_realistic_plant_and_scored():
     assert row["success"] == (not row["timeout"]) and row["success"], row
     assert not row["stuck"] and row["min_clearance_m"] > 0
     assert row["outcome"] == "reached" and row["route_exists"] is True
-    assert row["path_length_m"] >= row["planned_length_m"] * 0.9
+    # The robot drove to the goal: at least the straight distance (the planned
+    # length sums every path planned, replans included: the bucket is sensed now).
+    from drake_nav.sitegen import random_construction_site
+
+    site = random_construction_site(2)
+    assert row["path_length_m"] >= 0.99 * math.dist(site.start[:2], site.goals[0])
 
 
 @pytest.mark.parametrize("change, field", [({"runs": 0}, "--runs"),

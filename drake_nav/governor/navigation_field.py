@@ -385,10 +385,6 @@ class NavigationField:
             return 1 if costs[1] < costs[-1] else -1
         return self._local_rule(*sides)
 
-    def rollout_cost(self, context, x, y, latches, hx, hy) -> float:
-        """The cost of :meth:`rollout`."""
-        return self.rollout(context, x, y, latches, hx, hy)
-
     def rollout(self, context, x, y, latches, hx, hy):
         """The cost of following the field from (x, y) with
         ``latches``. The cost is the length travelled if it reaches the goal within
