@@ -81,9 +81,9 @@ would only bend p_v off the path (every obstacle within ε repels) and hold it o
 waypoints on inflated corners. So behind a planner:
 
 * an obstacle is *engaged* — acts with its full radial and rotational terms, as
-  above — only when the planner did not plan round it (``modelled`` False: with
-  ``--perception oracle`` an unmodelled obstacle, with ``lidar`` a detection until
-  the replan) and it is in the way: the straight way from p_v to r, swept by the
+  above — only when it is not in the planner's map (``modelled`` False: with
+  ``--perception oracle`` an unmodelled obstacle; with ``lidar`` a detection, which
+  is in the way only until the replan plans round it) and it is in the way: the straight way from p_v to r, swept by the
   disk, comes closer to it than δ_m,i (:meth:`NavigationField.clear_way`). A modelled
   obstacle is never engaged: the path was planned round it. Once engaged (its
   direction latched) an obstacle is released when the way keeps
