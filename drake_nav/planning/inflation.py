@@ -70,37 +70,49 @@ def inflate_obstacle(obstacle, radius: float, origin, index: int = 0,
 def offset_polygon(polygon: shapely.Polygon, radius: float, arc_step: float) -> shapely.Polygon:
     """The outer tangent-segment approximation of ``polygon`` ⊕ disk(radius)."""
     v = np.asarray(shapely.orient_polygons(polygon).exterior.coords)[:-1]  # counter-clockwise
-    e = np.roll(v, -1, axis=0) - v
-    normal = np.c_[e[:, 1], -e[:, 0]] / np.hypot(e[:, 0], e[:, 1])[:, None]  # outward
-    before = np.roll(normal, 1, axis=0)  # the edge that arrives at each vertex
+    n = len(v)
+    after = np.arange(1, n + 1) % n
+    e = v[after] - v
+    normal = np.stack((e[:, 1], -e[:, 0]), axis=1) / np.hypot(e[:, 0], e[:, 1])[:, None]
+    before = normal[after - 2]  # outward normal of the edge that arrives at each vertex
     start = np.arctan2(before[:, 1], before[:, 0])
     turn = np.arctan2(before[:, 0] * normal[:, 1] - before[:, 1] * normal[:, 0],
                       np.einsum("ij,ij->i", before, normal))
-    convex = turn > 0
-    fans = []
-    for i in np.flatnonzero(convex):
-        k = max(1, math.ceil(turn[i] / arc_step - 1e-6))  # robust to rounding
-        angles = start[i] + (np.arange(k) + 0.5) * turn[i] / k
-        corners = v[i] + radius / math.cos(turn[i] / (2 * k)) * np.c_[np.cos(angles),
-                                                                     np.sin(angles)]
-        fans.append(corners)
+    convex = np.flatnonzero(turn > 0)
+    # Each convex corner's k tangent segments, all corners at once (one vertex loop
+    # of scalars only: the same floating-point operations as corner by corner).
+    ks, scales = [], []
+    for t in turn[convex].tolist():
+        k = max(1, math.ceil(t / arc_step - 1e-6))  # robust to rounding
+        ks.append(k)
+        scales.append(radius / math.cos(t / (2 * k)))
+    ks = np.array(ks, int)
+    of = np.repeat(np.arange(len(convex)), ks)
+    at = convex[of]
+    step = np.arange(len(of)) - np.repeat(np.cumsum(ks) - ks, ks)
+    angles = start[at] + (step + 0.5) * turn[at] / ks[of]
+    corners = v[at] + np.array(scales)[of, None] * np.stack((np.cos(angles), np.sin(angles)),
+                                                           axis=1)
     if not (turn < 0).any():  # convex: the outline itself: each corner's tangent segments, in order
-        return shapely.Polygon(np.concatenate(fans))
+        return shapely.Polygon(corners)
+    fans = np.split(corners, np.cumsum(ks)[:-1])
     pieces = [polygon]
-    pieces += [shapely.Polygon([v[i], v[(i + 1) % len(v)], v[(i + 1) % len(v)] + radius * n,
-                                v[i] + radius * n]) for i, n in enumerate(normal)]
-    for i, corners in zip(np.flatnonzero(convex), fans):
-        pieces.append(shapely.Polygon(np.vstack([v[i], v[i] + radius * before[i], corners,
+    pieces += [shapely.Polygon([v[i], v[(i + 1) % len(v)], v[(i + 1) % len(v)] + radius * m,
+                                v[i] + radius * m]) for i, m in enumerate(normal)]
+    for i, fan in zip(convex, fans):
+        pieces.append(shapely.Polygon(np.vstack([v[i], v[i] + radius * before[i], fan,
                                                  v[i] + radius * normal[i]])))
     return shapely.union_all(pieces)
 
 
 def validated_polygon(vertices: np.ndarray, label: str) -> shapely.Polygon:
     """A simple polygon from its vertices, or an InvalidGeometryError naming ``label``."""
-    distinct = np.unique(vertices, axis=0)
-    if len(distinct) < 3:
+    ordered = vertices[np.lexsort((vertices[:, 1], vertices[:, 0]))]
+    distinct = 1 + np.count_nonzero(np.any(ordered[1:] != ordered[:-1], axis=1)) \
+        if len(vertices) else 0
+    if distinct < 3:
         raise InvalidGeometryError(
-            f"a polygon needs at least 3 distinct vertices, got {len(distinct)}", field=label)
+            f"a polygon needs at least 3 distinct vertices, got {distinct}", field=label)
     if not shapely.MultiPoint(vertices).convex_hull.area > 0:
         raise InvalidGeometryError("the polygon has no area (its vertices are collinear)",
                                    field=label)
