@@ -85,21 +85,24 @@ class DynamicVeshpPlanner:
         space, base, layer = self.free_space, self.base, self.layer
         start_w, s = space.to_local(start_xy, "start")
         goal_w, g = space.to_local(goal_xy, "goal")
-        s = space.admitted(s, "start", self.snap)
-        g = space.admitted(g, "goal", self.snap)
+        s = self._admitted(s, "start")
+        g = self._admitted(g, "goal")
         origin = space.origin
-        if space.segment_admissible(s, g):
+        # A segment of F lies in F' iff it avoids the added obstacles (a small
+        # polygon's test, not F''s); one not in F is not in F' ⊂ F.
+        in_f = base.free_space.segment_admissible(s, g)
+        if in_f and layer.avoids_added(s, g)[0]:
             return assemble_path(origin, start_w, s, np.zeros((0, 2)), g, goal_w,
                                  float(np.hypot(*(g - s))))
         (from_s, ds), (to_g, dg) = base._query.dynamic_edges(complex(*s), complex(*g))
         # The static answer is a lower bound only if it is F's shortest path: not
         # when the segment (blocked in F') lies in F.
-        static = None if base.free_space.segment_admissible(s, g) else \
-            _static_answer(base.graph, from_s, ds, to_g, dg)
+        static = None if in_f else _static_answer(base.graph, from_s, ds, to_g, dg)
         if static is not None:
             chain, length = static
             points = np.concatenate([s[None], base.graph.nodes[chain], g[None]])
-            if space.segments_admissible(points[:-1], points[1:]).all():
+            # Its segments lie in F (the static query's, the static graph's edges).
+            if layer.avoids_added(points[:-1], points[1:]).all():
                 return assemble_path(origin, start_w, s, points[1:-1] + origin, g, goal_w,
                                      length)
         n = len(layer.nodes)
@@ -115,6 +118,17 @@ class DynamicVeshpPlanner:
             chain.append(int(previous[chain[-1]]))
         return assemble_path(origin, start_w, s, layer.nodes[chain[::-1]] + origin, g, goal_w,
                              float(total[best]))
+
+    def _admitted(self, p: np.ndarray, name: str) -> np.ndarray:
+        """``free_space.admitted``: p itself if it lies in F (the static planner's
+        tests) and avoids the added obstacles (a small polygon's), F' not consulted."""
+        x, y = float(p[0]), float(p[1])
+        base = self.base
+        if (base._query.admissible_fast(x, y) or shapely.intersects_xy(
+                base.free_space.region, x, y)) and shapely.intersects_xy(
+                    self.layer.outside, x, y):
+            return p
+        return self.free_space.admitted(p, name, self.snap)
 
     def _point_edges(self, s, from_s, ds, g, to_g, dg):
         """((layer nodes, distances (m)) of s, the same of g): for each local point,

@@ -54,6 +54,7 @@ class DynamicLayer:
 
     def __post_init__(self):
         self.where = None  # static node -> clean layer node, or -1 (set by build)
+        self._rows = None  # the graph's CSR arrays, rows sorted (on first use)
         # The closed complement of ``blocked`` (in a box around the workspace): a
         # segment known to lie in F lies in F' iff it lies in this (prepared, small).
         lo, hi = self.space.lo - 1.0, self.space.hi + 1.0
@@ -101,16 +102,21 @@ class DynamicLayer:
 
     def graph_with_source(self, targets: np.ndarray, lengths: np.ndarray) -> csr_matrix:
         """The layer's graph, both directions of each edge, plus a node n = len(nodes)
-        with edges to ``targets`` of ``lengths`` (m): for Dijkstra from n."""
+        with edges to ``targets`` of ``lengths`` (m): for Dijkstra from n. (The rows
+        of the nodes are sorted once; the source's, the last, is appended.)"""
         n = len(self.nodes)
-        rows = np.concatenate((self.edges[:, 0], self.edges[:, 1],
-                               np.full(len(targets), n)))
-        cols = np.concatenate((self.edges[:, 1], self.edges[:, 0], targets))
-        data = np.concatenate((self.weights, self.weights, lengths))
-        order = np.argsort(rows, kind="stable")
-        indptr = np.zeros(n + 2, np.int32)
-        np.cumsum(np.bincount(rows, minlength=n + 1), out=indptr[1:])
-        return csr_matrix((data[order], cols[order].astype(np.int32), indptr),
+        if self._rows is None:
+            rows = np.concatenate((self.edges[:, 0], self.edges[:, 1]))
+            order = np.argsort(rows, kind="stable")
+            indptr = np.zeros(n + 1, np.int32)
+            np.cumsum(np.bincount(rows, minlength=n), out=indptr[1:])
+            cols = np.concatenate((self.edges[:, 1], self.edges[:, 0]))[order]
+            self._rows = (np.concatenate((self.weights, self.weights))[order],
+                          cols.astype(np.int32), indptr)
+        data, cols, indptr = self._rows
+        return csr_matrix((np.concatenate((data, lengths)),
+                           np.concatenate((cols, targets.astype(np.int32))),
+                           np.append(indptr, indptr[-1] + len(targets)).astype(np.int32)),
                           shape=(n + 1, n + 1))
 
     def near_added(self, p: np.ndarray, q: np.ndarray) -> np.ndarray:
@@ -158,6 +164,11 @@ class DynamicLayer:
         a = fresh[k]
         keep = _tangent(-d[k, b], around[b, 0], around[b, 1], r[k, b], band)
         a, b = a[keep], b[keep]
+        # Ring neighbours in F' (a detection's own sides): an edge of F', in it.
+        side = np.all(self.next[a] == nodes[b], axis=1) | np.all(self.prev[a] == nodes[b],
+                                                                  axis=1)
+        sides = np.stack((a[side], b[side]), axis=1)
+        a, b = a[~side], b[~side]
         # F' ⊂ F: a pair the static visibility polygon of one end rules out is hidden.
         static_b, static_a = self.static[b], self.static[a]
         end, other = np.where(static_b >= 0, static_b, static_a), np.where(static_b >= 0, a, b)
@@ -168,9 +179,11 @@ class DynamicLayer:
         # Seen in F for sure (+1): F' only adds the added obstacles; else: exactly.
         sure = status > 0
         visible = np.empty(len(a), bool)
-        visible[sure] = self.avoids_added(nodes[a[sure]], nodes[b[sure]])
-        visible[~sure] = self.space.segments_admissible(nodes[a[~sure]], nodes[b[~sure]])
-        return np.stack((a[visible], b[visible]), axis=1)
+        if sure.any():
+            visible[sure] = self.avoids_added(nodes[a[sure]], nodes[b[sure]])
+        if not sure.all():
+            visible[~sure] = self.space.segments_admissible(nodes[a[~sure]], nodes[b[~sure]])
+        return np.concatenate((sides, np.stack((a[visible], b[visible]), axis=1)))
 
 
 def _tangent(d, to_prev, to_next, length, band):
