@@ -27,7 +27,7 @@ import numpy as np
 import shapely
 from scipy.sparse import csr_matrix
 
-from drake_nav.planning.free_space import PLUG_HALF_WIDTH, FreeSpace, _areas, _self_contacts
+from drake_nav.planning.free_space import PLUG_HALF_WIDTH, FreeSpace, _areas, ring_contacts
 from drake_nav.planning.inflation import inflate_obstacle, obstacle_label
 from drake_nav.planning.static_graph import StaticGraph, reflex_vertices, tangent_sides
 
@@ -83,7 +83,7 @@ class DynamicLayer:
         nodes = new_space.vertices[vi]
         prev = new_space.vertices[new_space.prev[vi]]
         nxt = new_space.vertices[new_space.next[vi]]
-        static = _match(graph.nodes, nodes)
+        static = _match(graph.nodes, nodes, graph)
         near = np.zeros(len(nodes), bool)
         maybe = np.flatnonzero(np.any(
             (nodes[:, None, 0] >= windows[:, 0]) & (nodes[:, None, 0] <= windows[:, 2])
@@ -198,6 +198,8 @@ def _layer_space(space: FreeSpace, inflated: list, labels: list):
     tau = space.tau
     blocked = shapely.union_all(inflated) if inflated else shapely.Polygon()
     region = _areas(space.region.difference(blocked))
+    layer = FreeSpace(space.origin, space.lo, space.hi, space.radius, tau, region,
+                      space.inflated + inflated, space.labels + labels)
     grow = 10 * tau + PLUG_HALF_WIDTH * tau
     for _ in range(2):  # as FreeSpace.build: plugs can come within τ of an edge
         if blocked.is_empty:
@@ -207,30 +209,38 @@ def _layer_space(space: FreeSpace, inflated: list, labels: list):
         # One polygon without holes: its minimum clearance is the least distance from a
         # vertex to an edge not its own; above τ, no near-contact. (Not for several
         # parts: GEOS skips a vertex that another part's edge ends at, a pinch.)
-        alone = space.region.contains_properly(shapely.box(*window))
-        if alone and blocked.geom_type == "Polygon" and not blocked.interiors and \
+        if blocked.geom_type == "Polygon" and not blocked.interiors and \
+                space.region.contains_properly(shapely.box(*window)) and \
                 shapely.minimum_clearance(blocked) > tau:
             break
-        contacts = _self_contacts(blocked if alone else region, tau, window)
+        # The rings of F' in the window (F''s arrays: its vertices as FreeSpace keeps
+        # them, no zero-length edges).
+        contacts = ring_contacts(layer.vertices, layer.prev, layer.next, tau, window)
         if not len(contacts):
             break
         half = PLUG_HALF_WIDTH * tau
         plugs = shapely.union_all(shapely.box(*(contacts - half).T, *(contacts + half).T))
-        region = _areas(region.difference(plugs))
+        region = _areas(layer.region.difference(plugs))
         blocked = shapely.union(blocked, plugs)
+        layer = FreeSpace(space.origin, space.lo, space.hi, space.radius, tau, region,
+                          space.inflated + inflated, space.labels + labels)
     shapely.prepare(blocked)
-    layer = FreeSpace(space.origin, space.lo, space.hi, space.radius, tau, region,
-                      space.inflated + inflated, space.labels + labels)
     return layer, blocked
 
 
-def _match(static_nodes: np.ndarray, nodes: np.ndarray) -> np.ndarray:
-    """(K,) the index of the static node at exactly each of ``nodes``, or -1."""
+def _match(static_nodes: np.ndarray, nodes: np.ndarray, graph=None) -> np.ndarray:
+    """(K,) the index of the static node at exactly each of ``nodes``, or -1. (With
+    ``graph``, whose nodes they are, their sorted order is kept on it.)"""
     if not len(static_nodes) or not len(nodes):
         return np.full(len(nodes), -1)
-    z = static_nodes[:, 0] + 1j * static_nodes[:, 1]
-    order = np.argsort(z)
-    zs = z[order]
+    index = None if graph is None else graph.__dict__.get("_dynamic_node_order")
+    if index is None:
+        z = static_nodes[:, 0] + 1j * static_nodes[:, 1]
+        order = np.argsort(z)
+        index = (order, z[order])
+        if graph is not None:
+            graph.__dict__["_dynamic_node_order"] = index
+    order, zs = index
     q = nodes[:, 0] + 1j * nodes[:, 1]
     pos = np.minimum(np.searchsorted(zs, q), len(zs) - 1)
     return np.where(zs[pos] == q, order[pos], -1)

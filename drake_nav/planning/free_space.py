@@ -282,11 +282,19 @@ def _self_contacts(region: shapely.Geometry, tau: float, window=None) -> np.ndar
         box = shapely.bounds(rings).reshape(-1, 4)
         rings = rings[np.all((box[:, :2] <= hi) & (box[:, 2:] >= lo), axis=1)]
     vertices, prv, nxt, _ = _ring_arrays(rings)
+    return ring_contacts(vertices, prv, nxt, tau, window)
+
+
+def ring_contacts(vertices: np.ndarray, prv: np.ndarray, nxt: np.ndarray, tau: float,
+                  window=None) -> np.ndarray:
+    """:func:`_self_contacts` of the rings given as arrays (vertices (V, 2), the
+    indices of each one's ring neighbours, as :attr:`FreeSpace.vertices`)."""
     if not len(vertices):
         return np.zeros((0, 2))
     index = np.arange(len(vertices))
     vs, es = index, index
     if window is not None:
+        lo, hi = np.asarray(window[:2], float), np.asarray(window[2:], float)
         ends = vertices[nxt]
         meets = np.all((np.minimum(vertices, ends) <= hi)
                        & (np.maximum(vertices, ends) >= lo), axis=1)  # bounding boxes
@@ -301,6 +309,8 @@ def _self_contacts(region: shapely.Geometry, tau: float, window=None) -> np.ndar
         v, e = tree.query(shapely.points(vertices[vs]), predicate="dwithin", distance=tau)
     v, e = vs[v], es[e]
     contact = (e != v) & (e != prv[v])
+    if not contact.any():
+        return np.zeros((0, 2))
     return np.unique(vertices[v[contact]], axis=0)
 
 
