@@ -113,9 +113,10 @@ class DynamicVeshpPlanner:
         best = int(np.argmin(total))
         if not np.isfinite(total[best]):
             raise NoPathError(no_path_reason(space, s, g), field="goal")
+        previous = previous.tolist()
         chain = [int(g_nodes[best])]
         while previous[chain[-1]] != n:
-            chain.append(int(previous[chain[-1]]))
+            chain.append(previous[chain[-1]])
         return assemble_path(origin, start_w, s, layer.nodes[chain[::-1]] + origin, g, goal_w,
                              float(total[best]))
 
@@ -133,31 +134,38 @@ class DynamicVeshpPlanner:
     def _point_edges(self, s, from_s, ds, g, to_g, dg):
         """((layer nodes, distances (m)) of s, the same of g): for each local point,
         the clean ones among the static candidates (tangent, seeing it in F: the
-        static query's), and the fresh nodes, if their segment lies in F'."""
+        static query's), if their segment avoids the added obstacles, and the fresh
+        nodes tangent to it, if their segment lies in F'. (Both points at once.)"""
         layer = self.layer
         fresh = np.flatnonzero(~layer.clean)
-        parts = []
-        for x, static_nodes, distances in ((s, from_s, ds), (g, to_g, dg)):
-            mine = layer.where[static_nodes]
-            keep = mine >= 0
-            at = layer.nodes[fresh]
-            tangent = fresh[tangent_at(at, layer.prev[fresh], layer.next[fresh],
-                                       np.broadcast_to(x, at.shape),
-                                       self.base.graph.visibility.band)]
-            parts.append((x, mine[keep], distances[keep], tangent))
-        points = [np.broadcast_to(x, (len(m), 2)) for x, m, _, _ in parts]
-        ok_static = layer.avoids_added(np.concatenate(points),
-                                       layer.nodes[np.concatenate((parts[0][1], parts[1][1]))])
-        points = [np.broadcast_to(x, (len(t), 2)) for x, _, _, t in parts]
-        ok_fresh = self.free_space.segments_admissible(
-            np.concatenate(points), layer.nodes[np.concatenate((parts[0][3], parts[1][3]))])
-        out, i, j = [], 0, 0
-        for x, mine, d, tangent in parts:
-            a, b = ok_static[i:i + len(mine)], ok_fresh[j:j + len(tangent)]
-            i, j = i + len(mine), j + len(tangent)
-            nodes = np.concatenate((mine[a], tangent[b]))
-            out.append((nodes, np.concatenate((d[a], np.hypot(*(layer.nodes[tangent[b]] - x).T)))))
-        return out
+        mine_s, mine_g = layer.where[from_s], layer.where[to_g]
+        keep_s, keep_g = mine_s >= 0, mine_g >= 0
+        mine_s, mine_g = mine_s[keep_s], mine_g[keep_g]
+        ns, ng = len(mine_s), len(mine_g)
+        # One batch: [static of s, static of g, fresh for s, fresh for g].
+        f = len(fresh)
+        ends = np.concatenate((mine_s, mine_g, fresh, fresh))
+        x = np.empty((len(ends), 2))
+        x[:ns], x[ns:ns + ng] = s, g
+        x[ns + ng:ns + ng + f], x[ns + ng + f:] = s, g
+        at = layer.nodes[ends]
+        tangent = tangent_at(at[ns + ng:], layer.prev[ends[ns + ng:]],
+                             layer.next[ends[ns + ng:]], x[ns + ng:],
+                             self.base.graph.visibility.band)
+        tested = np.concatenate((np.arange(ns + ng), ns + ng + np.flatnonzero(tangent)))
+        static_part = tested < ns + ng
+        ok = np.empty(len(tested), bool)
+        ok[static_part] = layer.avoids_added(x[tested[static_part]], at[tested[static_part]])
+        fresh_part = tested[~static_part]
+        ok[~static_part] = self.free_space.segments_admissible(x[fresh_part], at[fresh_part])
+        good = tested[ok]
+        length = np.empty(len(ends))
+        length[:ns], length[ns:ns + ng] = ds[keep_s], dg[keep_g]
+        far = good[good >= ns + ng]
+        length[far] = np.hypot(*(at[far] - x[far]).T)
+        to_s = good[(good < ns) | ((good >= ns + ng) & (good < ns + ng + f))]
+        to_g = good[((good >= ns) & (good < ns + ng)) | (good >= ns + ng + f)]
+        return (ends[to_s], length[to_s]), (ends[to_g], length[to_g])
 
 
 def _static_answer(graph, from_s, ds, to_g, dg):

@@ -95,7 +95,21 @@ class DynamicLayer:
                     np.zeros(0), blocked, windows)
         layer.where = np.full(len(graph.nodes), -1)
         layer.where[static[clean]] = np.flatnonzero(clean)
-        layer.edges = np.concatenate([layer._static_edges(graph), layer._fresh_edges(graph)])
+        # The static pairs near an added obstacle and the fresh pairs F already sees:
+        # one test against the complement of the added obstacles for all of them.
+        i, j, test = layer._static_pairs(graph)
+        sides, fa, fb, sure = layer._fresh_pairs(graph)
+        nodes = layer.nodes
+        ok = layer.avoids_added(np.concatenate((nodes[i[test]], nodes[fa[sure]])),
+                                np.concatenate((nodes[j[test]], nodes[fb[sure]])))
+        kept = np.ones(len(i), bool)
+        kept[test] = ok[:len(test)]
+        visible = np.empty(len(fa), bool)
+        visible[sure] = ok[len(test):]
+        if not sure.all():
+            visible[~sure] = new_space.segments_admissible(nodes[fa[~sure]], nodes[fb[~sure]])
+        layer.edges = np.concatenate((np.stack((i[kept], j[kept]), axis=1), sides,
+                                      np.stack((fa[visible], fb[visible]), axis=1)))
         a, b = layer.nodes[layer.edges[:, 0]], layer.nodes[layer.edges[:, 1]]
         layer.weights = np.hypot(*(a - b).T)
         return layer
@@ -126,29 +140,35 @@ class DynamicLayer:
         return np.any((lo[:, None, 0] <= w[:, 2]) & (hi[:, None, 0] >= w[:, 0])
                       & (lo[:, None, 1] <= w[:, 3]) & (hi[:, None, 1] >= w[:, 1]), axis=1)
 
-    def _static_edges(self, graph: StaticGraph) -> np.ndarray:
+    def _static_pairs(self, graph: StaticGraph):
+        """(i, j, test): the static edges between clean nodes (layer indices), and the
+        indices of those whose bounding box meets a window (to test)."""
         i, j = self.where[graph.edge_i], self.where[graph.edge_j]
         keep = np.flatnonzero((i >= 0) & (j >= 0))
         i, j = i[keep], j[keep]
-        test = np.flatnonzero(self.near_added(self.nodes[i], self.nodes[j]))
-        ok = np.ones(len(i), bool)
-        ok[test] = self.avoids_added(self.nodes[i[test]], self.nodes[j[test]])
-        return np.stack((i[ok], j[ok]), axis=1)
+        return i, j, np.flatnonzero(self.near_added(self.nodes[i], self.nodes[j]))
 
     def avoids_added(self, p: np.ndarray, q: np.ndarray) -> np.ndarray:
         """(K,) whether segments p[k]–q[k] (local) avoid the interior of ``blocked``:
         for segments known to lie in F, whether they lie in F'."""
         p, q = np.broadcast_arrays(np.atleast_2d(p), np.atleast_2d(q))
+        if not len(p):
+            return np.zeros(0, bool)
         ok = shapely.covers(self.outside, shapely.linestrings(np.stack([p, q], axis=1)))
         same = (p[:, 0] == q[:, 0]) & (p[:, 1] == q[:, 1])  # zero length: a point
         if same.any():
             ok[same] = shapely.intersects_xy(self.outside, *p[same].T)
         return ok
 
-    def _fresh_edges(self, graph: StaticGraph) -> np.ndarray:
+    def _fresh_pairs(self, graph: StaticGraph):
+        """(sides, a, b, sure): the bitangent pairs with a fresh end that are a
+        detection's own sides (edges of F', (S, 2)), the other ones F may see (a, b),
+        and whether F sees them for sure (then only the added obstacles can hide them;
+        else the exact test in F')."""
         fresh = np.flatnonzero(~self.clean)
         if not fresh.size:
-            return np.zeros((0, 2), int)
+            none = np.zeros(0, int)
+            return np.zeros((0, 2), int), none, none, np.zeros(0, bool)
         band = graph.visibility.band
         nodes = self.nodes
         z = nodes[:, 0] + 1j * nodes[:, 1]
@@ -177,13 +197,7 @@ class DynamicLayer:
         status[has] = graph.visibility.classify(nodes[other[has]], end[has])
         a, b, status = a[status >= 0], b[status >= 0], status[status >= 0]
         # Seen in F for sure (+1): F' only adds the added obstacles; else: exactly.
-        sure = status > 0
-        visible = np.empty(len(a), bool)
-        if sure.any():
-            visible[sure] = self.avoids_added(nodes[a[sure]], nodes[b[sure]])
-        if not sure.all():
-            visible[~sure] = self.space.segments_admissible(nodes[a[~sure]], nodes[b[~sure]])
-        return np.concatenate((sides, np.stack((a[visible], b[visible]), axis=1)))
+        return sides, a, b, status > 0
 
 
 def _tangent(d, to_prev, to_next, length, band):
