@@ -152,13 +152,13 @@ class DynamicVeshpPlanner:
         tangent = tangent_at(at[ns + ng:], layer.prev[ends[ns + ng:]],
                              layer.next[ends[ns + ng:]], x[ns + ng:],
                              self.base.graph.visibility.band)
-        tested = np.concatenate((np.arange(ns + ng), ns + ng + np.flatnonzero(tangent)))
-        static_part = tested < ns + ng
-        ok = np.empty(len(tested), bool)
-        ok[static_part] = layer.avoids_added(x[tested[static_part]], at[tested[static_part]])
-        fresh_part = tested[~static_part]
-        ok[~static_part] = self.free_space.segments_admissible(x[fresh_part], at[fresh_part])
-        good = tested[ok]
+        # In F: the static candidates (the static query's); the fresh ones if F's exact
+        # test says so. A segment of F lies in F' iff it avoids the added obstacles.
+        fresh_tangent = ns + ng + np.flatnonzero(tangent)
+        fresh_tangent = fresh_tangent[self.base.free_space.segments_admissible(
+            x[fresh_tangent], at[fresh_tangent])]
+        tested = np.concatenate((np.arange(ns + ng), fresh_tangent))
+        good = tested[layer.avoids_added(x[tested], at[tested])]
         length = np.empty(len(ends))
         length[:ns], length[ns:ns + ng] = ds[keep_s], dg[keep_g]
         far = good[good >= ns + ng]

@@ -95,19 +95,21 @@ class DynamicLayer:
                     np.zeros(0), blocked, windows)
         layer.where = np.full(len(graph.nodes), -1)
         layer.where[static[clean]] = np.flatnonzero(clean)
-        # The static pairs near an added obstacle and the fresh pairs F already sees:
-        # one test against the complement of the added obstacles for all of them.
+        # The static pairs near an added obstacle and the fresh pairs F sees (for sure,
+        # or by F's exact test): a segment of F lies in F' iff it avoids the added
+        # obstacles, one test against their complement for all of them.
         i, j, test = layer._static_pairs(graph)
         sides, fa, fb, sure = layer._fresh_pairs(graph)
         nodes = layer.nodes
-        ok = layer.avoids_added(np.concatenate((nodes[i[test]], nodes[fa[sure]])),
-                                np.concatenate((nodes[j[test]], nodes[fb[sure]])))
+        in_f = sure.copy()
+        if not sure.all():
+            in_f[~sure] = space.segments_admissible(nodes[fa[~sure]], nodes[fb[~sure]])
+        fa, fb = fa[in_f], fb[in_f]
+        ok = layer.avoids_added(np.concatenate((nodes[i[test]], nodes[fa])),
+                                np.concatenate((nodes[j[test]], nodes[fb])))
         kept = np.ones(len(i), bool)
         kept[test] = ok[:len(test)]
-        visible = np.empty(len(fa), bool)
-        visible[sure] = ok[len(test):]
-        if not sure.all():
-            visible[~sure] = new_space.segments_admissible(nodes[fa[~sure]], nodes[fb[~sure]])
+        visible = ok[len(test):]
         layer.edges = np.concatenate((np.stack((i[kept], j[kept]), axis=1), sides,
                                       np.stack((fa[visible], fb[visible]), axis=1)))
         a, b = layer.nodes[layer.edges[:, 0]], layer.nodes[layer.edges[:, 1]]
@@ -155,7 +157,7 @@ class DynamicLayer:
         if not len(p):
             return np.zeros(0, bool)
         ok = shapely.covers(self.outside, shapely.linestrings(np.stack([p, q], axis=1)))
-        same = (p[:, 0] == q[:, 0]) & (p[:, 1] == q[:, 1])  # zero length: a point
+        same = np.all(p == q, axis=1)  # zero length: a point
         if same.any():
             ok[same] = shapely.intersects_xy(self.outside, *p[same].T)
         return ok

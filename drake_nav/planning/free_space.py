@@ -78,11 +78,12 @@ class FreeSpace:
     def __post_init__(self):
         self._origin = (float(self.origin[0]), float(self.origin[1]))
         self.region = shapely.orient_polygons(shapely.remove_repeated_points(self.region))
-        self.parts = [p for p in shapely.get_parts(self.region) if not p.is_empty]
+        parts = shapely.get_parts(self.region)
+        parts = parts[~shapely.is_empty(parts)]
+        self.parts = list(parts)
         shapely.prepare(self.region)
         # Rings in order (each part's exterior, then its holes): one vectorised call.
-        rings, part_of = shapely.get_rings(np.array(self.parts, dtype=object),
-                                           return_index=True)
+        rings, part_of = shapely.get_rings(parts, return_index=True)
         self.vertices, self.prev, self.next, ring_of = _ring_arrays(rings)
         self.component = np.asarray(part_of, int)[ring_of]
 
@@ -232,6 +233,8 @@ class FreeSpace:
 def _areas(geometry: shapely.Geometry) -> shapely.Geometry:
     """The polygons of a set operation's result: a zero-width part (a line or point
     left between obstacles that touch) is no free space."""
+    if shapely.get_type_id(geometry) == 3 and not shapely.is_empty(geometry):
+        return geometry  # one polygon (the usual case)
     parts = [g for g in shapely.get_parts(geometry) if g.geom_type == "Polygon"
              and not g.is_empty]
     return parts[0] if len(parts) == 1 else shapely.MultiPolygon(parts)

@@ -59,7 +59,8 @@ def inflate_obstacle(obstacle, radius: float, origin, index: int = 0,
         n = max(3, math.ceil(2 * math.pi / arc_step - 1e-6))
         circumradius = (cylinder_radius + radius) / math.cos(math.pi / n)
         angles = 2 * math.pi * np.arange(n) / n
-        return shapely.Polygon(center + circumradius * np.c_[np.cos(angles), np.sin(angles)])
+        return shapely.polygons(center + circumradius * np.stack((np.cos(angles),
+                                                                  np.sin(angles)), axis=1))
     vertices = _finite(obstacle.polygon, label, "polygon", (-1, 2)) - origin
     polygon = validated_polygon(vertices, label)
     if radius == 0:
@@ -69,7 +70,8 @@ def inflate_obstacle(obstacle, radius: float, origin, index: int = 0,
 
 def offset_polygon(polygon: shapely.Polygon, radius: float, arc_step: float) -> shapely.Polygon:
     """The outer tangent-segment approximation of ``polygon`` ⊕ disk(radius)."""
-    v = np.asarray(shapely.orient_polygons(polygon).exterior.coords)[:-1]  # counter-clockwise
+    v = shapely.get_coordinates(shapely.get_exterior_ring(
+        shapely.orient_polygons(polygon)))[:-1]  # counter-clockwise
     n = len(v)
     after = np.arange(1, n + 1) % n
     e = v[after] - v
@@ -94,7 +96,7 @@ def offset_polygon(polygon: shapely.Polygon, radius: float, arc_step: float) -> 
     corners = v[at] + np.array(scales)[of, None] * np.stack((np.cos(angles), np.sin(angles)),
                                                            axis=1)
     if not (turn < 0).any():  # convex: the outline itself: each corner's tangent segments, in order
-        return shapely.Polygon(corners)
+        return shapely.polygons(corners)
     fans = np.split(corners, np.cumsum(ks)[:-1])
     pieces = [polygon]
     pieces += [shapely.Polygon([v[i], v[(i + 1) % len(v)], v[(i + 1) % len(v)] + radius * m,
@@ -113,11 +115,11 @@ def validated_polygon(vertices: np.ndarray, label: str) -> shapely.Polygon:
     if distinct < 3:
         raise InvalidGeometryError(
             f"a polygon needs at least 3 distinct vertices, got {distinct}", field=label)
-    if not shapely.MultiPoint(vertices).convex_hull.area > 0:
+    if not shapely.area(shapely.convex_hull(shapely.multipoints(vertices))) > 0:
         raise InvalidGeometryError("the polygon has no area (its vertices are collinear)",
                                    field=label)
-    polygon = shapely.remove_repeated_points(shapely.Polygon(vertices))
-    if not polygon.is_valid:
+    polygon = shapely.remove_repeated_points(shapely.polygons(vertices))
+    if not shapely.is_valid(polygon):
         reason = shapely.is_valid_reason(polygon)
         raise InvalidGeometryError(f"the polygon is not simple ({reason})", field=label)
     return polygon
