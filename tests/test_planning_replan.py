@@ -171,9 +171,17 @@ def test_with_obstacles_chains_and_shares_the_static_part():
     base = VeshpPlanner.build(obstacles, [0, 0], [SIZE, SIZE], 0.2)
     rng = np.random.default_rng(4)
     first, second = random_detections(rng, 2), random_detections(rng, 2)
-    chained = base.with_obstacles(first).with_obstacles(second)
+    middle = base.with_obstacles(first)
+    chained = middle.with_obstacles(second)
     once = base.with_obstacles(first + second)
     assert isinstance(chained, DynamicVeshpPlanner)
+    # The chained layer reuses the inflated polygons of the obstacles it already had,
+    # which are those a layer built at once inflates.
+    n, k = len(base.free_space.inflated), len(first)
+    assert all(a is b for a, b in zip(chained.free_space.inflated[n:n + k],
+                                      middle.free_space.inflated[n:]))
+    assert all(a.equals_exact(b, 0) for a, b in zip(chained.free_space.inflated,
+                                                    once.free_space.inflated))
     assert chained.base is base and chained.layer.space is not base.free_space
     assert base.with_obstacles([]) is base and chained.with_obstacles([]) is chained
     before = [outcome(base, s, g)[0] for s, g in random_queries(10, 5, obstacles, SIZE, 0.3)]

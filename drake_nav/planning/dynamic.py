@@ -37,21 +37,25 @@ class DynamicVeshpPlanner:
     plus the obstacles ``added`` (world frame). Immutable: :meth:`with_obstacles` and
     :meth:`with_snap` return new planners. ``free_space`` is F' (local frame)."""
 
-    def __init__(self, base, added, snap: float, arc_step: float):
+    def __init__(self, base, added, snap: float, arc_step: float, inflated=()):
         self.base, self.added = base, tuple(added)
         self.snap, self.arc_step = float(snap), float(arc_step)
-        self.layer = DynamicLayer.build(base.free_space, base.graph, self.added, arc_step)
+        self.layer = DynamicLayer.build(base.free_space, base.graph, self.added, arc_step,
+                                        inflated)
         self.free_space = self.layer.space
 
     def with_obstacles(self, obstacles) -> "DynamicVeshpPlanner":
-        """This map plus more ``obstacles`` (the layer is rebuilt from the static part)."""
+        """This map plus more ``obstacles``: the same planner as the base's
+        ``with_obstacles`` of all of them (the layer is rebuilt from the static part),
+        reusing this layer's inflated polygons of the ones it has."""
         from drake_nav.planning.veshp import _as_obstacle
 
         more = [_as_obstacle(o) for o in obstacles]
         if not more:
             return self
+        mine = self.free_space.inflated[len(self.base.free_space.inflated):]
         return DynamicVeshpPlanner(self.base, self.added + tuple(more), self.snap,
-                                   self.arc_step)
+                                   self.arc_step, mine)
 
     def with_snap(self, snap: float) -> "DynamicVeshpPlanner":
         """This planner (sharing its layer) with another ``snap`` (m), as

@@ -60,20 +60,24 @@ class DynamicLayer:
         lo, hi = self.space.lo - 1.0, self.space.hi + 1.0
         parts = shapely.get_parts(self.blocked)
         bounds = shapely.bounds(parts).reshape(-1, 4)
-        if np.all(shapely.get_num_interior_rings(parts) == 0) and np.all(
-                (bounds[:, :2] > lo) & (bounds[:, 2:] < hi)):  # disjoint holes in a box
-            self.outside = shapely.Polygon(shapely.box(*lo, *hi).exterior,
-                                           shapely.get_exterior_ring(parts))
+        if (shapely.get_num_interior_rings(parts) == 0).all() and (
+                (bounds[:, :2] > lo) & (bounds[:, 2:] < hi)).all():  # disjoint holes in a box
+            shell = [lo, (hi[0], lo[1]), hi, (lo[0], hi[1])]
+            self.outside = shapely.polygons(shell, holes=shapely.get_exterior_ring(parts))
         else:
             self.outside = shapely.box(*lo, *hi).difference(self.blocked)
         shapely.prepare(self.outside)
 
     @classmethod
-    def build(cls, space: FreeSpace, graph: StaticGraph, obstacles, arc_step: float):
-        """``obstacles``: scenario-like objects (``polygon`` or ``cylinder``, world)."""
-        first = len(space.inflated)
-        inflated = [inflate_obstacle(o, space.radius, space.origin, first + k, arc_step)
-                    for k, o in enumerate(obstacles)]
+    def build(cls, space: FreeSpace, graph: StaticGraph, obstacles, arc_step: float,
+              inflated=()):
+        """``obstacles``: scenario-like objects (``polygon`` or ``cylinder``, world);
+        ``inflated``: the first of them already inflated (by this space's radius, with
+        ``arc_step``: another layer's, reused)."""
+        first, done = len(space.inflated), len(inflated)
+        inflated = list(inflated) + [
+            inflate_obstacle(o, space.radius, space.origin, first + k, arc_step)
+            for k, o in enumerate(obstacles) if k >= done]
         labels = [obstacle_label(o, first + k) for k, o in enumerate(obstacles)]
         new_space, blocked = _layer_space(space, inflated, labels)
         margin = MARGIN * space.tau
