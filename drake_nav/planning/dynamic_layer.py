@@ -21,6 +21,7 @@ merged into its corner), is not a reflex vertex of F' and drops out by itself.
 
 from __future__ import annotations
 
+import copy
 import dataclasses as dc
 
 import numpy as np
@@ -54,7 +55,7 @@ class DynamicLayer:
 
     def __post_init__(self):
         self.where = None  # static node -> clean layer node, or -1 (set by build)
-        self._rows = None  # the graph's CSR arrays, rows sorted (on first use)
+        self._graph = None  # the graph with the source's row (on first use)
         # The closed complement of ``blocked`` (in a box around the workspace): a
         # segment known to lie in F lies in F' iff it lies in this (prepared, small).
         lo, hi = self.space.lo - 1.0, self.space.hi + 1.0
@@ -122,22 +123,26 @@ class DynamicLayer:
 
     def graph_with_source(self, targets: np.ndarray, lengths: np.ndarray) -> csr_matrix:
         """The layer's graph, both directions of each edge, plus a node n = len(nodes)
-        with edges to ``targets`` of ``lengths`` (m): for Dijkstra from n. (The rows
-        of the nodes are sorted once; the source's, the last, is appended.)"""
+        with edges to ``targets`` of ``lengths`` (m): for Dijkstra from n.
+        (Built once per layer with the source's row holding an edge to every node of
+        infinite length, which no path takes; a query copies it with its lengths.)"""
         n = len(self.nodes)
-        if self._rows is None:
+        if self._graph is None:
             rows = np.concatenate((self.edges[:, 0], self.edges[:, 1]))
             order = np.argsort(rows, kind="stable")
-            indptr = np.zeros(n + 1, np.int32)
-            np.cumsum(np.bincount(rows, minlength=n), out=indptr[1:])
+            indptr = np.zeros(n + 2, np.int32)
+            np.cumsum(np.bincount(rows, minlength=n), out=indptr[1:n + 1])
+            indptr[n + 1] = indptr[n] + n
             cols = np.concatenate((self.edges[:, 1], self.edges[:, 0]))[order]
-            self._rows = (np.concatenate((self.weights, self.weights))[order],
-                          cols.astype(np.int32), indptr)
-        data, cols, indptr = self._rows
-        return csr_matrix((np.concatenate((data, lengths)),
-                           np.concatenate((cols, targets.astype(np.int32))),
-                           np.append(indptr, indptr[-1] + len(targets)).astype(np.int32)),
-                          shape=(n + 1, n + 1))
+            data = np.concatenate((self.weights, self.weights))[order]
+            self._graph = csr_matrix(
+                (np.concatenate((data, np.full(n, np.inf))),
+                 np.concatenate((cols, np.arange(n))).astype(np.int32), indptr),
+                shape=(n + 1, n + 1))
+        graph = copy.copy(self._graph)  # shares the structure, not the data
+        graph.data = self._graph.data.copy()
+        np.minimum.at(graph.data, self._graph.indptr[n] + targets, lengths)
+        return graph
 
     def near_added(self, p: np.ndarray, q: np.ndarray) -> np.ndarray:
         """(K,) whether the bounding box of segment p[k]–q[k] meets a window."""
