@@ -37,21 +37,25 @@ class DynamicVeshpPlanner:
     plus the obstacles ``added`` (world frame). Immutable: :meth:`with_obstacles` and
     :meth:`with_snap` return new planners. ``free_space`` is F' (local frame)."""
 
-    def __init__(self, base, added, snap: float, arc_step: float):
+    def __init__(self, base, added, snap: float, arc_step: float, inflated=()):
         self.base, self.added = base, tuple(added)
         self.snap, self.arc_step = float(snap), float(arc_step)
-        self.layer = DynamicLayer.build(base.free_space, base.graph, self.added, arc_step)
+        self.layer = DynamicLayer.build(base.free_space, base.graph, self.added, arc_step,
+                                        inflated)
         self.free_space = self.layer.space
 
     def with_obstacles(self, obstacles) -> "DynamicVeshpPlanner":
-        """This map plus more ``obstacles`` (the layer is rebuilt from the static part)."""
+        """This map plus more ``obstacles``: the same planner as the base's
+        ``with_obstacles`` of all of them (the layer is rebuilt from the static part),
+        reusing this layer's inflated polygons of the ones it has."""
         from drake_nav.planning.veshp import _as_obstacle
 
         more = [_as_obstacle(o) for o in obstacles]
         if not more:
             return self
+        mine = self.free_space.inflated[len(self.base.free_space.inflated):]
         return DynamicVeshpPlanner(self.base, self.added + tuple(more), self.snap,
-                                   self.arc_step)
+                                   self.arc_step, mine)
 
     def with_snap(self, snap: float) -> "DynamicVeshpPlanner":
         """This planner (sharing its layer) with another ``snap`` (m), as
@@ -85,21 +89,24 @@ class DynamicVeshpPlanner:
         space, base, layer = self.free_space, self.base, self.layer
         start_w, s = space.to_local(start_xy, "start")
         goal_w, g = space.to_local(goal_xy, "goal")
-        s = space.admitted(s, "start", self.snap)
-        g = space.admitted(g, "goal", self.snap)
+        s = self._admitted(s, "start")
+        g = self._admitted(g, "goal")
         origin = space.origin
-        if space.segment_admissible(s, g):
+        # A segment of F lies in F' iff it avoids the added obstacles (a small
+        # polygon's test, not F''s); one not in F is not in F' ⊂ F.
+        in_f = base.free_space.segment_admissible(s, g)
+        if in_f and layer.avoids_added(s, g)[0]:
             return assemble_path(origin, start_w, s, np.zeros((0, 2)), g, goal_w,
                                  float(np.hypot(*(g - s))))
         (from_s, ds), (to_g, dg) = base._query.dynamic_edges(complex(*s), complex(*g))
         # The static answer is a lower bound only if it is F's shortest path: not
         # when the segment (blocked in F') lies in F.
-        static = None if base.free_space.segment_admissible(s, g) else \
-            _static_answer(base.graph, from_s, ds, to_g, dg)
+        static = None if in_f else _static_answer(base.graph, from_s, ds, to_g, dg)
         if static is not None:
             chain, length = static
             points = np.concatenate([s[None], base.graph.nodes[chain], g[None]])
-            if space.segments_admissible(points[:-1], points[1:]).all():
+            # Its segments lie in F (the static query's, the static graph's edges).
+            if layer.avoids_added(points[:-1], points[1:]).all():
                 return assemble_path(origin, start_w, s, points[1:-1] + origin, g, goal_w,
                                      length)
         n = len(layer.nodes)
@@ -110,40 +117,59 @@ class DynamicVeshpPlanner:
         best = int(np.argmin(total))
         if not np.isfinite(total[best]):
             raise NoPathError(no_path_reason(space, s, g), field="goal")
+        previous = previous.tolist()
         chain = [int(g_nodes[best])]
         while previous[chain[-1]] != n:
-            chain.append(int(previous[chain[-1]]))
+            chain.append(previous[chain[-1]])
         return assemble_path(origin, start_w, s, layer.nodes[chain[::-1]] + origin, g, goal_w,
                              float(total[best]))
+
+    def _admitted(self, p: np.ndarray, name: str) -> np.ndarray:
+        """``free_space.admitted``: p itself if it lies in F (the static planner's
+        tests) and avoids the added obstacles (a small polygon's), F' not consulted."""
+        x, y = float(p[0]), float(p[1])
+        base = self.base
+        if (base._query.admissible_fast(x, y) or shapely.intersects_xy(
+                base.free_space.region, x, y)) and shapely.intersects_xy(
+                    self.layer.outside, x, y):
+            return p
+        return self.free_space.admitted(p, name, self.snap)
 
     def _point_edges(self, s, from_s, ds, g, to_g, dg):
         """((layer nodes, distances (m)) of s, the same of g): for each local point,
         the clean ones among the static candidates (tangent, seeing it in F: the
-        static query's), and the fresh nodes, if their segment lies in F'."""
+        static query's), if their segment avoids the added obstacles, and the fresh
+        nodes tangent to it, if their segment lies in F'. (Both points at once.)"""
         layer = self.layer
         fresh = np.flatnonzero(~layer.clean)
-        parts = []
-        for x, static_nodes, distances in ((s, from_s, ds), (g, to_g, dg)):
-            mine = layer.where[static_nodes]
-            keep = mine >= 0
-            at = layer.nodes[fresh]
-            tangent = fresh[tangent_at(at, layer.prev[fresh], layer.next[fresh],
-                                       np.broadcast_to(x, at.shape),
-                                       self.base.graph.visibility.band)]
-            parts.append((x, mine[keep], distances[keep], tangent))
-        points = [np.broadcast_to(x, (len(m), 2)) for x, m, _, _ in parts]
-        ok_static = layer.avoids_added(np.concatenate(points),
-                                       layer.nodes[np.concatenate((parts[0][1], parts[1][1]))])
-        points = [np.broadcast_to(x, (len(t), 2)) for x, _, _, t in parts]
-        ok_fresh = self.free_space.segments_admissible(
-            np.concatenate(points), layer.nodes[np.concatenate((parts[0][3], parts[1][3]))])
-        out, i, j = [], 0, 0
-        for x, mine, d, tangent in parts:
-            a, b = ok_static[i:i + len(mine)], ok_fresh[j:j + len(tangent)]
-            i, j = i + len(mine), j + len(tangent)
-            nodes = np.concatenate((mine[a], tangent[b]))
-            out.append((nodes, np.concatenate((d[a], np.hypot(*(layer.nodes[tangent[b]] - x).T)))))
-        return out
+        mine_s, mine_g = layer.where[from_s], layer.where[to_g]
+        keep_s, keep_g = mine_s >= 0, mine_g >= 0
+        mine_s, mine_g = mine_s[keep_s], mine_g[keep_g]
+        ns, ng = len(mine_s), len(mine_g)
+        # One batch: [static of s, static of g, fresh for s, fresh for g].
+        f = len(fresh)
+        ends = np.concatenate((mine_s, mine_g, fresh, fresh))
+        x = np.empty((len(ends), 2))
+        x[:ns], x[ns:ns + ng] = s, g
+        x[ns + ng:ns + ng + f], x[ns + ng + f:] = s, g
+        at = layer.nodes[ends]
+        tangent = tangent_at(at[ns + ng:], layer.prev[ends[ns + ng:]],
+                             layer.next[ends[ns + ng:]], x[ns + ng:],
+                             self.base.graph.visibility.band)
+        # In F: the static candidates (the static query's); the fresh ones if F's exact
+        # test says so. A segment of F lies in F' iff it avoids the added obstacles.
+        fresh_tangent = ns + ng + np.flatnonzero(tangent)
+        fresh_tangent = fresh_tangent[self.base.free_space.segments_admissible(
+            x[fresh_tangent], at[fresh_tangent])]
+        tested = np.concatenate((np.arange(ns + ng), fresh_tangent))
+        good = tested[layer.avoids_added(x[tested], at[tested])]
+        length = np.empty(len(ends))
+        length[:ns], length[ns:ns + ng] = ds[keep_s], dg[keep_g]
+        far = good[good >= ns + ng]
+        length[far] = np.hypot(*(at[far] - x[far]).T)
+        to_s = good[(good < ns) | ((good >= ns + ng) & (good < ns + ng + f))]
+        to_g = good[((good >= ns) & (good < ns + ng)) | (good >= ns + ng + f)]
+        return (ends[to_s], length[to_s]), (ends[to_g], length[to_g])
 
 
 def _static_answer(graph, from_s, ds, to_g, dg):

@@ -21,13 +21,14 @@ merged into its corner), is not a reflex vertex of F' and drops out by itself.
 
 from __future__ import annotations
 
+import copy
 import dataclasses as dc
 
 import numpy as np
 import shapely
 from scipy.sparse import csr_matrix
 
-from drake_nav.planning.free_space import PLUG_HALF_WIDTH, FreeSpace, _areas, _self_contacts
+from drake_nav.planning.free_space import PLUG_HALF_WIDTH, FreeSpace, _areas, ring_contacts
 from drake_nav.planning.inflation import inflate_obstacle, obstacle_label
 from drake_nav.planning.static_graph import StaticGraph, reflex_vertices, tangent_sides
 
@@ -54,25 +55,30 @@ class DynamicLayer:
 
     def __post_init__(self):
         self.where = None  # static node -> clean layer node, or -1 (set by build)
+        self._graph = None  # the graph with the source's row (on first use)
         # The closed complement of ``blocked`` (in a box around the workspace): a
         # segment known to lie in F lies in F' iff it lies in this (prepared, small).
         lo, hi = self.space.lo - 1.0, self.space.hi + 1.0
         parts = shapely.get_parts(self.blocked)
         bounds = shapely.bounds(parts).reshape(-1, 4)
-        if np.all(shapely.get_num_interior_rings(parts) == 0) and np.all(
-                (bounds[:, :2] > lo) & (bounds[:, 2:] < hi)):  # disjoint holes in a box
-            self.outside = shapely.Polygon(shapely.box(*lo, *hi).exterior,
-                                           shapely.get_exterior_ring(parts))
+        if (shapely.get_num_interior_rings(parts) == 0).all() and (
+                (bounds[:, :2] > lo) & (bounds[:, 2:] < hi)).all():  # disjoint holes in a box
+            shell = [lo, (hi[0], lo[1]), hi, (lo[0], hi[1])]
+            self.outside = shapely.polygons(shell, holes=shapely.get_exterior_ring(parts))
         else:
             self.outside = shapely.box(*lo, *hi).difference(self.blocked)
         shapely.prepare(self.outside)
 
     @classmethod
-    def build(cls, space: FreeSpace, graph: StaticGraph, obstacles, arc_step: float):
-        """``obstacles``: scenario-like objects (``polygon`` or ``cylinder``, world)."""
-        first = len(space.inflated)
-        inflated = [inflate_obstacle(o, space.radius, space.origin, first + k, arc_step)
-                    for k, o in enumerate(obstacles)]
+    def build(cls, space: FreeSpace, graph: StaticGraph, obstacles, arc_step: float,
+              inflated=()):
+        """``obstacles``: scenario-like objects (``polygon`` or ``cylinder``, world);
+        ``inflated``: the first of them already inflated (by this space's radius, with
+        ``arc_step``: another layer's, reused)."""
+        first, done = len(space.inflated), len(inflated)
+        inflated = list(inflated) + [
+            inflate_obstacle(o, space.radius, space.origin, first + k, arc_step)
+            for k, o in enumerate(obstacles) if k >= done]
         labels = [obstacle_label(o, first + k) for k, o in enumerate(obstacles)]
         new_space, blocked = _layer_space(space, inflated, labels)
         margin = MARGIN * space.tau
@@ -82,7 +88,7 @@ class DynamicLayer:
         nodes = new_space.vertices[vi]
         prev = new_space.vertices[new_space.prev[vi]]
         nxt = new_space.vertices[new_space.next[vi]]
-        static = _match(graph.nodes, nodes)
+        static = _match(graph.nodes, nodes, graph)
         near = np.zeros(len(nodes), bool)
         maybe = np.flatnonzero(np.any(
             (nodes[:, None, 0] >= windows[:, 0]) & (nodes[:, None, 0] <= windows[:, 2])
@@ -94,24 +100,49 @@ class DynamicLayer:
                     np.zeros(0), blocked, windows)
         layer.where = np.full(len(graph.nodes), -1)
         layer.where[static[clean]] = np.flatnonzero(clean)
-        layer.edges = np.concatenate([layer._static_edges(graph), layer._fresh_edges(graph)])
+        # The static pairs near an added obstacle and the fresh pairs F sees (for sure,
+        # or by F's exact test): a segment of F lies in F' iff it avoids the added
+        # obstacles, one test against their complement for all of them.
+        i, j, test = layer._static_pairs(graph)
+        sides, fa, fb, sure = layer._fresh_pairs(graph)
+        nodes = layer.nodes
+        in_f = sure.copy()
+        if not sure.all():
+            in_f[~sure] = space.segments_admissible(nodes[fa[~sure]], nodes[fb[~sure]])
+        fa, fb = fa[in_f], fb[in_f]
+        ok = layer.avoids_added(np.concatenate((nodes[i[test]], nodes[fa])),
+                                np.concatenate((nodes[j[test]], nodes[fb])))
+        kept = np.ones(len(i), bool)
+        kept[test] = ok[:len(test)]
+        visible = ok[len(test):]
+        layer.edges = np.concatenate((np.stack((i[kept], j[kept]), axis=1), sides,
+                                      np.stack((fa[visible], fb[visible]), axis=1)))
         a, b = layer.nodes[layer.edges[:, 0]], layer.nodes[layer.edges[:, 1]]
         layer.weights = np.hypot(*(a - b).T)
         return layer
 
     def graph_with_source(self, targets: np.ndarray, lengths: np.ndarray) -> csr_matrix:
         """The layer's graph, both directions of each edge, plus a node n = len(nodes)
-        with edges to ``targets`` of ``lengths`` (m): for Dijkstra from n."""
+        with edges to ``targets`` of ``lengths`` (m): for Dijkstra from n.
+        (Built once per layer with the source's row holding an edge to every node of
+        infinite length, which no path takes; a query copies it with its lengths.)"""
         n = len(self.nodes)
-        rows = np.concatenate((self.edges[:, 0], self.edges[:, 1],
-                               np.full(len(targets), n)))
-        cols = np.concatenate((self.edges[:, 1], self.edges[:, 0], targets))
-        data = np.concatenate((self.weights, self.weights, lengths))
-        order = np.argsort(rows, kind="stable")
-        indptr = np.zeros(n + 2, np.int32)
-        np.cumsum(np.bincount(rows, minlength=n + 1), out=indptr[1:])
-        return csr_matrix((data[order], cols[order].astype(np.int32), indptr),
-                          shape=(n + 1, n + 1))
+        if self._graph is None:
+            rows = np.concatenate((self.edges[:, 0], self.edges[:, 1]))
+            order = np.argsort(rows, kind="stable")
+            indptr = np.zeros(n + 2, np.int32)
+            np.cumsum(np.bincount(rows, minlength=n), out=indptr[1:n + 1])
+            indptr[n + 1] = indptr[n] + n
+            cols = np.concatenate((self.edges[:, 1], self.edges[:, 0]))[order]
+            data = np.concatenate((self.weights, self.weights))[order]
+            self._graph = csr_matrix(
+                (np.concatenate((data, np.full(n, np.inf))),
+                 np.concatenate((cols, np.arange(n))).astype(np.int32), indptr),
+                shape=(n + 1, n + 1))
+        graph = copy.copy(self._graph)  # shares the structure, not the data
+        graph.data = self._graph.data.copy()
+        np.minimum.at(graph.data, self._graph.indptr[n] + targets, lengths)
+        return graph
 
     def near_added(self, p: np.ndarray, q: np.ndarray) -> np.ndarray:
         """(K,) whether the bounding box of segment p[k]–q[k] meets a window."""
@@ -120,29 +151,35 @@ class DynamicLayer:
         return np.any((lo[:, None, 0] <= w[:, 2]) & (hi[:, None, 0] >= w[:, 0])
                       & (lo[:, None, 1] <= w[:, 3]) & (hi[:, None, 1] >= w[:, 1]), axis=1)
 
-    def _static_edges(self, graph: StaticGraph) -> np.ndarray:
+    def _static_pairs(self, graph: StaticGraph):
+        """(i, j, test): the static edges between clean nodes (layer indices), and the
+        indices of those whose bounding box meets a window (to test)."""
         i, j = self.where[graph.edge_i], self.where[graph.edge_j]
         keep = np.flatnonzero((i >= 0) & (j >= 0))
         i, j = i[keep], j[keep]
-        test = np.flatnonzero(self.near_added(self.nodes[i], self.nodes[j]))
-        ok = np.ones(len(i), bool)
-        ok[test] = self.avoids_added(self.nodes[i[test]], self.nodes[j[test]])
-        return np.stack((i[ok], j[ok]), axis=1)
+        return i, j, np.flatnonzero(self.near_added(self.nodes[i], self.nodes[j]))
 
     def avoids_added(self, p: np.ndarray, q: np.ndarray) -> np.ndarray:
         """(K,) whether segments p[k]–q[k] (local) avoid the interior of ``blocked``:
         for segments known to lie in F, whether they lie in F'."""
         p, q = np.broadcast_arrays(np.atleast_2d(p), np.atleast_2d(q))
+        if not len(p):
+            return np.zeros(0, bool)
         ok = shapely.covers(self.outside, shapely.linestrings(np.stack([p, q], axis=1)))
-        same = (p[:, 0] == q[:, 0]) & (p[:, 1] == q[:, 1])  # zero length: a point
+        same = np.all(p == q, axis=1)  # zero length: a point
         if same.any():
             ok[same] = shapely.intersects_xy(self.outside, *p[same].T)
         return ok
 
-    def _fresh_edges(self, graph: StaticGraph) -> np.ndarray:
+    def _fresh_pairs(self, graph: StaticGraph):
+        """(sides, a, b, sure): the bitangent pairs with a fresh end that are a
+        detection's own sides (edges of F', (S, 2)), the other ones F may see (a, b),
+        and whether F sees them for sure (then only the added obstacles can hide them;
+        else the exact test in F')."""
         fresh = np.flatnonzero(~self.clean)
         if not fresh.size:
-            return np.zeros((0, 2), int)
+            none = np.zeros(0, int)
+            return np.zeros((0, 2), int), none, none, np.zeros(0, bool)
         band = graph.visibility.band
         nodes = self.nodes
         z = nodes[:, 0] + 1j * nodes[:, 1]
@@ -158,6 +195,11 @@ class DynamicLayer:
         a = fresh[k]
         keep = _tangent(-d[k, b], around[b, 0], around[b, 1], r[k, b], band)
         a, b = a[keep], b[keep]
+        # Ring neighbours in F' (a detection's own sides): an edge of F', in it.
+        side = np.all(self.next[a] == nodes[b], axis=1) | np.all(self.prev[a] == nodes[b],
+                                                                  axis=1)
+        sides = np.stack((a[side], b[side]), axis=1)
+        a, b = a[~side], b[~side]
         # F' ⊂ F: a pair the static visibility polygon of one end rules out is hidden.
         static_b, static_a = self.static[b], self.static[a]
         end, other = np.where(static_b >= 0, static_b, static_a), np.where(static_b >= 0, a, b)
@@ -166,11 +208,7 @@ class DynamicLayer:
         status[has] = graph.visibility.classify(nodes[other[has]], end[has])
         a, b, status = a[status >= 0], b[status >= 0], status[status >= 0]
         # Seen in F for sure (+1): F' only adds the added obstacles; else: exactly.
-        sure = status > 0
-        visible = np.empty(len(a), bool)
-        visible[sure] = self.avoids_added(nodes[a[sure]], nodes[b[sure]])
-        visible[~sure] = self.space.segments_admissible(nodes[a[~sure]], nodes[b[~sure]])
-        return np.stack((a[visible], b[visible]), axis=1)
+        return sides, a, b, status > 0
 
 
 def _tangent(d, to_prev, to_next, length, band):
@@ -185,6 +223,8 @@ def _layer_space(space: FreeSpace, inflated: list, labels: list):
     tau = space.tau
     blocked = shapely.union_all(inflated) if inflated else shapely.Polygon()
     region = _areas(space.region.difference(blocked))
+    layer = FreeSpace(space.origin, space.lo, space.hi, space.radius, tau, region,
+                      space.inflated + inflated, space.labels + labels)
     grow = 10 * tau + PLUG_HALF_WIDTH * tau
     for _ in range(2):  # as FreeSpace.build: plugs can come within τ of an edge
         if blocked.is_empty:
@@ -194,30 +234,38 @@ def _layer_space(space: FreeSpace, inflated: list, labels: list):
         # One polygon without holes: its minimum clearance is the least distance from a
         # vertex to an edge not its own; above τ, no near-contact. (Not for several
         # parts: GEOS skips a vertex that another part's edge ends at, a pinch.)
-        alone = space.region.contains_properly(shapely.box(*window))
-        if alone and blocked.geom_type == "Polygon" and not blocked.interiors and \
+        if blocked.geom_type == "Polygon" and not blocked.interiors and \
+                space.region.contains_properly(shapely.box(*window)) and \
                 shapely.minimum_clearance(blocked) > tau:
             break
-        contacts = _self_contacts(blocked if alone else region, tau, window)
+        # The rings of F' in the window (F''s arrays: its vertices as FreeSpace keeps
+        # them, no zero-length edges).
+        contacts = ring_contacts(layer.vertices, layer.prev, layer.next, tau, window)
         if not len(contacts):
             break
         half = PLUG_HALF_WIDTH * tau
         plugs = shapely.union_all(shapely.box(*(contacts - half).T, *(contacts + half).T))
-        region = _areas(region.difference(plugs))
+        region = _areas(layer.region.difference(plugs))
         blocked = shapely.union(blocked, plugs)
+        layer = FreeSpace(space.origin, space.lo, space.hi, space.radius, tau, region,
+                          space.inflated + inflated, space.labels + labels)
     shapely.prepare(blocked)
-    layer = FreeSpace(space.origin, space.lo, space.hi, space.radius, tau, region,
-                      space.inflated + inflated, space.labels + labels)
     return layer, blocked
 
 
-def _match(static_nodes: np.ndarray, nodes: np.ndarray) -> np.ndarray:
-    """(K,) the index of the static node at exactly each of ``nodes``, or -1."""
+def _match(static_nodes: np.ndarray, nodes: np.ndarray, graph=None) -> np.ndarray:
+    """(K,) the index of the static node at exactly each of ``nodes``, or -1. (With
+    ``graph``, whose nodes they are, their sorted order is kept on it.)"""
     if not len(static_nodes) or not len(nodes):
         return np.full(len(nodes), -1)
-    z = static_nodes[:, 0] + 1j * static_nodes[:, 1]
-    order = np.argsort(z)
-    zs = z[order]
+    index = None if graph is None else graph.__dict__.get("_dynamic_node_order")
+    if index is None:
+        z = static_nodes[:, 0] + 1j * static_nodes[:, 1]
+        order = np.argsort(z)
+        index = (order, z[order])
+        if graph is not None:
+            graph.__dict__["_dynamic_node_order"] = index
+    order, zs = index
     q = nodes[:, 0] + 1j * nodes[:, 1]
     pos = np.minimum(np.searchsorted(zs, q), len(zs) - 1)
     return np.where(zs[pos] == q, order[pos], -1)

@@ -78,11 +78,12 @@ class FreeSpace:
     def __post_init__(self):
         self._origin = (float(self.origin[0]), float(self.origin[1]))
         self.region = shapely.orient_polygons(shapely.remove_repeated_points(self.region))
-        self.parts = [p for p in shapely.get_parts(self.region) if not p.is_empty]
+        parts = shapely.get_parts(self.region)
+        parts = parts[~shapely.is_empty(parts)]
+        self.parts = list(parts)
         shapely.prepare(self.region)
         # Rings in order (each part's exterior, then its holes): one vectorised call.
-        rings, part_of = shapely.get_rings(np.array(self.parts, dtype=object),
-                                           return_index=True)
+        rings, part_of = shapely.get_rings(parts, return_index=True)
         self.vertices, self.prev, self.next, ring_of = _ring_arrays(rings)
         self.component = np.asarray(part_of, int)[ring_of]
 
@@ -232,6 +233,8 @@ class FreeSpace:
 def _areas(geometry: shapely.Geometry) -> shapely.Geometry:
     """The polygons of a set operation's result: a zero-width part (a line or point
     left between obstacles that touch) is no free space."""
+    if shapely.get_type_id(geometry) == 3 and not shapely.is_empty(geometry):
+        return geometry  # one polygon (the usual case)
     parts = [g for g in shapely.get_parts(geometry) if g.geom_type == "Polygon"
              and not g.is_empty]
     return parts[0] if len(parts) == 1 else shapely.MultiPolygon(parts)
@@ -282,11 +285,19 @@ def _self_contacts(region: shapely.Geometry, tau: float, window=None) -> np.ndar
         box = shapely.bounds(rings).reshape(-1, 4)
         rings = rings[np.all((box[:, :2] <= hi) & (box[:, 2:] >= lo), axis=1)]
     vertices, prv, nxt, _ = _ring_arrays(rings)
+    return ring_contacts(vertices, prv, nxt, tau, window)
+
+
+def ring_contacts(vertices: np.ndarray, prv: np.ndarray, nxt: np.ndarray, tau: float,
+                  window=None) -> np.ndarray:
+    """:func:`_self_contacts` of the rings given as arrays (vertices (V, 2), the
+    indices of each one's ring neighbours, as :attr:`FreeSpace.vertices`)."""
     if not len(vertices):
         return np.zeros((0, 2))
     index = np.arange(len(vertices))
     vs, es = index, index
     if window is not None:
+        lo, hi = np.asarray(window[:2], float), np.asarray(window[2:], float)
         ends = vertices[nxt]
         meets = np.all((np.minimum(vertices, ends) <= hi)
                        & (np.maximum(vertices, ends) >= lo), axis=1)  # bounding boxes
@@ -301,6 +312,8 @@ def _self_contacts(region: shapely.Geometry, tau: float, window=None) -> np.ndar
         v, e = tree.query(shapely.points(vertices[vs]), predicate="dwithin", distance=tau)
     v, e = vs[v], es[e]
     contact = (e != v) & (e != prv[v])
+    if not contact.any():
+        return np.zeros((0, 2))
     return np.unique(vertices[v[contact]], axis=0)
 
 
