@@ -1,4 +1,4 @@
-"""The estimator in a diagram: the station's pose measurements -> q̂ (SPEC §1, §6)."""
+"""The estimator in a diagram: the station's pose measurements -> q̂ (docs/design.md)."""
 
 from pydrake.systems.framework import DiagramBuilder
 

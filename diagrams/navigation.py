@@ -1,4 +1,4 @@
-"""The simulation diagram: station + navigation stack + loggers (SPEC §1).
+"""The simulation diagram: station + navigation stack + loggers (docs/design.md).
 
 A method is ``[PLANNER+]CONTROLLER``: the planner is ``veshp`` or, when omitted, the
 straight line to each goal; the controller is ``pd`` (the polar stabilizer alone,
@@ -161,7 +161,7 @@ ERG_WAYPOINT_TOLERANCE = 1e-3
 def _wire_erg(builder, scenario, pose, selector, obstacles):
     """erg: the governor moves q_v towards the selector's waypoint, seeing every
     obstacle (unmodelled ones included); the selector advances when q_v, not the
-    robot, reaches a waypoint or passes its bisector plane (SPEC §7). Behind a planner
+    robot, reaches a waypoint or passes its bisector plane (docs/design.md). Behind a planner
     the governor follows the path (``follow_path``: only obstacles in the straight way
     to the waypoint act on q_v). Logs the governor's ``margins``, ``dsm`` and
     ``stuck`` outputs at its rate (``margins_log``, ``dsm_log``, ``stuck_log``).
@@ -326,7 +326,8 @@ def MakeNavigationDiagram(
         command = stabilizer.GetOutputPort("command")
     builder.Connect(command, station.GetInputPort("command"))
     if builder.HasSubsystemNamed("governor"):  # q_v holds while the station is paused
-        builder.Connect(station.GetOutputPort("paused"), builder.GetSubsystemByName("governor").GetInputPort("paused"))
+        builder.Connect(station.GetOutputPort("paused"),
+                        builder.GetSubsystemByName("governor").GetInputPort("paused"))
 
     for name, port in (
         ("pose_log", true_pose),

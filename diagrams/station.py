@@ -1,4 +1,4 @@
-"""The robot station: what the navigation stack talks to (SPEC §1, §8).
+"""The robot station: what the navigation stack talks to (docs/design.md, docs/hardware.md).
 
 Ports, identical for the simulated and the hardware station:
 

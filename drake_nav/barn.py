@@ -1,4 +1,4 @@
-"""The BARN benchmark worlds (Perille et al. 2020) as scenarios (SPEC §11).
+"""The BARN benchmark worlds (Perille et al. 2020) as scenarios (docs/results.md).
 
 The file (``shared/benchmarks/barn/barn_dev.json``) lists, per world, the cylinders
 (r = 0.075 m, the walls included), the challenge's start pose and goal, and the length
@@ -23,7 +23,7 @@ from drake_nav.errors import InputError
 from drake_nav.scenario import Bounds, Cylinder, Obstacle, RobotChoice, Scenario, validate_scenario
 
 BOUNDS = Bounds(min=[-6.0, -1.5], max=[1.5, 14.5])
-V_REFERENCE = 2.0  # m/s: t_opt = reference_path_length / V_REFERENCE (SPEC §11)
+V_REFERENCE = 2.0  # m/s: t_opt = reference_path_length / V_REFERENCE (docs/results.md)
 
 
 @dc.dataclass

@@ -1,4 +1,4 @@
-"""``drake-nav``: the command line (SPEC §10).
+"""``drake-nav``: the command line (docs/cli.md).
 
 Exit codes: 0 the command ran (a simulation that collides still exits 0: its JSON
 says so; ``--require-success`` makes a failed mission exit 1), 2 bad input (a

@@ -1,4 +1,4 @@
-"""The referee: scores a logged run from the true state (SPEC §10).
+"""The referee: scores a logged run from the true state (docs/cli.md).
 
 Every field is computed from the logs, sampled at ≥ 40 Hz: nothing is taken from
 what the controllers believe.
@@ -37,7 +37,7 @@ def score_run(
     estimates: np.ndarray | None = None,
     wall_time_s: float = 0.0,
 ) -> dict:
-    """The JSON of SPEC §10 for a run.
+    """The JSON of docs/cli.md for a run.
 
     ``times`` (T,), true ``poses`` (T, 3), the stabilizer's unsaturated ``commands``
     (T, 2), the lengths of the planned paths, the controller's pose ``estimates``

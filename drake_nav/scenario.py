@@ -1,4 +1,4 @@
-"""Scenario and robot-model files (SPEC §2 and §9): dataclasses loaded with
+"""Scenario and robot-model files (docs/design.md, docs/scenarios.md): dataclasses loaded with
 ``pydrake.common.yaml.yaml_load_typed``, then checked.
 
 All coordinates are in the world frame W, in metres and radians. A scenario names a
@@ -7,11 +7,11 @@ and ``omega_max``. Loading never returns a scenario that cannot be used: every
 problem is a :class:`~drake_nav.errors.ScenarioError` naming the file, the field
 (e.g. ``obstacles[2].cylinder.radius``) and the reason.
 
-Decisions where SPEC §9 is silent:
+Decisions where docs/scenarios.md is silent:
 
 * ``obstacles`` may be omitted (an empty site); ``name`` may be too (it defaults to
   the file's stem).
-* ``map`` (SPEC §13, :class:`MapSource`, docs/maps.md): an occupancy grid or an IFC
+* ``map`` (docs/maps.md, :class:`MapSource`, docs/maps.md): an occupancy grid or an IFC
   model whose polygons are added to ``obstacles`` at load (modelled, ``map[i]``);
   ``bounds`` may then be omitted (the map's extent). The expanded scenario keeps its
   ``map`` entry as a record; nothing expands it twice.
@@ -159,7 +159,7 @@ class Obstacle:
 
 @dc.dataclass
 class SensorConfig:
-    """Pose sensor (SPEC §6): sample rate (Hz), Bernoulli arrival probability and
+    """Pose sensor (docs/design.md): sample rate (Hz), Bernoulli arrival probability and
     Gaussian noise standard deviations (m, rad)."""
 
     rate_hz: float = 60.0
@@ -170,7 +170,7 @@ class SensorConfig:
 
 @dc.dataclass
 class MapSource:
-    """The scenario's ``map`` entry (SPEC §13): exactly one of ``occupancy_grid`` (a ROS
+    """The scenario's ``map`` entry (docs/maps.md): exactly one of ``occupancy_grid`` (a ROS
     map_server YAML) or ``ifc`` (a BIM model, cut ``cut_height`` m above the floor of
     ``storey``, a name or an index), paths relative to the scenario file. Loading
     adds its polygons to ``obstacles`` (modelled, named ``map[i]``) and, when the
@@ -184,7 +184,7 @@ class MapSource:
 
 @dc.dataclass
 class Scenario:
-    """A site, a robot and a mission (SPEC §9).
+    """A site, a robot and a mission (docs/scenarios.md).
 
     ``lidar`` (optional, a :class:`~drake_nav.perception.LidarConfig` mapping) replaces
     the robot model's laser as a whole (:attr:`robot_model`).

@@ -162,7 +162,8 @@ def tight_start_goal(seed: int, robot: str = "husky_a200", start_near: str = "ob
     start = _closest_accepted(free, target, lambda p: accepted(p, far_goal))
     goal = _closest_accepted(np.array([-corner[0] * 0.5, corner[1]]), corner,
                              lambda p: accepted(start, p))
-    scenario = _scenario(f"tight_{seed}_{start_near}", robot, half, (*start, float(angle + math.pi)),
+    heading = float(angle + math.pi)
+    scenario = _scenario(f"tight_{seed}_{start_near}", robot, half, (*start, heading),
                          goal, [pallet])
     return scenario, "reached"
 

@@ -75,7 +75,7 @@ def _openblas():
 
 @dc.dataclass
 class SimulationResult:
-    """A scored run: ``summary`` is the JSON of SPEC §10; the rest are the logs.
+    """A scored run: ``summary`` is the JSON of docs/cli.md; the rest are the logs.
 
     ``times`` (T,) s; ``poses`` (T, 3) true pose; ``commands`` (T, 2) the stabilizer's
     unsaturated [v, ω]; ``references`` (T, 3) the reference it tracked; ``paths`` the

@@ -49,7 +49,8 @@ def random_construction_site(seed: int, *, robot: str = "husky_a200",
     the goal reachable (:func:`proof_planner`: also from the governor's tightened
     position bounds, which the robot cannot leave; 0.3 m, so that the governor, whose
     margins on the realistic plant with sparse poses are ~0.12 m, passes every
-    corner of it at a walk rather than a crawl); the start and the goal keep at least the governor's cruise
+    corner of it at a walk rather than a crawl); the start and the goal keep at least the
+    governor's cruise
     clearance (:meth:`~drake_nav.governor.parameters.GovernorParameters.cruise_clearance`,
     0.53 m for the Husky) from the modelled obstacles, so the robot can leave at once
     and arrive at speed: a robot parked against a wall is a start the governor handles

@@ -1,4 +1,4 @@
-"""Shared test setup. LCM never leaves this process in tests (SPEC §8)."""
+"""Shared test setup. LCM never leaves this process in tests (docs/hardware.md)."""
 
 import os
 

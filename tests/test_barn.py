@@ -1,4 +1,4 @@
-"""BARN worlds as scenarios, and the challenge's metric (SPEC §11)."""
+"""BARN worlds as scenarios, and the challenge's metric (docs/results.md)."""
 
 import json
 

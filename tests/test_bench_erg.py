@@ -1,4 +1,4 @@
-"""``drake-nav bench erg``: the SPEC §10 keys (``--quick``), and the scenario runs."""
+"""``drake-nav bench erg``: the docs/cli.md keys (``--quick``), and the scenario runs."""
 
 import json
 

@@ -1,4 +1,4 @@
-"""``drake-nav`` end to end: the JSON contract and exit codes (SPEC §10)."""
+"""``drake-nav`` end to end: the JSON contract and exit codes (docs/cli.md)."""
 
 import json
 import subprocess

@@ -1,4 +1,4 @@
-"""``drake-nav plan`` and ``drake-nav bench planner`` (SPEC §10)."""
+"""``drake-nav plan`` and ``drake-nav bench planner`` (docs/cli.md)."""
 
 import json
 

@@ -1,4 +1,4 @@
-"""The governor's invariance property (SPEC §4): from an admissible start, with
+"""The governor's invariance property (docs/design.md): from an admissible start, with
 static obstacles, no constraint is violated at any sample, whatever the reference
 does.
 

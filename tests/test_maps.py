@@ -1,4 +1,4 @@
-"""Map importers (issue 15, SPEC §13) on the small synthetic maps of tests/data and on
+"""Map importers (issue 15, docs/maps.md) on the small synthetic maps of tests/data and on
 grids made here: the occupancy-grid polygons contain every blocked cell (the
 conservativeness proof, checked), stay within a cell of them, honour negate, origin
 and yaw; the IFC cut keeps openings open; a scenario's ``map:`` key and
@@ -258,8 +258,8 @@ def test_import_map_writes_a_scenario_that_loads(tmp_path, capsys, source, extra
 
 def test_import_map_with_start_and_goal_and_plan_on_the_map_key(tmp_path, capsys):
     output = tmp_path / "imported.yaml"
-    assert main(["import-map", str(GRID), "--robot", "jackal", "--start", "-0.3", "5.2", "--goal", "4.3", "4", "-o",
-                 str(output)]) == 0
+    assert main(["import-map", str(GRID), "--robot", "jackal", "--start", "-0.3", "5.2",
+                 "--goal", "4.3", "4", "-o", str(output)]) == 0
     scenario = load_scenario(output)
     assert scenario.start == [-0.3, 5.2, 0.0] and scenario.goals == [[4.3, 4.0]]
     capsys.readouterr()

@@ -1,4 +1,4 @@
-"""The navigation field, one test per defect of the printed field (SPEC §4)."""
+"""The navigation field, one test per defect of the printed field (docs/design.md)."""
 
 import math
 

@@ -1,4 +1,4 @@
-"""Bad input raises a typed PlanningError naming the point and the obstacle (SPEC §5),
+"""Bad input raises a typed PlanningError naming the point and the obstacle (docs/design.md),
 including the cases where peer planners fail silently."""
 
 import numpy as np
@@ -45,8 +45,8 @@ def test_goal_in_the_inflation_margin_names_the_obstacle(site):
 
 
 def test_goal_outside_the_workspace(site):
-    with pytest.raises(OutsideWorkspaceError, match=r"goal: \[9\.8, 0\.0\] is outside the "
-                                                    r"workspace \[-9\.4, -9\.4\]\.\.\[9\.4, 9\.4\]"):
+    message = r"goal: \[9\.8, 0\.0\] is outside the workspace \[-9\.4, -9\.4\]\.\.\[9\.4, 9\.4\]"
+    with pytest.raises(OutsideWorkspaceError, match=message):
         site.plan([-8.0, -6.0], [9.8, 0.0])
 
 

@@ -1,4 +1,4 @@
-"""VESHP equals a brute-force full visibility graph + Dijkstra (SPEC §5), on random maps."""
+"""VESHP equals a brute-force full visibility graph + Dijkstra (docs/design.md), on random maps."""
 
 import numpy as np
 import pytest

@@ -1,5 +1,5 @@
 """Inflation is a conservative outer approximation of the Minkowski sum; obstacles
-that touch after inflation leave no gap (SPEC §5)."""
+that touch after inflation leave no gap (docs/design.md)."""
 
 import math
 

@@ -1,4 +1,4 @@
-"""The dynamic layer (SPEC §12): ``with_obstacles(...).plan`` equals a from-scratch
+"""The dynamic layer (docs/perception.md): ``with_obstacles(...).plan`` equals a from-scratch
 build on the map plus the added obstacles, and the brute force, on random maps."""
 
 import numpy as np

@@ -1,4 +1,4 @@
-"""The corrected Aicardi law (SPEC §3): fixed inputs, the Lyapunov property, ρ → 0."""
+"""The corrected Aicardi law (docs/design.md): fixed inputs, the Lyapunov property, ρ → 0."""
 
 import math
 

@@ -37,7 +37,7 @@ def test_fast_profile_is_valid_and_faster_in_open_space():
     paper = governor_parameters(with_profile(scenario, "paper").robot_model)
     v_max = scenario.robot_model.v_max
     assert fast.cruise_speed(v_max) > 1.5 * paper.cruise_speed(v_max)
-    # δ_p and δ_u (SPEC §4) are kept: only how the margin is used changes.
+    # δ_p and δ_u (docs/design.md) are kept: only how the margin is used changes.
     assert (fast.delta_p, fast.delta_u) == (paper.delta_p, paper.delta_u)
 
 

@@ -1,5 +1,5 @@
 """Scenario files: the shipped ones load; every kind of bad input is a ScenarioError
-naming the file, the field and the reason (SPEC §9)."""
+naming the file, the field and the reason (docs/scenarios.md)."""
 
 import dataclasses as dc
 import math
@@ -108,10 +108,10 @@ BAD = [
      "(0, 1]"),
     ("noise_xy_m: 0.01", "noise_xy_m: -0.01", "sensor.noise_xy_m", "negative"),
     ("bounds: {min: [-10.0, -10.0], max: [10.0, 10.0]}\n", "", "bounds", "missing"),
-    ("sensor: {rate_hz: 60.0, arrival_probability: 0.8, noise_xy_m: 0.01, noise_theta_rad: 0.01}", "lidar: {fov_deg: 400.0}", "lidar.fov_deg", "at most 360"),
-    ("sensor: {rate_hz: 60.0, arrival_probability: 0.8, noise_xy_m: 0.01, noise_theta_rad: 0.01}", "lidar: {beams: 10}", "lidar.beams", "unknown field"),
-    ("sensor: {rate_hz: 60.0, arrival_probability: 0.8, noise_xy_m: 0.01, noise_theta_rad: 0.01}", "lidar: {range_max: .nan}", "lidar.range_max", "finite"),
-    ("sensor: {rate_hz: 60.0, arrival_probability: 0.8, noise_xy_m: 0.01, noise_theta_rad: 0.01}", "lidar: {range_max: 5.0, range_min: 6.0}", "lidar.range_min", "below"),
+    ("sensor: {rate_hz: 60.0, arrival_probability: 0.8, noise_xy_m: 0.01, noise_theta_rad: 0.01}", "lidar: {fov_deg: 400.0}", "lidar.fov_deg", "at most 360"),  # noqa: E501
+    ("sensor: {rate_hz: 60.0, arrival_probability: 0.8, noise_xy_m: 0.01, noise_theta_rad: 0.01}", "lidar: {beams: 10}", "lidar.beams", "unknown field"),  # noqa: E501
+    ("sensor: {rate_hz: 60.0, arrival_probability: 0.8, noise_xy_m: 0.01, noise_theta_rad: 0.01}", "lidar: {range_max: .nan}", "lidar.range_max", "finite"),  # noqa: E501
+    ("sensor: {rate_hz: 60.0, arrival_probability: 0.8, noise_xy_m: 0.01, noise_theta_rad: 0.01}", "lidar: {range_max: 5.0, range_min: 6.0}", "lidar.range_min", "below"),  # noqa: E501
 ]
 
 
@@ -210,7 +210,7 @@ def test_robot_model_stabilizer_mapping_sets_the_gains(tmp_path, monkeypatch):
 
 
 def test_robot_model_lidar_block_and_the_scenario_override(tmp_path, monkeypatch):
-    """Both robot models carry a laser (SPEC §12); a scenario's ``lidar:`` replaces it;
+    """Both robot models carry a laser (docs/perception.md); a scenario's ``lidar:`` replaces it;
     a bad block in a robot-model file names that file and ``lidar.FIELD``."""
     from drake_nav.perception import LidarConfig
     import drake_nav.scenario as scenario_module
@@ -218,7 +218,8 @@ def test_robot_model_lidar_block_and_the_scenario_override(tmp_path, monkeypatch
     husky, jackal = load_robot_model("husky_a200"), load_robot_model("jackal")
     assert husky.lidar == LidarConfig(270.0, 0.5, 20.0, 20.0, 0.01)
     assert husky.lidar.beam_count == 541
-    assert (jackal.lidar.beam_count, jackal.lidar.range_max, jackal.lidar.rate_hz) == (811, 25.0, 15.0)
+    jackal_laser = (jackal.lidar.beam_count, jackal.lidar.range_max, jackal.lidar.rate_hz)
+    assert jackal_laser == (811, 25.0, 15.0)
     assert scenario_from_yaml(GOOD).robot_model.lidar == husky.lidar
     override = scenario_from_yaml(GOOD + "lidar: {fov_deg: 360.0, resolution_deg: 1.0}\n")
     assert override.robot_model.lidar == LidarConfig(fov_deg=360.0, resolution_deg=1.0)

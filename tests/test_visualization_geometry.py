@@ -19,7 +19,8 @@ def triangle_areas(vertices, faces):
 
 
 @pytest.mark.parametrize("obstacle", [
-    SQUARE, Obstacle(cylinder=Cylinder(center=[2.0, -1.0], radius=0.3))], ids=["polygon", "cylinder"])
+    SQUARE, Obstacle(cylinder=Cylinder(center=[2.0, -1.0], radius=0.3))],
+    ids=["polygon", "cylinder"])
 def test_inflation_is_a_tight_outer_approximation(obstacle):
     radius = 0.6
     (outline,) = inflated_outlines([obstacle], radius)

@@ -1,4 +1,4 @@
-"""Benchmarks: ``drake-nav bench SUBJECT [--json FILE]`` (SPEC §10-11).
+"""Benchmarks: ``drake-nav bench SUBJECT [--json FILE]`` (docs/cli.md-11).
 
 Each subject is a module of this package with ``add_arguments(parser)`` and
 ``run(args) -> dict`` (the JSON written by ``--json``); :data:`SUBJECTS` maps the

@@ -1,4 +1,4 @@
-"""BARN: the navigation benchmark's static worlds (SPEC §11), run on a Dask cluster.
+"""BARN: the navigation benchmark's static worlds (docs/results.md), run on a Dask cluster.
 
 Each world is a :class:`~drake_nav.barn.BarnWorld` (the Jackal, the cylinders exact for
 the governor and as polygonal outer approximations for the planner). A run ends when
@@ -17,7 +17,7 @@ from drake_nav.errors import InputError
 
 
 def add_arguments(parser) -> None:
-    parser.add_argument("--worlds", required=True, help="a BARN worlds file (SPEC §11)")
+    parser.add_argument("--worlds", required=True, help="a BARN worlds file (docs/results.md)")
     parser.add_argument("--method", default="veshp+erg")
     parser.add_argument("--limit", type=int, default=None, help="only the first N worlds")
     parser.add_argument("--perception", default="oracle", choices=("lidar", "oracle"),
@@ -40,7 +40,8 @@ def run(args) -> dict:
                          {"world": w, "method": args.method, "perception": args.perception})
             for w in worlds[:args.limit]]
     rows = campaign.run_campaign(run_world, runs, args, "barn")
-    return {"method": args.method, "perception": args.perception, **summarise(rows), "errors": len(rows) - len(
+    return {"method": args.method, "perception": args.perception, **summarise(rows),
+            "errors": len(rows) - len(
         campaign.ok_rows(rows)), "worlds": rows}
 
 

@@ -1,6 +1,6 @@
 """Governor vs NMPC: per-step compute time side by side, on the same scenes and scenarios.
 
-1. **Random scenes** (the timing of SPEC §10): 20 × 20 m scenes of cylinders and convex
+1. **Random scenes** (the timing of docs/cli.md): 20 × 20 m scenes of cylinders and convex
    polygons for the Husky (10 and 50 obstacles), and BARN-like scenes of 300 cylinders
    of radius 0.075 m for the Jackal. In each, a controller of :data:`CONTROLLERS`
    drives a simulated robot (RK4 unicycle) towards a random goal and every update is
@@ -14,7 +14,7 @@
    in full: success, path length, time, collision, and the median / p95 of the
    controller's per-step time in that run (its ``controller_log``).
 
-JSON (SPEC §10): ``{NAME}_step_ms_median`` and ``{NAME}_step_ms_p95`` (50 obstacles;
+JSON (docs/cli.md): ``{NAME}_step_ms_median`` and ``{NAME}_step_ms_p95`` (50 obstacles;
 NAME is ``erg`` or ``nmpc``), the same with ``_10`` and ``_300``,
 ``{NAME}_step_ms_max``, ``{NAME}_first_update_ms_max`` (a scene's first update),
 ``ratio_median`` (NMPC / ERG at 50 obstacles), ``steps``, ``scenes``, and

@@ -76,7 +76,7 @@ OUTCOMES = ("reached", "blocked", "stuck", "timeout", "collision")
 
 
 def outcome_counts(rows) -> dict:
-    """``outcomes``: how many runs ended in each outcome (SPEC §12); ``with_route``
+    """``outcomes``: how many runs ended in each outcome (docs/perception.md); ``with_route``
     and ``without_route``: the same among the runs whose site has a route in the true
     map (:func:`~drake_nav.sitegen.route_exists`: there the right outcome is
     ``reached``) and among the others (``blocked``); ``reached_rate_with_route`` and

@@ -1,7 +1,8 @@
 """NMPC baseline: per-step compute time, success, path length, clearance and failures.
 
 Runs each NMPC method (``nmpc`` and ``veshp+nmpc``) on the lab scenarios and the
-construction site (with and without its unmodelled obstacle), to the scenario's time limit or every goal. Per run: the referee's summary
+construction site (with and without its unmodelled obstacle), to the scenario's time limit or every
+goal. Per run: the referee's summary
 and :func:`~drake_nav.systems.nmpc_controller.step_statistics` of the controller's
 per-step log; overall: the median and p95 of every step of every run
 (``nmpc_step_ms_median``, ``nmpc_step_ms_p95``). Times are wall-clock on this

@@ -1,4 +1,4 @@
-"""State estimation (SPEC §6, paper Assumption 4): the simulated pose sensor and the
+"""State estimation (docs/design.md, paper Assumption 4): the simulated pose sensor and the
 intermittent extended Kalman filter that closes the loop on its estimate.
 
 * :class:`PoseSensor` — samples the true pose, adds noise, drops samples (seeded).

@@ -1,4 +1,4 @@
-"""The intermittent extended Kalman filter of the unicycle, as plain numpy (SPEC §6).
+"""The intermittent extended Kalman filter of the unicycle, as plain numpy (docs/design.md).
 
 State q = [x, y, θ] (world frame, m, m, rad; θ kept in (−π, π]) with covariance P (3×3).
 The drake systems (:class:`~drake_nav.systems.IntermittentEkf`) and the tests call these

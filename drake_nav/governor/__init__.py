@@ -1,4 +1,4 @@
-"""The Explicit Reference Governor (paper §4.2, SPEC §4), without Drake.
+"""The Explicit Reference Governor (paper §4.2, docs/design.md), without Drake.
 
 * :mod:`~drake_nav.governor.parameters` — :class:`GovernorParameters`.
 * :mod:`~drake_nav.governor.navigation_field` — the field ρ_NF (the five defects).

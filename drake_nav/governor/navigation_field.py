@@ -1,10 +1,10 @@
-"""The navigation field ρ_NF(p_v, r) of the governor (paper §4.2.1, SPEC §4).
+"""The navigation field ρ_NF(p_v, r) of the governor (paper §4.2.1, docs/design.md).
 
 The field gives the direction in which the applied reference's position p_v may
 move towards the local goal r; the dynamic safety margin Δ_T gives the speed
 (``drake_nav.governor.reference_governor``), and every step is *checked* by the
 prediction there, so no rule below is needed for safety: each one is there for
-liveness, and each is justified by an equation of the paper or a defect of SPEC §4.
+liveness, and each is justified by an equation of the paper or a defect of docs/design.md.
 Distances are clearances d: the signed distance from the robot's disk at p_v to the
 exact obstacle (cylinder or polygon, from :class:`~drake_nav.geometry.ObstacleSet`),
 less ``std_factor`` standard deviations of the estimate; for a wall, the distance to
@@ -32,7 +32,7 @@ The paper's field (``erg``):
   Walls repel but have no vortex (the paper's δ_wall: a straight wall cannot be
   gone round).
 
-The fixes of SPEC §4, and nothing else:
+The fixes of docs/design.md, and nothing else:
 
 1. ε = 0.9 m (influence) and ε* = 0.7 m (vortex zone), the paper's numbers with the
    names swapped so that ε* ∈ (0, ε); δ_m = 0.15 m, δ (``obstacle_margin``, the
@@ -47,7 +47,7 @@ The fixes of SPEC §4, and nothing else:
 3. No chattering: the direction s_i is chosen once, when p_v enters the vortex zone
    with the attraction pointing into the obstacle, and latched until p_v leaves the
    influence zone or the goal changes (hysteresis). For ``erg`` alone (no planner)
-   it is chosen *globally*, as SPEC §4 allows: the field itself is rolled out from
+   it is chosen *globally*, as docs/design.md allows: the field itself is rolled out from
    p_v for both directions (``lookahead_length`` metres) and the direction whose
    roll-out reaches the goal, or ends nearer to it, wins (a roll-out that stalls
    loses); roll-outs within ``TIE_TOLERANCE`` are a tie, broken by the local rule —
@@ -83,7 +83,8 @@ waypoints on inflated corners. So behind a planner:
 * an obstacle is *engaged* — acts with its full radial and rotational terms, as
   above — only when it is not in the planner's map (``modelled`` False: with
   ``--perception oracle`` an unmodelled obstacle; with ``lidar`` a detection, which
-  is in the way only until the replan plans round it) and it is in the way: the straight way from p_v to r, swept by the
+  is in the way only until the replan plans round it) and it is in the way: the straight way from
+  p_v to r, swept by the
   disk, comes closer to it than δ_m,i (:meth:`NavigationField.clear_way`). A modelled
   obstacle is never engaged: the path was planned round it. Once engaged (its
   direction latched) an obstacle is released when the way keeps

@@ -1,4 +1,4 @@
-"""Parameters of the Explicit Reference Governor (paper §4.2, §5; SPEC §4).
+"""Parameters of the Explicit Reference Governor (paper §4.2, §5; docs/design.md).
 
 Every length is in metres, every angle in radians. Distances to obstacles are
 *clearances*: the signed distance from the robot's disk (its circumscribed radius)
@@ -24,7 +24,7 @@ class GovernorParameters:
     * ``influence`` ε: clearance below which an obstacle repels (radial field).
     * ``vortex`` ε*: clearance below which the rotational field acts, ε* < ε (the
       paper prints ε = 0.7, ε* = 0.9 against its own ε* ∈ (0, ε): the names are read
-      as swapped, SPEC §4 defect 1).
+      as swapped, docs/design.md defect 1).
     * ``cancellation`` δ_m: clearance at which the radial magnitude reaches 1 and the
       rotational field is at full strength; the applied reference never goes closer.
       It must exceed ``obstacle_margin``: at rest, the reference then always has a

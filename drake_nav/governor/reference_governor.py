@@ -1,4 +1,4 @@
-"""The Explicit Reference Governor's update (paper eq. 15, SPEC §4), without Drake.
+"""The Explicit Reference Governor's update (paper eq. 15, docs/design.md), without Drake.
 
 Every ``period`` (1/40 s) the applied reference q_v = [x_v, y_v, θ_v] moves by
 
@@ -9,7 +9,8 @@ dynamic safety margin of q_v (``safety_margin``). The update is then *checked*: 
 closed loop is predicted from the current estimate with the candidate q_v⁺ held,
 and q_v⁺ is applied only if its Δ_T is positive. Otherwise q_v is held (its own
 prediction is the tail of the one accepted a period ago, safe), and the next step is
-halved; a step whose translation is refused is retried as the turn alone. The Δ_T that scales a step is the one measured for the applied reference
+halved; a step whose translation is refused is retried as the turn alone. The Δ_T that scales a
+step is the one measured for the applied reference
 at the previous update, so one prediction per update suffices (two when a step is
 refused). If the held reference is predicted to break a constraint itself — the
 untightened bounds and limits or zero clearance, not just a margin: only a model
@@ -18,7 +19,7 @@ estimate, where the robot stops at once (v = ω = 0). So q_v never moves to wher
 prediction is unsafe, and with an admissible start and static obstacles no
 constraint is ever violated (``tests/test_erg_invariance.py``).
 
-θ_v (SPEC §4 defect 5). The orientation of the reference is part of the governed
+θ_v (docs/design.md defect 5). The orientation of the reference is part of the governed
 state: it turns towards the direction φ of the navigation field,
 
     θ̇_v = Δ_T · w_g · clip(k_θ · wrap(φ − θ_v), ±max_heading_rate),
@@ -37,7 +38,8 @@ up. Within ``departure_radius`` of the robot, c is also that of the robot's own
 heading: near the set-point the polar law's line of sight is dominated by the
 estimate's noise, so p_v leaves the robot only along a direction the robot faces
 (a robot still turning in place would otherwise see p_v a few centimetres to its
-side and command a turn-rate spike). w_g = min(1, ‖r − p_v‖ / ``heading_settle_radius``) fades the turning
+side and command a turn-rate spike). w_g = min(1, ‖r − p_v‖ / ``heading_settle_radius``) fades the
+turning
 out near the goal, where φ is ill-defined (it would flip by π as the steps shrink);
 there the position may also move regardless of c(e). θ_v thus settles at the
 goal at the direction of arrival.
@@ -57,7 +59,8 @@ does not count as moving; turning θ_v by more than ``STUCK_TURN`` on the spot
 does, since θ_v only turns towards the field's direction), or within ``loop_radius``
 of one point for ``loop_time`` (circling in a trap), while
 away from the goal and without coming ``stuck_distance`` closer to it than ever
-before (a crawl through a narrow passage is progress), the governor reports ``stuck``: a local minimum of the field
+before (a crawl through a narrow passage is progress), the governor reports ``stuck``: a local
+minimum of the field
 (a U-shaped trap), a goal inside an obstacle or outside the tightened bounds. It
 keeps the robot where it is, safe.
 """
@@ -238,7 +241,7 @@ class ReferenceGovernor:
         # θ_v never turns faster than the prediction lets the robot turn: with large κ
         # (the fast profile) Δ_T at rest reaches tens, and θ_v would jump by tenths of
         # a radian per period (the step would still be checked, but q_v must change
-        # continuously, SPEC §4 defect 5).
+        # continuously, docs/design.md defect 5).
         # Nor past the field's direction: with a large Δ_T the discrete step
         # period · Δ_T · k_θ exceeds 1 and θ_v would overshoot it back and forth.
         limit = min(self.period * self.safety.omega_limit, abs(error))

@@ -1,4 +1,4 @@
-"""The trajectory-based dynamic safety margin (paper eqs. 24–33, SPEC §4).
+"""The trajectory-based dynamic safety margin (paper eqs. 24–33, docs/design.md).
 
 From the current state estimate q, the pre-stabilized closed loop — the unicycle
 (7) driven by the polar stabilizer (:func:`~drake_nav.systems.polar_stabilizer.polar_control`,
@@ -44,7 +44,7 @@ prediction are not looked at.
 
 Why "Δ_T > 0" means safe for all future time (the terminal check). Outside the
 stabilizer's terminal zone (ρ ≥ ρ_stop) and without input saturation,
-V = ½(ρ² + α² + k3 β²) never increases (SPEC §3); inside it, ρ never increases and
+V = ½(ρ² + α² + k3 β²) never increases (docs/design.md); inside it, ρ never increases and
 |θ_v − θ| decays (``polar_stabilizer``: the zone is a terminal set), and the
 prediction keeps the inputs inside the tightened limits, below the plant's. So after
 the horizon, ρ(t) ≤ R_T = √(2 V(T)): the robot stays in the disk of radius R_T around
@@ -77,7 +77,7 @@ one checked against the input margin. Without it, the Monte Carlo campaign
 (``drake-nav bench montecarlo``: sparse noisy poses, lagged base) commanded |ω| up
 to 2.16 rad/s > ω_max = 2 when the estimate crossed the boundary.
 
-The command is not saturated anywhere before the plant (decision; SPEC §10): the
+The command is not saturated anywhere before the plant (decision; docs/cli.md): the
 referee counts the stabilizer's command *before* the plant's saturation, so that an
 input the governor failed to keep within its limits is seen as a violation. A
 saturation in the stabilizer would hide exactly that (and break the prediction's
@@ -222,7 +222,8 @@ class SafetyMargin:
 
     def _simulate(self, q, q_v, band=0.0, velocity=None):
         """Explicit steps of the closed loop in scalar ``math`` (numpy is slow on
-        scalars); the law is the stabilizer's own (:mod:`drake_nav.control.polar`). Returns the predicted
+        scalars); the law is the stabilizer's own (:mod:`drake_nav.control.polar`). Returns the
+        predicted
         x and y, the largest |v| and |ω| along them (within ``band`` of the terminal
         zone's boundary, of both laws), the terminal radius R_T (m) and the bounds
         (v, ω) on the inputs after the prediction."""

@@ -1,4 +1,4 @@
-"""The Husky on LCM, as a station with the simulated station's ports (SPEC §8)."""
+"""The Husky on LCM, as a station with the simulated station's ports (docs/hardware.md)."""
 
 from __future__ import annotations
 

@@ -29,7 +29,8 @@ class CommandSender(LeafSystem):
 
     Outputs: ``velocity`` (the measured twist while one arrived within ``timeout``,
     else the latched [v, ω]: what the estimator predicts with), ``wheel_speeds``
-    [φ̇_r, φ̇_l] (rad/s) of it, and ``command_message`` (abstract ``husky_command_t``: the latched command,
+    [φ̇_r, φ̇_l] (rad/s) of it, and ``command_message`` (abstract ``husky_command_t``: the latched
+    command,
     stamped with the latch time on the robot's clock, utime = (t + clock_offset)·1e6;
     see :meth:`set_clock_offset`; zero as soon as ``paused``, even before the next
     latch), which an ``LcmPublisherSystem`` sends.

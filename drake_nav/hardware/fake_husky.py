@@ -1,4 +1,4 @@
-"""A stand-in for the real Husky behind the same LCM channels (SPEC §8).
+"""A stand-in for the real Husky behind the same LCM channels (docs/hardware.md).
 
 It listens to ``HUSKY_COMMAND`` as the Husky's driver does (commands older than the
 driver's timeout, non-finite or undecodable ones are dropped: the robot stops), moves
@@ -38,7 +38,7 @@ SEND_PERIOD = 1 / 200
 STATUS_PERIOD = 0.1
 
 #: The sensor when the scenario has none: the paper's 60 Hz camera, losing one
-#: sample in five, 1 cm and 0.01 rad of noise (the example of SPEC §9).
+#: sample in five, 1 cm and 0.01 rad of noise (the example of docs/scenarios.md).
 DEFAULT_SENSOR = SensorConfig(rate_hz=60.0, arrival_probability=0.8, noise_xy_m=0.01,
                               noise_theta_rad=0.01)
 

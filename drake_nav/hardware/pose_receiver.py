@@ -76,7 +76,8 @@ class PoseReceiver(LeafSystem):
 
     Input ``pose_message``: the latest ``husky_pose_t`` (abstract, from an
     ``LcmSubscriberSystem``; an :class:`~drake_nav.hardware.subscriber.UndecodableMessage`
-    is counted and dropped, as is a pose not in ``frame``, if given). Every ``poll_period`` s, if the message differs from the
+    is counted and dropped, as is a pose not in ``frame``, if given). Every ``poll_period`` s, if
+    the message differs from the
     one seen last (an exact repeat is not a new message), it is checked in order —
     finite fields, measured after the last forwarded sample, measured within
     ``max_age`` (s) of its arrival — and counted (:class:`MessageCounts`).

@@ -21,7 +21,7 @@ from drake_nav.hardware.lcmtypes import husky_command_t, husky_pose_t, husky_sta
 
 #: Rows/columns of x, y and yaw in a ROS 6×6 pose covariance (x, y, z, roll, pitch, yaw).
 XY_YAW = (0, 1, 5)
-#: Commands older than this (s) are not relayed (drake_nav's watchdog, SPEC §8); the
+#: Commands older than this (s) are not relayed (drake_nav's watchdog, docs/hardware.md); the
 #: base's own ``cmd_vel_timeout`` then stops the robot.
 COMMAND_MAX_AGE = 0.25
 #: The Husky A200's index of the battery in ``Power.measured_voltages``.

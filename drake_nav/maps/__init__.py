@@ -1,4 +1,4 @@
-"""Site maps as obstacle polygons (SPEC §13): ROS occupancy grids
+"""Site maps as obstacle polygons (docs/maps.md): ROS occupancy grids
 (:mod:`.occupancy_grid`) and BIM models cut at a height (:mod:`.ifc`).
 
 :func:`expand_map` turns a scenario's ``map`` entry into hole-free polygons (each a

@@ -1,4 +1,4 @@
-"""``drake-nav import-map``: a map file written as a plain scenario (SPEC §13).
+"""``drake-nav import-map``: a map file written as a plain scenario (docs/maps.md).
 
 The scenario lists the map's polygons as modelled obstacles, the map's extent as
 its bounds, the robot, and a start and a goal: the ones given, or else two

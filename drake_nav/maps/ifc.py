@@ -1,4 +1,4 @@
-"""BIM models (IFC) cut at a height as obstacle polygons (SPEC §13).
+"""BIM models (IFC) cut at a height as obstacle polygons (docs/maps.md).
 
 :func:`load_ifc` opens the model with ifcopenshell, picks a storey (by name, or by
 index in order of elevation), and cuts every element that stands in the plane

@@ -1,4 +1,4 @@
-"""ROS ``map_server`` occupancy grids as conservative obstacle polygons (SPEC §13).
+"""ROS ``map_server`` occupancy grids as conservative obstacle polygons (docs/maps.md).
 
 A grid is a YAML file (``image``, ``resolution``, ``origin`` [x, y, yaw], ``negate``,
 ``occupied_thresh``, ``free_thresh``, optional ``mode``: ``trinary`` (default),

@@ -113,8 +113,9 @@ class MapperSettings:
         """The farthest (m) a detection seen from ``range_m`` away reaches beyond the
         true surface: a mapped return's own error plus the grown margin, as the
         circumscribing buffer applies it."""
-        return self.uncertainty_limit + 3.0 * self.range_noise + self.margin_bound(range_m) / math.cos(
-            math.pi / (4 * self.quad_segs))
+        circumscribe = math.cos(math.pi / (4 * self.quad_segs))
+        return (self.uncertainty_limit + 3.0 * self.range_noise
+                + self.margin_bound(range_m) / circumscribe)
 
     @classmethod
     def for_lidar(cls, config: LidarConfig, robot_radius: float, **overrides) -> "MapperSettings":

@@ -1,11 +1,11 @@
-"""Global planning: paths, planners and their errors (SPEC §5, §10).
+"""Global planning: paths, planners and their errors (docs/design.md, docs/cli.md).
 
 :class:`VeshpPlanner` is the exact shortest-path planner (paper §3);
 :class:`StraightLinePlanner` is the "planner" of the methods without one;
 :class:`FallbackPlanner` tries several clearances, widest first;
 ``planner.with_obstacles(obstacles)`` (:class:`DynamicVeshpPlanner`) adds obstacles
 detected at run time without rebuilding the static graph, and :func:`path_blocked`
-tells when a path needs a replan (SPEC §12).
+tells when a path needs a replan (docs/perception.md).
 """
 
 from drake_nav.planning.dynamic import DynamicVeshpPlanner, path_blocked

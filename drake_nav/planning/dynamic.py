@@ -1,4 +1,4 @@
-"""Replanning on a static map plus obstacles added at run time (SPEC §12).
+"""Replanning on a static map plus obstacles added at run time (docs/perception.md).
 
 :meth:`VeshpPlanner.with_obstacles` returns a :class:`DynamicVeshpPlanner`: the same
 ``plan(start_xy, goal_xy) -> Path`` contract (errors, snap) on the map = modelled

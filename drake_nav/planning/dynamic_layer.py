@@ -1,4 +1,4 @@
-"""The dynamic layer: a static map plus obstacles added at run time (SPEC §12).
+"""The dynamic layer: a static map plus obstacles added at run time (docs/perception.md).
 
 Built from a :class:`~drake_nav.planning.veshp.VeshpPlanner`'s static part without
 rebuilding it (docs/replanning.md), all in the static map's local frame (m):

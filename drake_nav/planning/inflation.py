@@ -1,4 +1,4 @@
-"""Conservative inflation of obstacles by the robot radius (SPEC §5).
+"""Conservative inflation of obstacles by the robot radius (docs/design.md).
 
 The robot is a disk of radius r; planning for its centre needs each obstacle O
 replaced by a polygon that contains the Minkowski sum O ⊕ disk(r). Shapely's round

@@ -1,4 +1,4 @@
-"""The static sub-graph of VESHP (offline, once per map; paper §3, SPEC §5).
+"""The static sub-graph of VESHP (offline, once per map; paper §3, docs/design.md).
 
 Nodes are the reflex vertices of the free space F (the free-space-convex corners of
 the inflated obstacles: a shortest path bends only there). Two nodes are joined

@@ -1,4 +1,4 @@
-"""VESHP: exact Euclidean shortest paths on a polygonal map (paper §3, SPEC §5).
+"""VESHP: exact Euclidean shortest paths on a polygonal map (paper §3, docs/design.md).
 
 Offline (:meth:`VeshpPlanner.from_scenario`, once per map): inflate the modelled
 obstacles by the robot radius and shrink the bounds (:mod:`.free_space`), then build

@@ -1,4 +1,4 @@
-"""The Explicit Reference Governor as a Drake system (paper §4.2, SPEC §4)."""
+"""The Explicit Reference Governor as a Drake system (paper §4.2, docs/design.md)."""
 
 from __future__ import annotations
 

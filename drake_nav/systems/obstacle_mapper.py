@@ -15,7 +15,7 @@ DEFAULT_OFFSET = 1e-4
 
 
 class ObstacleMapper(LeafSystem):
-    """Folds every scan into an :class:`~drake_nav.perception.ObstacleMap` (SPEC §12).
+    """Folds every scan into an :class:`~drake_nav.perception.ObstacleMap` (docs/perception.md).
 
     ``config``: the LiDAR's :class:`~drake_nav.perception.LidarConfig`;
     ``modelled_obstacles``: the map the planner knows (list of

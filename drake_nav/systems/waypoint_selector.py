@@ -1,4 +1,4 @@
-"""Feeds a path to the local controller one waypoint at a time (SPEC §7)."""
+"""Feeds a path to the local controller one waypoint at a time (docs/design.md)."""
 
 import math
 

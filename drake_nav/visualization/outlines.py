@@ -1,4 +1,4 @@
-"""The obstacles as the planner sees them: grown by the robot's radius (SPEC §5).
+"""The obstacles as the planner sees them: grown by the robot's radius (docs/design.md).
 
 The views draw what :func:`inflated_outlines` returns; it is the one place to point at
 the planner's own inflation (``drake_nav.planning``) once that exists, so that what is

@@ -1,4 +1,4 @@
-# Clearpath Husky A200, the paper's robot (SPEC §2, paper §5).
+# Clearpath Husky A200, the paper's robot (docs/design.md, paper §5).
 name: husky_a200
 footprint: [0.99, 0.67]    # length x width (m)
 radius: 0.60               # circumscribed radius of the footprint (m): the collision disk

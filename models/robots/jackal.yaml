@@ -1,4 +1,4 @@
-# Clearpath Jackal, the BARN challenge's robot (SPEC §2).
+# Clearpath Jackal, the BARN challenge's robot (docs/design.md).
 # omega_max: the Jackal's driver accepts up to 4 rad/s, but 2 rad/s is chosen here, as for
 # the Husky: at the 2 m/s top speed it bounds the lateral acceleration v*omega to 4 m/s^2,
 # which the skid-steer base tracks without slipping in BARN's 0.7 m gaps.
