@@ -8,13 +8,11 @@ from __future__ import annotations
 
 import dataclasses as dc
 import shutil
-import subprocess
-import sys
 from pathlib import Path
 
 import pytest
+from test_bad_input import _run_cli
 
-from drake_nav.cli import main
 from drake_nav.errors import InputError
 from drake_nav.scenario import load_scenario
 
@@ -164,17 +162,7 @@ def test_bad_maps_give_a_typed_error_naming_where_and_why(case, tmp_path, capsys
             load_scenario(tmp_path / args[0])
         message = str(caught.value)
     else:
-        if case.entry == "cli subprocess":
-            process = subprocess.run([sys.executable, "-m", "drake_nav.cli", *args],
-                                     capture_output=True, text=True, timeout=300)
-            code, stderr = process.returncode, process.stderr
-        else:
-            code = main(args)
-            stderr = capsys.readouterr().err
-        assert code == 2, stderr
-        assert "Traceback" not in stderr
-        assert stderr.count("\n") == 1 and stderr.startswith("drake-nav: error: "), stderr
-        message = stderr
+        message = _run_cli(case.entry, args, capsys)
     assert case.where.replace("{tmp}", str(tmp_path)) in message, message
     assert case.reason.replace("{tmp}", str(tmp_path)) in message, message
 
