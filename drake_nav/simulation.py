@@ -21,7 +21,7 @@ from drake_nav.governor.parameters import with_profile
 from drake_nav.metrics import score_run
 from drake_nav.options import check_nonnegative, check_seconds
 from drake_nav.planning import Path
-from drake_nav.scenario import Scenario
+from drake_nav.scenario import Scenario, validate_scenario
 from drake_nav.time_bound import executed_path, time_bound
 from drake_nav.visualization.meshcat_view import recording
 
@@ -169,6 +169,7 @@ def simulate(
         raise InputError("LCM faults need via_lcm=True", field="lcm_faults")
     if check_nonnegative(latency, "latency") and not via_lcm:
         raise InputError("a latency needs via_lcm=True", field="latency")
+    validate_scenario(scenario, source=getattr(scenario, "name", "") or "<scenario>")
     if not include_unmodelled:
         scenario = scenario.without_unmodelled()
     scenario = with_profile(scenario, profile or getattr(scenario, "profile", None),

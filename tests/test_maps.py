@@ -224,8 +224,11 @@ def site(tmp_path, map_entry, start, goal, name="site.yaml"):
 def test_a_scenario_map_key_expands_to_modelled_polygons(tmp_path):
     path = site(tmp_path, "{occupancy_grid: tiny_grid.yaml}", "-0.3, 5.2", "4.3, 4.0")
     scenario = load_scenario(path)
-    assert scenario.bounds.min == pytest.approx([-1.0, 2.0])
-    assert scenario.bounds.max == pytest.approx([5.0, 6.0])
+    # The grid's extent [-1, 2]..[5, 6], grown so that the governor's tightened bounds
+    # (δ_p = 0.1 × half the range in from them) still contain all of it.
+    lo, hi = np.array(scenario.bounds.min), np.array(scenario.bounds.max)
+    np.testing.assert_allclose(lo + 0.1 * (hi - lo) / 2, [-1.0, 2.0])
+    np.testing.assert_allclose(hi - 0.1 * (hi - lo) / 2, [5.0, 6.0])
     assert scenario.obstacles and all(o.modelled and o.name.startswith("map[")
                                       for o in scenario.obstacles)
     path = VeshpPlanner.from_scenario(scenario).plan([-0.3, 5.2], [4.3, 4.0])

@@ -150,10 +150,14 @@ def grid_plans(path: Path, pairs: int = 30, seed: int = 0, robot: str = "husky_a
     pixels = np.asarray(Image.open(Path(path).parent / _image_name(path)).convert("L"))
     cells = shapely.union_all(grid.cell_boxes(pixels < 254))
     scenario = _scenario({"occupancy_grid": str(Path(path).resolve())}, robot)
-    space = free_space(scenario).buffer(-0.01)
+    # Random points of the largest free region inside the map's extent (the default
+    # bounds reach beyond it, so that the governor's tightened bounds hold the map).
+    extent = shapely.box(*grid.extent)
+    parts = shapely.get_parts(free_space(scenario).buffer(-0.01).intersection(extent))
+    space = max(parts, key=lambda p: p.area)
     shapely.prepare(space)
     rng = np.random.default_rng(seed)
-    (xmin, ymin), (xmax, ymax) = scenario.bounds.min, scenario.bounds.max
+    xmin, ymin, xmax, ymax = space.bounds
     points = []
     while len(points) < 2 * pairs:
         p = rng.uniform([xmin, ymin], [xmax, ymax], (200, 2))

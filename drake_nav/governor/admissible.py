@@ -28,6 +28,10 @@ def rest_margins(scenario, point, theta: float = 0.0):
     from drake_nav.estimation.ekf import resting_position_std
     from drake_nav.control import StabilizerGains
 
+    from drake_nav.governor.parameters import with_profile
+
+    if getattr(scenario, "profile", None) is None:  # as simulate will run it
+        scenario = with_profile(scenario)
     robot = scenario.robot_model
     sensor = scenario_sensor(scenario)
     params = governor_parameters(robot)

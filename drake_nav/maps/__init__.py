@@ -47,7 +47,7 @@ def _load_cached(key, kind, path, storey, cut_height):
 
         imported = load_ifc(path, storey, cut_height)
     polygons = tuple(tuple(map(tuple, polygon_vertices(p))) for p in imported.polygons)
-    return polygons, tuple(imported.extent)
+    return polygons, governed_extent(imported.extent)
 
 
 def _kind_of(path: Path) -> str:
@@ -93,3 +93,14 @@ def _kind_of_quietly(path: Path) -> str | None:
         return _kind_of(path)
     except InputError:
         return None
+
+
+def governed_extent(extent, delta_p: float = 0.1):
+    """The default bounds (xmin, ymin, xmax, ymax) of a map of ``extent``: grown about
+    its centre until the governor's position constraint, the bounds tightened by
+    ``delta_p`` × half their range (docs/design.md), still contains the whole map, so
+    that every free point of the map is one the governor can drive to."""
+    xmin, ymin, xmax, ymax = (float(v) for v in extent)
+    cx, cy = 0.5 * (xmin + xmax), 0.5 * (ymin + ymax)
+    hx, hy = (0.5 * (xmax - xmin) / (1.0 - delta_p), 0.5 * (ymax - ymin) / (1.0 - delta_p))
+    return (cx - hx, cy - hy, cx + hx, cy + hy)
