@@ -38,7 +38,8 @@ def _runs(function_kwargs, n=4):
 
 
 def _comparable(row):
-    return {key: value for key, value in row.items() if key not in ("wall_time_s", "worker")}
+    return {key: value for key, value in row.items()
+            if key not in ("wall_time_s", "cpu_time_s", "worker")}
 
 
 def test_a_two_worker_cluster_gives_the_serial_rows(tmp_path, worker_path):

@@ -73,7 +73,7 @@ def test_values_go_where_the_table_says(monkeypatch):
             "scenario": scenario.name, "reached_goal": True, "collision": False,
             "constraint_violations": 0, "time_s": 1.0, "path_length_m": 1.0,
             "planned_length_m": 1.0, "min_clearance_m": 0.5, "max_estimation_error_m": 0.0,
-            "outcome": "reached"})
+            "outcome": "reached", "t_bound_s": 1.0, "time_ratio": 1.0})
 
     monkeypatch.setattr(simulation, "simulate", fake_simulate)
     row = montecarlo.run_site(3, "erg", time_limit=5.0, arrival_probability=0.2,
@@ -89,12 +89,13 @@ def test_values_go_where_the_table_says(monkeypatch):
 def test_the_product_of_the_values_times_the_seeds_becomes_runs(tmp_path, monkeypatch):
     monkeypatch.setattr(montecarlo, "run_site", lambda **kw: {
         **kw, "success": True, "collision": False, "violation": False, "timeout": False,
-        "stuck": False, "constraint_violations": 0, "min_clearance_m": 0.5})
+        "stuck": False, "constraint_violations": 0, "min_clearance_m": 0.5, "time_ratio": 1.0,
+        "outcome": "reached", "route_exists": True})
     path = tmp_path / "sweep.yaml"
     path.write_text("plant: [kinematic, realistic]\narrival_probability: [0.5, 0.2]\n")
     result = montecarlo.run(Namespace(runs=3, method="erg", seed=10, sweep=str(path),
                                       time_limit=None, jobs=1, scheduler=None,
-                                      results=None, resume=False))
+                                      results=None, resume=False, profile=None))
     assert result["runs"] == 12 and result["success_rate"] == 1.0
     assert result["sweep"] == {"plant": ["kinematic", "realistic"],
                                "arrival_probability": [0.5, 0.2]}

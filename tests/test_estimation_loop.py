@@ -58,7 +58,8 @@ def test_only_the_loggers_read_the_true_pose(method):
 def test_the_stabilizer_acts_on_the_estimate_not_on_the_truth():
     """Every logged command is the polar law at the logged estimate; at the true pose
     it would differ (the measurements are noisy and sparse)."""
-    result = simulate(_two_rooms(0.2, drum=False), "pd", time_limit=4.0)
+    # The paper's gains, those of polar_control's default.
+    result = simulate(_two_rooms(0.2, drum=False), "pd", time_limit=4.0, profile="paper")
     on_estimate = np.array([polar_control(*q, *r) for q, r in
                             zip(result.estimates, result.references)])
     on_truth = np.array([polar_control(*q, *r) for q, r in zip(result.poses, result.references)])
@@ -96,6 +97,7 @@ def test_cli_seed(tmp_path):
                      "--json", str(out)]) == 0
         summary = json.loads(out.read_text())
         summary.pop("wall_time_s")
+        summary.pop("cpu_time_s")
         outputs.append(summary)
     assert outputs[0] == outputs[1] != outputs[2]
     assert 0 < outputs[0]["max_estimation_error_m"] < MAX_ESTIMATION_ERROR

@@ -95,8 +95,8 @@ def test_theta_v_turns_first_when_the_goal_is_behind():
 
 
 def test_stuck_is_not_hidden_by_jitter_turning_or_circling():
-    """The stuck test: p_v jittering by 5 cm while θ_v spins is stuck after
-    ``stuck_time``; p_v circling on a 0.8 m circle after ``loop_time``; p_v moving on is
+    """The stuck test: p_v jittering by 5 cm is stuck after ``stuck_time`` (after
+    ``loop_time`` while θ_v spins); p_v circling on a 0.8 m circle after ``loop_time``; p_v moving on is
     not stuck, nor is p_v crawling towards the goal at 1.5 cm/s (through a narrow
     passage: it stays within ``loop_radius`` for more than ``loop_time``)."""
     from drake_nav.governor import GovernorParameters, GovernorState, ReferenceGovernor
@@ -120,8 +120,12 @@ def test_stuck_is_not_hidden_by_jitter_turning_or_circling():
         return None
 
     rng = np.random.default_rng(0)
-    jitter = run(lambda t: (*rng.uniform(-0.025, 0.025, 2), 3.0 * t), 60.0)
+    jitter = run(lambda t: (*rng.uniform(-0.025, 0.025, 2), 0.0), 60.0)
     assert jitter == pytest.approx(params.stuck_time, abs=0.05)
+    # θ_v turning on the spot is progress (a robot turning round in place, slowly near
+    # a wall), but spinning for ever is caught as a loop.
+    spinning = run(lambda t: (*rng.uniform(-0.025, 0.025, 2), 3.0 * t), 60.0)
+    assert spinning == pytest.approx(params.loop_time, abs=0.05)
     circling = run(lambda t: (0.8 * math.cos(0.5 * t), 0.8 * math.sin(0.5 * t), 0.5 * t), 60.0)
     assert circling == pytest.approx(params.loop_time, abs=0.05)
     assert run(lambda t: (0.2 * t, 0.0, 0.0), 45.0) is None

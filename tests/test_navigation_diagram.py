@@ -32,9 +32,10 @@ def test_methods_parse():
 
 @pytest.mark.parametrize("name", ["lab_single_cube", "lab_two_cubes", "construction_site"])
 def test_pd_drives_straight_through(name):
-    """The paper's PD row: every goal reached along straight lines, colliding."""
+    """The paper's PD row (its gains): every goal reached along straight lines,
+    colliding."""
     scenario = load_scenario(name)
-    result = simulate(scenario, "pd")
+    result = simulate(scenario, "pd", profile="paper")
     summary = result.summary
     assert summary["reached_goal"] and summary["collision"]
     straight = summary["planned_length_m"]
