@@ -15,7 +15,10 @@ PAPER_ERG_PATH = {False: 25.162, True: 25.876}
 @pytest.mark.parametrize("name, unmodelled", [
     ("lab_single_cube", True), ("lab_two_cubes", True), ("construction_site", True)])
 def test_veshp_erg_reaches_every_goal_safely(name, unmodelled):
-    result = simulate(load_scenario(name), "veshp+erg", include_unmodelled=unmodelled)
+    # The paper's experiment: the governor knows the unmodelled bucket from t = 0
+    # (tests/test_liveness.py covers the sensed world).
+    result = simulate(load_scenario(name), "veshp+erg", include_unmodelled=unmodelled,
+                      perception="oracle")
     summary = result.summary
     assert summary["reached_goal"] and not result.stuck, summary
     assert not summary["collision"] and summary["constraint_violations"] == 0, summary
