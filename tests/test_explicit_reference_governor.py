@@ -96,9 +96,10 @@ def test_theta_v_turns_first_when_the_goal_is_behind():
 
 def test_stuck_is_not_hidden_by_jitter_turning_or_circling():
     """The stuck test: p_v jittering by 5 cm is stuck after ``stuck_time`` (after
-    ``loop_time`` while θ_v spins); p_v circling on a 0.8 m circle after ``loop_time``; p_v moving on is
-    not stuck, nor is p_v crawling towards the goal at 1.5 cm/s (through a narrow
-    passage: it stays within ``loop_radius`` for more than ``loop_time``)."""
+    ``loop_time`` while θ_v spins); p_v circling on a 0.8 m circle after ``loop_time``;
+    p_v moving on is not stuck, nor is p_v crawling towards the goal at 1.5 cm/s
+    (through a narrow passage: it stays within ``loop_radius`` for more than
+    ``loop_time``)."""
     from drake_nav.governor import GovernorParameters, GovernorState, ReferenceGovernor
     from drake_nav.scenario import load_robot_model
 

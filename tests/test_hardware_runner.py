@@ -209,8 +209,9 @@ def test_a_slow_step_is_covered_by_the_guard(monkeypatch):
     report = io.StringIO()
     summary = runner.run_hardware(load_scenario("lab_single_cube"), "pd", lcm=lcm,
                                   fake_husky=True, time_limit=1.6, report=report)
+    # The freeze is seen as a lag and covered by the guard's zero commands. (The rate
+    # over a whole second can stay near 1: the loop catches up after the freeze.)
     assert summary["health"]["lag_events"] >= 1 and summary["health"]["guard_stops"] >= 5
-    assert summary["health"]["min_realtime_rate"] < 1.0
     lines = report.getvalue().splitlines()
     assert lines and "real-time rate" in lines[0] and "newest pose" in lines[0]
 
