@@ -8,7 +8,7 @@ from pydrake.systems.analysis import Simulator
 from drake_nav.planning import VeshpPlanner
 from drake_nav.scenario import Cylinder, Obstacle, load_scenario
 from drake_nav.systems import PlannerSystem
-from drake_nav.systems.planner_system import path_blocked
+from drake_nav.systems.planner_system import remaining_path_blocked
 
 WALL = Obstacle(polygon=[[-0.1, -10.0], [0.1, -10.0], [0.1, 10.0], [-0.1, 10.0]], name="x")
 
@@ -56,7 +56,7 @@ def test_a_detection_on_the_path_makes_it_replan_from_the_start_port(rooms):
     path = system.GetOutputPort("path").Eval(context)
     np.testing.assert_allclose(path.waypoints[0], q_v[:2])
     np.testing.assert_allclose(path.waypoints[-1], [4.0, 1.5])
-    assert not path_blocked(path.waypoints, q_v[:2], [drum], 0.6)
+    assert not remaining_path_blocked(path.waypoints, q_v[:2], [drum], 0.6)
     expected = rooms.with_obstacles([_disk(2.0, -2.5, 0.3), drum]).plan(q_v[:2], [4.0, 1.5])
     assert path.length == pytest.approx(expected.length, rel=1e-12)
     assert system.memory(context).replans == 1
@@ -80,12 +80,12 @@ def test_no_path_in_the_known_map_is_blocked_and_holds_at_the_start(rooms):
     assert system.GetOutputPort("blocked").Eval(context)[0] == 0.0
 
 
-def test_path_blocked_looks_only_ahead_of_the_start():
+def test_remaining_path_blocked_looks_only_ahead_of_the_start():
     waypoints = np.array([[0.0, 0.0], [10.0, 0.0]])
     behind, ahead = _disk(2.0, 0.0, 0.3), _disk(8.0, 0.0, 0.3)
-    assert not path_blocked(waypoints, [5.0, 0.0], [behind], 0.6)
-    assert path_blocked(waypoints, [5.0, 0.0], [ahead], 0.6)
-    assert not path_blocked(waypoints, [5.0, 0.0], [_disk(8.0, 1.0, 0.3)], 0.6)
+    assert not remaining_path_blocked(waypoints, [5.0, 0.0], [behind], 0.6)
+    assert remaining_path_blocked(waypoints, [5.0, 0.0], [ahead], 0.6)
+    assert not remaining_path_blocked(waypoints, [5.0, 0.0], [_disk(8.0, 1.0, 0.3)], 0.6)
 
 
 def test_cloned_contexts_plan_alike(rooms):

@@ -19,7 +19,8 @@ class PlannerState:
 
     ``goal`` the goal planned for; ``paths`` every path planned, in order (the last is
     the current one); ``errors`` the planning errors' messages; ``detections`` the
-    key of the detections the current path was checked against; ``blocked`` the
+    detections the current path was checked against (compared by value; the
+    mapper hands the same objects on until its map changes); ``blocked`` the
     message saying why ``goal`` is unreachable in the known map, or ``""``."""
 
     goal: tuple | None = None
@@ -106,41 +107,43 @@ class PlannerSystem(LeafSystem):
         # initialization, perhaps after this event.
         use_start = self._start.HasValue(context) and memory.goal is not None
         start = (self._start if use_start else self._pose).Eval(context)
-        detections = (list(self._detections.Eval(context))
-                      if self._detections.HasValue(context) else [])
-        key = _key(detections)
-        if goal == memory.goal and (key == memory.detections or memory.blocked):
+        detections = (tuple(self._detections.Eval(context))
+                      if self._detections.HasValue(context) else ())
+        if goal == memory.goal and (detections == memory.detections or memory.blocked):
             return EventStatus.DidNothing()  # the map only grows: blocked stays blocked
         if goal == memory.goal and not self._blocks(memory.paths[-1], start, detections):
-            new = dc.replace(memory, detections=key)
+            new = dc.replace(memory, detections=detections)
         else:
-            new = self._plan(memory, goal, start[:2], detections, key)
+            new = self._plan(memory, goal, start[:2], detections)
         state.get_mutable_abstract_state(self._state).set_value(new)
         return EventStatus.Succeeded()
 
-    def _plan(self, memory, goal, start, detections, key) -> PlannerState:
+    def _plan(self, memory, goal, start, detections) -> PlannerState:
         replan = goal == memory.goal
-        planner = self.planner.with_obstacles(detections) if detections else self.planner
+        planner = self.planner.with_obstacles(list(detections)) if detections else self.planner
         try:
             path = planner.plan(start, goal)
         except NoPathError as error:
-            return dc.replace(memory, goal=goal, detections=key,
+            return dc.replace(memory, goal=goal, detections=detections,
                               paths=memory.paths + (Path(np.array([start])),),
                               blocked=f"goal {_point(goal)} is unreachable: {error}")
         except PlanningError as error:
-            fallback = memory.paths[-1] if replan else Path(np.array([start, goal]))
-            return dc.replace(memory, goal=goal, detections=key,
-                              paths=memory.paths + (fallback,),
+            # A replan keeps the current path (not listed again: it was not planned
+            # anew); a fresh goal falls back to the straight line.
+            paths = memory.paths if replan else memory.paths + (Path(np.array([start, goal])),)
+            return dc.replace(memory, goal=goal, detections=detections, paths=paths,
                               errors=memory.errors + (str(error),), blocked="")
-        return dc.replace(memory, goal=goal, detections=key, paths=memory.paths + (path,),
-                          blocked="", replans=memory.replans + replan)
+        return dc.replace(memory, goal=goal, detections=detections,
+                          paths=memory.paths + (path,), blocked="",
+                          replans=memory.replans + replan)
 
     def _blocks(self, path: Path, start, detections) -> bool:
         """Whether the part of ``path`` from its point nearest ``start`` on comes within
         ``blocking_radius`` of a detection."""
         if not detections or len(path.waypoints) < 2:
             return False
-        return path_blocked(path.waypoints, start[:2], detections, self.blocking_radius)
+        return remaining_path_blocked(path.waypoints, start[:2], detections,
+                                      self.blocking_radius)
 
     def _calc_path(self, context, output):
         paths = self.memory(context).paths
@@ -155,20 +158,16 @@ class PlannerSystem(LeafSystem):
 TOUCH = 1e-6
 
 
-def path_blocked(waypoints, start, obstacles, radius: float) -> bool:
+def remaining_path_blocked(waypoints, start, obstacles, radius: float) -> bool:
     """Whether the polyline ``waypoints`` (P, 2), from its point nearest ``start`` on,
     comes closer than ``radius`` (m, less ``TOUCH``) to any of ``obstacles`` (Obstacle
-    objects)."""
+    objects). The exact distance to the detections' shapes, one vectorised shapely
+    call: cheaper than :func:`drake_nav.planning.path_blocked`, which inflates each
+    detection as the planner does, and called whenever the detections change."""
     line = shapely.LineString(np.asarray(waypoints, float))
     remaining = shapely.ops.substring(line, line.project(shapely.Point(start)), line.length)
     shapes = [o.shape() for o in obstacles]
     return bool(np.any(shapely.distance(remaining, shapes) < radius - TOUCH))
-
-
-def _key(detections) -> tuple:
-    """A value key of the detections (their shapes), to tell when they changed."""
-    return tuple(repr(o.polygon) if o.polygon is not None
-                 else repr((o.cylinder.center, o.cylinder.radius)) for o in detections)
 
 
 def _point(xy) -> str:
