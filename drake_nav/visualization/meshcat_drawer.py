@@ -116,7 +116,7 @@ class MeshcatNavigationDrawer(LeafSystem):
     def _reset(self) -> None:
         self._scene_drawn = False
         self._paths_drawn: list[Path] = []
-        self._detections_drawn: list[tuple] = []  # keys of the detection sets drawn
+        self._detections_drawn: list[tuple] = []  # the detection sets drawn
         self._trail: list[np.ndarray] = []  # points of the current trail chunk
         self._chunks = 0
         self._placed: dict[str, tuple[np.ndarray, float]] = {}  # marker -> (pose, time)
@@ -147,8 +147,7 @@ class MeshcatNavigationDrawer(LeafSystem):
         return EventStatus.Succeeded()
 
     def _draw_detections(self, detections, t: float) -> None:
-        key = tuple(repr(o.polygon if o.polygon is not None else o.cylinder)
-                    for o in detections)
+        key = tuple(detections)  # by value; the same objects while the map is unchanged
         if key == (self._detections_drawn[-1] if self._detections_drawn else ()):
             return
         p = self._prefix
