@@ -560,12 +560,13 @@ def _check_governable(scenario: Scenario, source: str) -> None:
     """The governor can hold the robot at rest at the start and at every goal
     (:mod:`drake_nav.governor.admissible`): else the robot never leaves, or never
     arrives."""
-    from drake_nav.governor.admissible import rest_problem
+    from drake_nav.governor.admissible import RestCheck
 
+    check = RestCheck(scenario)
     places = [("start", scenario.start[:2], scenario.start[2])]
     places += [(f"goals[{i}]", goal, 0.0) for i, goal in enumerate(scenario.goals)]
     for field, point, theta in places:
-        if problem := rest_problem(scenario, point, theta):
+        if problem := check.problem(point, theta):
             raise ScenarioError(f"{list(map(float, point))} cannot be {field.split('[')[0]}: "
                                 f"{problem}", source=source, field=field)
 

@@ -18,46 +18,51 @@ from drake_nav.governor.parameters import governor_parameters
 from drake_nav.governor.safety_margin import SafetyMargin
 
 
-def rest_margins(scenario, point, theta: float = 0.0):
-    """The governor's raw :class:`~drake_nav.governor.safety_margin.Margins` of the
-    robot at rest at ``point`` [x, y] (world, m) with q_v there, every obstacle
-    (unmodelled ones included) known, and the estimate's σ that of the filter at rest
-    just before a pose arrives (the sensor's mean interval: 1 / (rate × arrival
-    probability)); and its Δ_T."""
-    from drake_nav.estimation import scenario_sensor
-    from drake_nav.estimation.ekf import resting_position_std
-    from drake_nav.control import StabilizerGains
+class RestCheck:
+    """The governor's check of rest points on one ``scenario``, set up once: the
+    profile the run will use (default :data:`~drake_nav.governor.parameters.DEFAULT_PROFILE`),
+    every obstacle (unmodelled ones included) known, and the estimate's σ that of the
+    filter at rest just before a pose arrives (the sensor's mean interval: 1 / (rate ×
+    arrival probability))."""
 
-    from drake_nav.governor.parameters import with_profile
+    def __init__(self, scenario):
+        from drake_nav.control import StabilizerGains
+        from drake_nav.estimation import scenario_sensor
+        from drake_nav.estimation.ekf import resting_position_std
+        from drake_nav.governor.parameters import with_profile
 
-    if getattr(scenario, "profile", None) is None:  # as simulate will run it
-        scenario = with_profile(scenario)
-    robot = scenario.robot_model
-    sensor = scenario_sensor(scenario)
-    params = governor_parameters(robot)
-    safety = SafetyMargin(robot, scenario.bounds.min, scenario.bounds.max, params,
-                          StabilizerGains.for_sensor(sensor.noise_xy_m, robot))
-    pose = (float(point[0]), float(point[1]), float(theta))
-    std = resting_position_std(sensor.noise_xy_m,
-                               1.0 / (sensor.rate_hz * sensor.arrival_probability))
-    margins = safety.margins(np.array(pose), pose, ObstacleSet(scenario.obstacles), std)
-    return margins, margins.dsm(params)
+        if getattr(scenario, "profile", None) is None:  # as simulate will run it
+            scenario = with_profile(scenario)
+        robot = scenario.robot_model
+        sensor = scenario_sensor(scenario)
+        self.params = governor_parameters(robot)
+        self.safety = SafetyMargin(robot, scenario.bounds.min, scenario.bounds.max,
+                                   self.params,
+                                   StabilizerGains.for_sensor(sensor.noise_xy_m, robot))
+        self.obstacles = ObstacleSet(scenario.obstacles)
+        self.std = resting_position_std(sensor.noise_xy_m,
+                                        1.0 / (sensor.rate_hz * sensor.arrival_probability))
 
+    def margins(self, point, theta: float = 0.0):
+        """The raw :class:`~drake_nav.governor.safety_margin.Margins` of the robot at
+        rest at ``point`` [x, y] (world, m) with q_v there, and its Δ_T."""
+        pose = (float(point[0]), float(point[1]), float(theta))
+        margins = self.safety.margins(np.array(pose), pose, self.obstacles, self.std)
+        return margins, margins.dsm(self.params)
 
-def rest_problem(scenario, point, theta: float = 0.0) -> str:
-    """Why the governor cannot hold the robot at rest at ``point`` (a sentence), or
-    ``""`` if it can."""
-    margins, dsm = rest_margins(scenario, point, theta)
-    if dsm > 0.0:
-        return ""
-    params = governor_parameters(scenario.robot_model)
-    if margins.position <= 0.0:
-        half = 0.5 * (np.asarray(scenario.bounds.max, float)
-                      - np.asarray(scenario.bounds.min, float))
-        return (f"the governor keeps the robot {np.min(params.delta_p * half):.2f} m "
-                f"(delta_p x half the bounds' range) inside the bounds, and more for the "
-                f"estimate's uncertainty: {-margins.position:.3f} m short")
-    return (f"the governor keeps the robot's disk {params.obstacle_margin:g} m (its safety "
-            f"margin) plus the estimate's uncertainty and the model margin "
-            f"({params.model_margin:g} m) clear of every obstacle: "
-            f"{-margins.obstacle:.3f} m short")
+    def problem(self, point, theta: float = 0.0) -> str:
+        """Why the governor cannot hold the robot at rest at ``point`` (a sentence), or
+        ``""`` if it can."""
+        margins, dsm = self.margins(point, theta)
+        if dsm > 0.0:
+            return ""
+        p = self.params
+        if margins.position <= 0.0:
+            return (f"the governor keeps the robot {self.safety.tightening:.2f} m "
+                    f"(delta_p x half the bounds' range) inside the bounds, and more for "
+                    f"the estimate's uncertainty: {-margins.position:.3f} m short")
+        return (f"the governor keeps the robot's disk {p.obstacle_margin:g} m (its safety "
+                f"margin) plus the estimate's uncertainty and the model margin "
+                f"({p.model_margin:g} m) clear of every obstacle: "
+                f"{-margins.obstacle:.3f} m short")
+

@@ -61,20 +61,21 @@ def placeholders(scenario: Scenario) -> tuple[np.ndarray, np.ndarray]:
     points = points[shapely.contains_xy(region, points[:, 0], points[:, 1])]
     if len(points) < 2:
         points = np.array([region.representative_point().coords[0]] * 2)
-    a = _governable(scenario, points, points.mean(axis=0))
-    b = _governable(scenario, points, a)
+    from drake_nav.governor.admissible import RestCheck
+
+    check = RestCheck(scenario)  # the scenario loader's test of a start and a goal
+    a = _governable(check, points, points.mean(axis=0))
+    b = _governable(check, points, a)
     return np.round(a, 3), np.round(b, 3)  # mm moves them far less than the margin
 
 
-def _governable(scenario: Scenario, points: np.ndarray, away_from) -> np.ndarray:
+def _governable(check, points: np.ndarray, away_from) -> np.ndarray:
     """The point of ``points`` farthest from ``away_from`` where the governor can hold
-    the robot at rest (what the scenario loader requires of a start and a goal,
-    :mod:`drake_nav.governor.admissible`); the farthest point if there is none."""
-    from drake_nav.governor.admissible import rest_problem
-
+    the robot at rest (``check``, a :class:`~drake_nav.governor.admissible.RestCheck`);
+    the farthest point if there is none."""
     order = np.argsort(-np.linalg.norm(points - np.asarray(away_from), axis=1))
     for k in order[:: max(1, len(order) // 400)]:  # at most ~400 predictions
-        if not rest_problem(scenario, points[k]):
+        if not check.problem(points[k]):
             return points[k]
     return points[order[0]]
 
