@@ -44,7 +44,7 @@ def check_perception(perception: str, field: str = "--perception") -> str:
 def lidar_config(scenario: Scenario):
     """The scenario's ``lidar`` block, else its robot model's; an InputError if neither
     has one."""
-    config = getattr(scenario, "lidar", None) or scenario.robot_model.lidar
+    config = scenario.lidar or scenario.robot_model.lidar
     if config is None:
         raise InputError(f"robot {scenario.robot.model!r} has no lidar block: use "
                          "--perception oracle", field="lidar")
