@@ -43,11 +43,14 @@ def interrupted_at(k: int, stop: int, marker: str) -> dict:
 
 
 def kills_the_scheduler(k: int, pid_file: str) -> dict:
-    """Run 2 kills the scheduler (its pid in ``pid_file``) and waits to be lost."""
+    """Run 2 kills the scheduler (its pid in ``pid_file``) and waits to be lost. It
+    first gives the rows of the runs before it 2 s to reach the client: killed at once,
+    run 0's row was sometimes still in flight on a loaded machine."""
     import signal
     import time
 
     if k == 2:
+        time.sleep(2.0)
         os.kill(int(Path(pid_file).read_text()), signal.SIGKILL)
         time.sleep(30)
     return square(k)
