@@ -48,7 +48,7 @@ def _box(x0, y0, x1, y1, name, modelled=True) -> Obstacle:
                     modelled=modelled)
 
 
-def _scenario(name, robot, half, start, goal, obstacles, time_limit=300.0) -> Scenario:
+def _scenario(name, robot, half, start, goal, obstacles, time_limit=120.0) -> Scenario:
     scenario = Scenario(name=name, robot=RobotChoice(model=robot),
                         bounds=Bounds([-half[0], -half[1]], [half[0], half[1]]),
                         start=[float(c) for c in start], goals=[[float(c) for c in goal]],
