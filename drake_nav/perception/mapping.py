@@ -160,9 +160,11 @@ class ObstacleMap:
         self.version = 0
         self._next_id = 0
         self._keys = np.zeros(0, complex)  # every detection's voxel keys, sorted
-        self._owner_margin = np.zeros(0)   # the owning detection's margin, per key
+        self._owner_weight = np.zeros(0)   # the kept point's radius, per key
+        self._owner_point = np.zeros((0, 2))  # the kept point, per key
         self._obstacles = None
         self._set = None
+        self._pieces_union = None
 
     # Immutable: copies are the object itself (pydrake copies abstract values).
     def __deepcopy__(self, memo) -> "ObstacleMap":
@@ -250,22 +252,37 @@ class ObstacleMap:
         # (the pose error moves a whole scan rigidly).
         weight = ulink + g + np.where(g > 0, 3.0 * s.range_noise, 0.0)
         keys = self._voxel_keys(points)
-        # One point per voxel (the largest weight), then drop those an existing
-        # detection already covers.
-        order = np.lexsort((-weight, keys.imag, keys.real))
-        first = np.r_[True, keys[order][1:] != keys[order][:-1]]
-        pick = order[first]
+        # One point per voxel, whose radius covers the voxel's other returns; then drop
+        # those the map already holds.
+        pick, weight = _one_per_voxel(points, weight, keys)
         if len(self._keys):
             at = np.clip(np.searchsorted(self._keys, keys[pick]), 0, len(self._keys) - 1)
             known = self._keys[at] == keys[pick]
-            covered = known & (weight[pick] + s.voxel * math.sqrt(2) <= self._owner_margin[at]
-                               + 1e-12)
-            pick = pick[~covered]
+            covered = known & (np.linalg.norm(points[pick] - self._owner_point[at], axis=1)
+                               + weight <= self._owner_weight[at] + 1e-12)
+            pick, weight = pick[~covered], weight[~covered]
+        if len(pick) and self.detections:
+            # A return whose disk the detections already contain teaches nothing.
+            union = self._union()
+            x, y = points[pick].T
+            inside = shapely.contains_xy(union, x, y)
+            inside[inside] = shapely.distance(union.boundary, shapely.points(
+                points[pick][inside])) >= weight[inside]
+            pick, weight = pick[~inside], weight[~inside]
         if not len(pick):
             return self
-        pick.sort()
-        new = (points[pick], link[pick], weight[pick], keys[pick])
+        order = np.argsort(pick)
+        pick, weight = pick[order], weight[order]
+        new = (points[pick], link[pick], weight, keys[pick])
         return self._with_new_points(new, pose)
+
+    def _union(self) -> shapely.Geometry:
+        """The union of every detection's pieces (built once per map)."""
+        if self._pieces_union is None:
+            self._pieces_union = shapely.union_all(
+                [p for d in self.detections for p in d.pieces])
+            shapely.prepare(self._pieces_union)
+        return self._pieces_union
 
     # ------------------------------------------------------------------
     def _voxel_keys(self, points: np.ndarray) -> np.ndarray:
@@ -337,16 +354,21 @@ class ObstacleMap:
 
     def _detection(self, ident, points, link, weight, keys, pose) -> Detection:
         s = self.settings
-        order = np.lexsort((-weight, keys.imag, keys.real))
-        first = np.r_[True, keys[order][1:] != keys[order][:-1]]
-        pick = np.sort(order[first])
-        points, link, weight, keys = points[pick], link[pick], weight[pick], keys[pick]
-        margin = float(weight.max()) + s.voxel * math.sqrt(2)
-        grow = margin / math.cos(math.pi / (4 * s.quad_segs))  # circumscribes the disk
+        pick, radius = _one_per_voxel(points, weight, keys)
+        order = np.argsort(pick)
+        pick, radius = pick[order], radius[order]
+        points, link, weight, keys = points[pick], link[pick], radius, keys[pick]
         tree = cKDTree(points)
         parts = _split(points, link, s, np.asarray(pose[:2], float), s.max_depth, tree)
-        hulls = shapely.convex_hull(np.array([shapely.multipoints(points[i]) for i in parts]))
-        pieces = tuple(shapely.buffer(hulls, grow, quad_segs=s.quad_segs))
+        # Each point's disk, as a polygon that circumscribes it; a piece is the convex
+        # hull of its points' disks.
+        corners = 4 * s.quad_segs
+        phase = 2.0 * np.pi * (np.arange(corners) + 0.5) / corners
+        unit = np.c_[np.cos(phase), np.sin(phase)] / math.cos(math.pi / corners)
+        disks = points[:, None, :] + radius[:, None, None] * unit[None]
+        pieces = tuple(shapely.convex_hull(np.array(
+            [shapely.multipoints(disks[i].reshape(-1, 2)) for i in parts])))
+        margin = float(radius.max())
         box = np.array(shapely.total_bounds(np.array(pieces)))
         return Detection(int(ident), points, link, weight, keys, margin, pieces, box)
 
@@ -356,12 +378,25 @@ class ObstacleMap:
             self._modelled_set
         new.detections, new.version, new._next_id = detections, self.version + 1, next_id
         keys = np.concatenate([np.zeros(0, complex), *(d.keys for d in detections)])
-        margins = np.concatenate([np.zeros(0), *(np.full(len(d.keys), d.margin)
-                                                  for d in detections)])
+        weights = np.concatenate([np.zeros(0), *(d.weight for d in detections)])
+        points = np.concatenate([np.zeros((0, 2)), *(d.points for d in detections)])
         order = np.lexsort((keys.imag, keys.real))
-        new._keys, new._owner_margin = keys[order], margins[order]
-        new._obstacles = new._set = None
+        new._keys, new._owner_weight, new._owner_point = keys[order], weights[order], \
+            points[order]
+        new._obstacles = new._set = new._pieces_union = None
         return new
+
+
+def _one_per_voxel(points, radius, keys) -> tuple[np.ndarray, np.ndarray]:
+    """The index of one point per voxel ``keys`` (the one of largest ``radius``, m) and
+    the radius (m) about it that covers every disk of its voxel: max(|p_j − p| + r_j)."""
+    order = np.lexsort((-radius, keys.imag, keys.real))
+    first = np.r_[True, keys[order][1:] != keys[order][:-1]]
+    starts = np.flatnonzero(first)
+    kept = order[starts]
+    group = np.cumsum(first) - 1
+    reach = np.linalg.norm(points[order] - points[kept][group], axis=1) + radius[order]
+    return kept, np.maximum.reduceat(reach, starts)
 
 
 def _overlap(a: Detection, b: Detection) -> bool:
