@@ -22,6 +22,8 @@ the station's ``pose``, which only the loggers (the referee) read.
 
 import dataclasses as dc
 
+import math
+
 import numpy as np
 
 from pydrake.systems.framework import Diagram, DiagramBuilder
@@ -97,6 +99,10 @@ PD_CLEARANCE = 0.05
 NMPC_CLEARANCE = 0.07
 
 
+#: m: the largest step between the governor's planner clearances (waypoint_clearance).
+CLEARANCE_RESOLUTION = 0.02
+
+
 def waypoint_clearance(scenario: Scenario, controller: str):
     """How close (m, beyond the robot radius) the controller can bring the robot (or,
     for erg, the applied reference q_v) to an obstacle: the planner keeps its waypoints
@@ -105,19 +111,24 @@ def waypoint_clearance(scenario: Scenario, controller: str):
     erg: the governor's field keeps q_v at least its cancellation clearance δ_m from
     every obstacle, so a waypoint must be farther (δ_m + 1 cm, or δ_m + 5 mm where
     nothing wider passes); and the obstacle margin slows q_v within the cruise
-    clearance (:meth:`GovernorParameters.cruise_clearance`, 0.53 m for the Husky), so
-    the planner keeps that where it can: (cruise clearance, two thirds and one third
-    of the way from δ_m + 1 cm to it, δ_m + 1 cm, δ_m + 5 mm), tried in that order
-    (:class:`~drake_nav.planning.FallbackPlanner`). The intermediate steps matter: a
-    shortest path touches its inflated obstacles at every corner, so one narrow
-    passage planned at δ_m + 1 cm would have q_v crawl (at ~3 cm/s on the realistic
-    plant, whose margins are wider) round every corner of the path."""
+    clearance (:meth:`GovernorParameters.cruise_clearance`, 0.43 m for the Husky), so
+    the planner keeps that where it can: the cruise clearance, then steps of at most
+    :data:`CLEARANCE_RESOLUTION` down to δ_m + 1 cm, then δ_m + 5 mm, tried in that
+    order (:class:`~drake_nav.planning.FallbackPlanner`): the path keeps the widest
+    clearance that has one, to within the resolution. The steps matter: a shortest
+    path touches its inflated obstacles at every corner, so one narrow passage planned
+    at δ_m + 1 cm would have q_v crawl (at ~3 cm/s on the realistic plant, whose
+    margins are wider) round every corner of the path, and where the governor's own
+    margins (δ, the model margin, 3 σ of the estimate) leave only millimetres at δ_m,
+    it cannot move at all (a Monte Carlo site whose wider way was 2 cm narrower than
+    the next step of a coarser ladder stopped there, docs/design.md)."""
     if controller == "erg":
         parameters = governor_parameters(scenario.robot_model)
         narrow = parameters.cancellation + 0.01
         cruise = parameters.cruise_clearance(scenario.robot_model.v_max)
-        steps = (cruise, narrow + 2 * (cruise - narrow) / 3, narrow + (cruise - narrow) / 3)
-        return (*(steps if cruise > narrow else ()), narrow, parameters.cancellation + 0.005)
+        count = max(int(math.ceil((cruise - narrow) / CLEARANCE_RESOLUTION)), 0)
+        steps = tuple(narrow + (cruise - narrow) * k / count for k in range(count, 0, -1))
+        return (*steps, narrow, parameters.cancellation + 0.005)
     return {"pd": PD_CLEARANCE, "nmpc": NMPC_CLEARANCE}[controller]
 
 

@@ -315,7 +315,8 @@ def test_a_start_inside_the_cruise_margin_plans_with_a_narrower_clearance():
     scenario = dc.replace(load_scenario("lab_single_cube"), obstacles=[cube])
     planner = PLANNERS["veshp"](scenario, waypoint_clearance(scenario, "erg"))
     path = planner.plan([0.0, 0.0], [-4.0, 0.0])
-    assert planner.last_clearance == pytest.approx(0.16)
+    # The widest clearance the start (0.85 - R = 0.25 m from the cube) lies outside.
+    assert planner.last_clearance == _widest_below(waypoint_clearance(scenario, "erg"), 0.25)
     assert path.waypoints[1][0] < 0.0  # straight on, not backwards first
     back = planner.plan([-4.0, 0.0], [0.0, 0.0])  # the goal inside the cruise margin
     assert planner.last_clearance == pytest.approx(0.53)
@@ -412,7 +413,12 @@ def test_a_replan_start_crowded_only_by_a_detection_keeps_the_wide_clearance():
     modelled = PLANNERS["veshp"](dc.replace(scenario, obstacles=[cube]),
                                  waypoint_clearance(scenario, "erg"))
     modelled.plan([0.0, 0.0], [-4.0, 0.0])
-    assert modelled.last_clearance == pytest.approx(0.16)
+    assert modelled.last_clearance == _widest_below(waypoint_clearance(scenario, "erg"), 0.25)
+
+
+def _widest_below(clearances, room: float) -> float:
+    """The widest of the planner's ``clearances`` (m) below ``room`` (m)."""
+    return max(c for c in clearances if c < room)
 
 
 @pytest.mark.parametrize("seed", range(12))
