@@ -102,6 +102,35 @@ def test_a_detection_contains_what_it_saw(obstacle, heading, noisy):
         assert polygon.is_valid and polygon.convex_hull.area - polygon.area < 1e-9
 
 
+def test_each_point_needs_its_whole_radius():
+    """The bound is not loose: with the errors at 3 σ, the hull of all of a
+    detection's points' disks shrunk to 0.7 of their radii misses some of the
+    boundary it saw of a cylinder or a box 3–6 m away (their full radii cover it all)."""
+    from drake_nav.perception.mapping import hulls_of_disks
+
+    missed = []
+    for k, obstacle in enumerate([Obstacle(cylinder=Cylinder([0.0, -4.0], 0.4), modelled=False),
+                                  _rectangle(0.5, -2.5, 2.0, 0.6, 0.3)]):
+        pose = np.array([0.0, -8.0, math.pi / 2])
+        angles = LIDAR.angles()
+        ranges = cast_rays(pose, angles, [obstacle], LIDAR.range_max)
+        # Every range 3 σ long and the estimate 3 σ farther from the obstacle: the
+        # measured face lies 3 σ_range + 3 σ_position behind the true one.
+        ranges = ranges + 3.0 * LIDAR.noise_m
+        estimate = pose + [0.0, 3 * 0.05, 0.0]
+        m = _map(max_uncertainty=math.inf).update(ranges, angles, estimate, 0.05, 0.0)
+        hits, between = _seen_boundary(pose, obstacle, [obstacle])
+        seen = np.r_[hits, between]
+        full = shapely.union_all([hulls_of_disks(d.points, d.weight, [np.arange(len(d.points))],
+                                                 2)[0] for d in m.detections])
+        shrunk = shapely.union_all([hulls_of_disks(d.points, 0.7 * d.weight,
+                                                   [np.arange(len(d.points))], 2)[0]
+                                    for d in m.detections])
+        assert np.all(_inside(_union(m), seen)) and np.all(_inside(full, seen))
+        missed.append(not np.all(_inside(shrunk, seen)))
+    assert any(missed)
+
+
 def test_modelled_returns_are_explained_and_close_returns_ignored():
     box = Obstacle(polygon=[[2, -1], [3, -1], [3, 1], [2, 1]])
     wall = Obstacle(cylinder=Cylinder([0, 3], 0.5))

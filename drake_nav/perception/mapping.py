@@ -26,25 +26,30 @@ One update:
    + 6 σ_heading · range + link_floor`` (Δα the beam spacing): scipy's k-d tree and
    connected components. A component becomes a detection; detections it touches are
    merged into it (they persist and grow).
-4. Each detection keeps at most one point per ``voxel`` (its points, downsampled) and
-   is drawn as one or more convex polygons: the convex hull of its points, split
-   recursively at the median of its principal axis (pieces overlap by a link
-   distance) until every point of each hull lies within ``split_tolerance`` of a
-   return (sampled on a grid of ``split_tolerance / 2``) and no hull meets the
-   robot's disk at the scan pose, so that an L- or U-shaped wall does not fill a
-   doorway or the space round the robot. Each hull is grown by the detection's
-   margin (next paragraph). Detections whose polygons come to overlap merge.
+4. Each detection keeps at most one point per ``voxel`` (its points, downsampled),
+   each with its own radius (next paragraph), and is drawn as one or more convex
+   polygons: the points split recursively at the median of their principal axis
+   (pieces overlap by a link distance) until every point of each piece's hull lies
+   within ``split_tolerance`` of a return (sampled on a grid of ``split_tolerance /
+   2``) and no hull meets the robot's disk at the scan pose, so that an L- or U-shaped
+   wall does not fill a doorway or the space round the robot. A piece is the convex
+   hull of its points' disks (polygons circumscribing them). Detections whose
+   polygons come to overlap merge. A return whose disk the map's pieces already
+   contain, or whose voxel's kept disk covers it, teaches nothing and is dropped.
 
 Why a detection contains the part of the obstacle it saw: the true point h_i seen
 by a beam is within u_i of the measured point m_i (3 σ). Between two consecutive
 hits on one obstacle the true boundary stays within c/2 of the chord h_i h_(i+1)
 (c its length) when it is an arc of at most a half circle or has one corner of at
-least 90° there (Thales); the chord is within max(u) of the measured chord, which the
-hull contains, and c ≤ c_measured + 2·3 σ_range (the pose error moves the whole scan
-rigidly, which keeps lengths). A voxel drops a point only within a voxel diagonal of
-a kept one. So the margin ``max(u + c_measured / 2 + 3 σ_range) + voxel diagonal``
-(over the detection's points and their linked neighbours), applied as a
-circumscribing buffer, covers every hit and the boundary between consecutive hits.
+least 90° there (Thales); the chord is within max(u) of the measured chord, and
+c ≤ c_measured + 2·3 σ_range (the pose error moves the whole scan rigidly, which
+keeps lengths). So the disk of radius ``max(u_i, u_j) + c_measured / 2 + 3 σ_range``
+about each end of a linked pair (``u_i`` alone for a lone hit) covers its hit and,
+with the other end's, the boundary between them: the hull of the two disks
+contains the chord's neighbourhood of that width. A voxel keeps the point of largest
+radius and widens it to ``max_j(|m_j − m| + r_j)`` over the voxel's returns, so it
+covers their disks (at most a voxel diagonal more). Each point keeps its own radius:
+a far, uncertain return grows only its own part of a detection, not the whole.
 """
 
 from __future__ import annotations
@@ -360,14 +365,7 @@ class ObstacleMap:
         points, link, weight, keys = points[pick], link[pick], radius, keys[pick]
         tree = cKDTree(points)
         parts = _split(points, link, s, np.asarray(pose[:2], float), s.max_depth, tree)
-        # Each point's disk, as a polygon that circumscribes it; a piece is the convex
-        # hull of its points' disks.
-        corners = 4 * s.quad_segs
-        phase = 2.0 * np.pi * (np.arange(corners) + 0.5) / corners
-        unit = np.c_[np.cos(phase), np.sin(phase)] / math.cos(math.pi / corners)
-        disks = points[:, None, :] + radius[:, None, None] * unit[None]
-        pieces = tuple(shapely.convex_hull(np.array(
-            [shapely.multipoints(disks[i].reshape(-1, 2)) for i in parts])))
+        pieces = hulls_of_disks(points, radius, parts, s.quad_segs)
         margin = float(radius.max())
         box = np.array(shapely.total_bounds(np.array(pieces)))
         return Detection(int(ident), points, link, weight, keys, margin, pieces, box)
@@ -385,6 +383,18 @@ class ObstacleMap:
             points[order]
         new._obstacles = new._set = new._pieces_union = None
         return new
+
+
+def hulls_of_disks(points, radius, parts, quad_segs: int) -> tuple:
+    """For each index array of ``parts``, the convex hull (shapely polygon) of the disks
+    of ``radius`` (m, per point) about those ``points`` (n, 2), each disk as the
+    regular 4·``quad_segs``-gon that circumscribes it."""
+    corners = 4 * quad_segs
+    phase = 2.0 * np.pi * (np.arange(corners) + 0.5) / corners
+    unit = np.c_[np.cos(phase), np.sin(phase)] / math.cos(math.pi / corners)
+    disks = points[:, None, :] + np.asarray(radius)[:, None, None] * unit[None]
+    return tuple(shapely.convex_hull(np.array(
+        [shapely.multipoints(disks[i].reshape(-1, 2)) for i in parts])))
 
 
 def _one_per_voxel(points, radius, keys) -> tuple[np.ndarray, np.ndarray]:
