@@ -101,11 +101,11 @@ def test_blocked_pairs_are_gaps_the_field_cannot_take_p_v_through():
     b = Obstacle(polygon=[[2.44, 0], [3, 0], [3, 1], [2.44, 1]])  # 1.44 m from a
     c = Obstacle(polygon=[[4.55, 0], [6, 0], [6, 1], [4.55, 1]])  # 1.55 m from b
     field, obstacles = _field([a, b, c])
-    field._prepare_goal((9.0, 9.0), obstacles)
-    assert field.blocked(0, 1) and field.blocked(1, 0)
-    assert not field.blocked(1, 2) and not field.blocked(0, 2)
+    terms = field.terms((9.0, 9.0), obstacles)
+    assert field.blocked(terms, 0, 1) and field.blocked(terms, 1, 0)
+    assert not field.blocked(terms, 1, 2) and not field.blocked(terms, 0, 2)
     # A poorer estimate (0.05 m taken off every clearance) closes the 1.55 m gap.
-    assert field.blocked(1, 2, extra=0.05)
+    assert field.blocked(terms, 1, 2, extra=0.05)
 
 
 def _follow(field, obstacles, start, goal, heading, steps=3000, step=0.02):
@@ -144,8 +144,9 @@ def test_a_doorway_is_passed_although_its_sides_are_joined_by_walls():
              Obstacle(polygon=[[-0.1, 1.1], [0.1, 1.1], [0.1, 3.5], [-0.1, 3.5]]),
              Obstacle(polygon=[[-0.1, -3.5], [0.1, -3.5], [0.1, -1.1], [-0.1, -1.1]])]
     field, obstacles = _field(walls)
-    field._prepare_goal((4.0, 1.5), obstacles)
-    assert field.blocked(0, 2) and field.blocked(1, 3) and not field.blocked(2, 3)
+    terms = field.terms((4.0, 1.5), obstacles)
+    assert (field.blocked(terms, 0, 2) and field.blocked(terms, 1, 3)
+            and not field.blocked(terms, 2, 3))
     trail = _follow(field, obstacles, (-4.0, -1.5), np.array([4.0, 1.5]), 0.0)
     assert np.linalg.norm(trail[-1] - [4.0, 1.5]) < 0.03
 

@@ -103,8 +103,8 @@ waypoints on inflated corners. So behind a planner:
 
 from __future__ import annotations
 
+import dataclasses as dc
 import math
-
 
 from drake_nav.geometry import ObstacleSet
 from drake_nav.governor.parameters import GovernorParameters
@@ -133,13 +133,34 @@ RELEASE_SLACK = 0.01
 TIE_TOLERANCE = 0.3
 
 
+@dc.dataclass(frozen=True, eq=False)
+class FieldTerms:
+    """What the field needs of a goal r and an obstacle set, computed once for both
+    (:meth:`NavigationField.terms`) and kept by the caller (the governor: in its
+    abstract state), never by the field. ``key`` (r_x, r_y, the set's fingerprint);
+    per obstacle, ``goal_clearance`` (its signed distance from r less the robot radius,
+    m), ``close`` ({neighbour: gap (m)} of its close pairs) and ``planned`` (whether
+    the planner planned round it: ``modelled``); ``goal_walls`` the four tightened
+    bounds' (clearance (m), n_x, n_y) at r. Immutable."""
+
+    key: tuple
+    goal_clearance: tuple
+    goal_walls: tuple
+    close: tuple
+    planned: tuple
+
+    def __deepcopy__(self, memo):
+        return self  # immutable: pydrake copies abstract state at every update
+
+
 class NavigationField:
     """The field for a robot of ``radius`` (m) in the tightened workspace
     [``lower``, ``upper``] (m). ``follow_path``: only obstacles in the way to r act
     (see the module docstring), released at ``release_clearance`` (m).
 
     :meth:`evaluate` returns the field at p_v and the updated latches: a dict
-    {obstacle index: +1 (counter-clockwise) or −1}, which the caller keeps.
+    {obstacle index: +1 (counter-clockwise) or −1}, which the caller keeps, as it keeps
+    the :class:`FieldTerms` of its goal: the field itself holds no state and no cache.
     """
 
     def __init__(self, radius: float, lower, upper,
@@ -151,68 +172,58 @@ class NavigationField:
         self.lower = (float(lower[0]), float(lower[1]))
         self.upper = (float(upper[0]), float(upper[1]))
         self.params = params
-        self._goal_key = None
-        self._goal_clearance = None  # per obstacle: signed distance − radius at r
-        self._goal_walls = None
-        self._planned_key, self._planned_flags = None, None
-        self._pairs_key = None
-        self._close = None  # per obstacle: {neighbour: gap (m)} of the close pairs
 
     # -- per goal ---------------------------------------------------------------
 
-    def prepare(self, obstacles: ObstacleSet) -> None:
-        """Finds the close pairs of obstacles (once per obstacle set: the gaps that
+    def terms(self, goal, obstacles: ObstacleSet, previous: FieldTerms | None = None
+              ) -> FieldTerms:
+        """The :class:`FieldTerms` of ``goal`` [x, y] (m) and ``obstacles``:
+        ``previous`` itself if it is for both, its per-set part reused if it is for
+        the same set (the close pairs are found once per obstacle set: the gaps that
         can matter, below 2 (radius + ε), vectorised in
         :meth:`~drake_nav.geometry.ObstacleSet.close_pairs`)."""
-        if self._pairs_key == obstacles.fingerprint:
-            return
-        self._pairs_key = obstacles.fingerprint
-        self._close = [{} for _ in range(len(obstacles))]
+        key = (float(goal[0]), float(goal[1]), obstacles.fingerprint)
+        if previous is not None and previous.key == key:
+            return previous
+        if previous is not None and previous.key[2] == key[2]:
+            close, planned = previous.close, previous.planned
+        else:
+            close, planned = self._pairs(obstacles), tuple(
+                bool(getattr(o, "modelled", True)) for o in obstacles.obstacles)
+        gx, gy = key[0], key[1]
+        clearance = (tuple((obstacles.signed_distance([[gx, gy]])[0] - self.radius).tolist())
+                     if len(obstacles) else ())
+        return FieldTerms(key, clearance, self._walls(gx, gy), close, planned)
+
+    def _pairs(self, obstacles: ObstacleSet) -> tuple:
+        """Per obstacle, {neighbour: gap (m)} of its close pairs."""
+        close = [{} for _ in range(len(obstacles))]
         if len(obstacles) > 1:
             for i, j, gap in zip(*obstacles.close_pairs(
                     2.0 * (self.radius + self.params.influence))):
-                self._close[int(i)][int(j)] = self._close[int(j)][int(i)] = float(gap)
+                close[int(i)][int(j)] = close[int(j)][int(i)] = float(gap)
+        return tuple(close)
 
-    def blocked(self, i: int, j: int, extra: float = 0.0) -> bool:
+    def blocked(self, terms: FieldTerms, i: int, j: int, extra: float = 0.0) -> bool:
         """Whether p_v cannot pass between obstacles ``i`` and ``j`` for the current
         goal: the field keeps it δ_m,i from one and δ_m,j from the other (its
         cancellation clearances, the radial part's full strength), so the gap must
         be at least 2 (radius + ``extra``) + δ_m,i + δ_m,j — what the field allows,
         not what the prediction's smaller margin δ would. Such neighbours share a
         vortex direction; a passable gap (a doorway) is gone through."""
-        gap = self._close[i].get(j)
+        gap = terms.close[i].get(j)
         if gap is None:
             return False
-        need = 2.0 * (self.radius + extra) + self._dm(i, extra) + self._dm(j, extra)
+        need = (2.0 * (self.radius + extra) + self._dm(terms, i, extra)
+                + self._dm(terms, j, extra))
         return gap < need
 
-    def _planned(self, obstacles: ObstacleSet):
-        """Per obstacle, whether the planner planned round it (``modelled``): behind
-        a planner such an obstacle is never engaged."""
-        if self._planned_key != obstacles.fingerprint:
-            self._planned_key = obstacles.fingerprint
-            self._planned_flags = [bool(getattr(o, "modelled", True))
-                                   for o in obstacles.obstacles]
-        return self._planned_flags
+    def _dm(self, terms: FieldTerms, i: int, extra: float) -> float:
+        return self.cancellation(terms.goal_clearance[i] - extra, self.params.obstacle_margin)
 
-    def _dm(self, i: int, extra: float) -> float:
-        return self.cancellation(self._goal_clearance[i] - extra, self.params.obstacle_margin)
-
-    def _reachable(self, i: int, extra: float) -> bool:
+    def _reachable(self, terms: FieldTerms, i: int, extra: float) -> bool:
         """Whether the robot can stop at r as far as obstacle ``i`` goes (d(r) > δ)."""
-        return self._goal_clearance[i] - extra > self.params.obstacle_margin
-
-    def _prepare_goal(self, goal, obstacles: ObstacleSet) -> None:
-        key = (float(goal[0]), float(goal[1]), obstacles.fingerprint)
-        if key == self._goal_key:
-            return
-        self._goal_key = key
-        self.prepare(obstacles)
-        gx, gy = key[0], key[1]
-        self._goal_clearance = (
-            (obstacles.signed_distance([[gx, gy]])[0] - self.radius).tolist()
-            if len(obstacles) else [])
-        self._goal_walls = self._walls(gx, gy)
+        return terms.goal_clearance[i] - extra > self.params.obstacle_margin
 
     def _walls(self, x, y):
         """(clearance, n_x, n_y) of the four tightened bounds."""
@@ -230,19 +241,21 @@ class NavigationField:
     # -- the field ----------------------------------------------------------------
 
     def evaluate(self, p_v, goal, obstacles: ObstacleSet, latches: dict, *,
-                 heading: float = 0.0, extra: float = 0.0, lookahead: bool = True):
+                 heading: float = 0.0, extra: float = 0.0, lookahead: bool = True,
+                 terms: FieldTerms | None = None):
         """(F_x, F_y) at ``p_v`` (‖F‖ ≤ 1) and the updated latches. ``heading``: θ_v,
         for the tie-break; ``extra``: the uncertainty margin (m) taken off every
         clearance; ``lookahead``: choose new directions by roll-outs (else by the
-        local rule)."""
-        self._prepare_goal(goal, obstacles)
+        local rule); ``terms``: the goal's and the set's :class:`FieldTerms` (computed
+        here if they are not for them)."""
+        terms = self.terms(goal, obstacles, terms)
         x, y = float(p_v[0]), float(p_v[1])
         reach = self.radius + extra + self.params.influence
         candidates = obstacles.near((x, y), (x, y), reach) if len(obstacles) else ()
         latches = dict(latches)
         decide = (self._decide_by_lookahead if lookahead and not self.follow_path
                   else None)
-        context = (float(goal[0]), float(goal[1]), obstacles, extra, candidates)
+        context = (float(goal[0]), float(goal[1]), obstacles, extra, candidates, terms)
         fx, fy, _ = self._field(x, y, context, latches, math.cos(heading),
                                    math.sin(heading), decide)
         return (fx, fy), latches
@@ -251,7 +264,7 @@ class NavigationField:
         """(F_x, F_y, the smallest clearance less its safety margin) at (x, y);
         updates ``latches`` in place. ``decide(i, x, y, latches, hx, hy, context,
         sides)`` chooses a new direction (None: the local rule)."""
-        gx, gy, obstacles, extra, candidates = context
+        gx, gy, obstacles, extra, candidates, terms = context
         p = self.params
         eps = p.influence
         steep = p.cancellation - p.obstacle_margin
@@ -263,7 +276,7 @@ class NavigationField:
         fx, fy = ax, ay
         lowest = math.inf
         walls = []
-        for (d, nx, ny), (d_goal, _, _) in zip(self._walls(x, y), self._goal_walls):
+        for (d, nx, ny), (d_goal, _, _) in zip(self._walls(x, y), terms.goal_walls):
             d -= extra
             lowest = min(lowest, d)
             inner = self.cancellation(d_goal - extra, 0.0)
@@ -288,23 +301,23 @@ class NavigationField:
         engaged, aside = near, []
         if self.follow_path:
             engaged = []
-            planned = self._planned(obstacles)
+            planned = terms.planned
             for o in near:
-                clear = planned[o[0]] or self.clear_way(obstacles, x, y, gx, gy, o[0],
-                                                         extra, o[0] in latches)
+                clear = planned[o[0]] or self.clear_way(terms, obstacles, x, y, gx, gy,
+                                                         o[0], extra, o[0] in latches)
                 (aside if clear else engaged).append(o)
         for d, nx, ny, inner, outer in walls:
             b = _profile(d, outer, inner, steep)
             fx, fy = fx + b * nx, fy + b * ny
         seen = set()
-        terms = (ax, ay, attraction, to_goal, x, y, hx, hy, context, latches, decide, seen)
+        shared = (ax, ay, attraction, to_goal, x, y, hx, hy, context, latches, decide, seen)
         for i, d, nx, ny in engaged:
-            dfx, dfy = self._obstacle_term(i, d, nx, ny, *terms)
+            dfx, dfy = self._obstacle_term(i, d, nx, ny, *shared)
             fx, fy = fx + dfx, fy + dfy
         for i, d, nx, ny in aside:
             # Not in the way (behind a planner): only defect 4's stiff part below
             # δ_m,i, so a detour cannot drive p_v into an obstacle beside it.
-            dm = self._dm(i, extra)
+            dm = self._dm(terms, i, extra)
             if d < dm:
                 b = STIFFNESS * (dm - d) / steep
                 fx, fy = fx + b * nx, fy + b * ny
@@ -319,18 +332,18 @@ class NavigationField:
                        context, latches, decide, seen):
         """Obstacle ``i``'s radial and rotational terms at clearance ``d`` with outward
         normal n; updates ``latches`` and ``seen``."""
-        extra = context[3]
+        extra, terms = context[3], context[5]
         p = self.params
         eps, eps_v = p.influence, p.vortex
         seen.add(i)
-        b = _profile(d, eps, self._dm(i, extra), p.cancellation - p.obstacle_margin)
+        b = _profile(d, eps, self._dm(terms, i, extra), p.cancellation - p.obstacle_margin)
         fx, fy = b * nx, b * ny
         inward = -(ax * nx + ay * ny)
         # A blocked neighbour of a latched obstacle is followed in its direction
         # whatever the attraction: the neighbour's vortex drives p_v into it.
         chained = (not self.follow_path and (d < eps_v or i in latches) and
                    next((s for j, s in latches.items() if j != i
-                         and self.blocked(i, j, extra)), None))
+                         and self.blocked(terms, i, j, extra)), None))
         if chained or ((d < eps_v or i in latches) and inward > -INWARD_BAND):
             tx, ty = -ny, nx
             side = latches.get(i) or chained
@@ -346,13 +359,13 @@ class NavigationField:
                        min(1.0, (inward + INWARD_BAND) / (2 * INWARD_BAND)))
                       * min(1.0, b / max(inward, INWARD_BAND))
                       * (max(0.0, min(1.0, (to_goal - d) / GOAL_RAMP))
-                         if self._reachable(i, extra) else 1.0))
+                         if self._reachable(terms, i, extra) else 1.0))
             along = weight * (side * attraction - (ax * tx + ay * ty))
             fx, fy = fx + along * tx, fy + along * ty
         return fx, fy
 
-    def clear_way(self, obstacles: ObstacleSet, x, y, gx, gy, i, extra=0.0,
-                  latched=False) -> bool:
+    def clear_way(self, terms: FieldTerms, obstacles: ObstacleSet, x, y, gx, gy, i,
+                  extra=0.0, latched=False) -> bool:
         """Whether obstacle ``i`` leaves the straight way from p_v = (x, y) to the goal
         clear (``follow_path``: the field then ignores it): the robot's disk swept
         along the segment stays its cancellation clearance δ_m,i from it, or, once
@@ -360,10 +373,10 @@ class NavigationField:
         goal's own clearance from it, less ``RELEASE_SLACK``): a hysteresis, so that
         p_v leaves the obstacle
         on a way clear enough not to slow it (a way grazing it at δ_m would)."""
-        need = self._dm(i, extra)
+        need = self._dm(terms, i, extra)
         if latched:
             need = max(need, min(self.release_clearance,
-                                 self._goal_clearance[i] - extra - RELEASE_SLACK))
+                                 terms.goal_clearance[i] - extra - RELEASE_SLACK))
         gap = obstacles.segment_distance(x, y, gx, gy, i)
         return gap - self.radius - extra >= need
 
@@ -393,7 +406,7 @@ class NavigationField:
         goal, plus the length again if it stalls: the field vanishes, p_v circles, or
         p_v is pulled where the robot does not fit (a clearance below the safety
         margin: the governor would stop there)."""
-        gx, gy, obstacles, extra, _ = context
+        gx, gy, obstacles, extra, _, terms = context
         p = self.params
         h, steps = p.lookahead_step, max(1, round(p.lookahead_length / p.lookahead_step))
         latches = dict(latches)
@@ -403,7 +416,7 @@ class NavigationField:
         for k in range(steps):
             if k % window == 0:  # the obstacles the next metre can meet
                 candidates = obstacles.near((x, y), (x, y), reach) if len(obstacles) else ()
-                context = (gx, gy, obstacles, extra, candidates)
+                context = (gx, gy, obstacles, extra, candidates, terms)
             remaining = math.hypot(gx - x, gy - y)
             if remaining <= h:
                 return k * h + remaining

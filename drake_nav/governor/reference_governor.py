@@ -72,7 +72,7 @@ import math
 
 
 from drake_nav.geometry import ObstacleSet
-from drake_nav.governor.navigation_field import NavigationField
+from drake_nav.governor.navigation_field import FieldTerms, NavigationField
 from drake_nav.governor.parameters import GovernorParameters
 from drake_nav.governor.safety_margin import Margins, SafetyMargin
 from drake_nav.control import StabilizerGains, polar_control, wrap_angle
@@ -98,7 +98,9 @@ class GovernorState:
     the robot; ``resting`` whether p_v stayed put in the last update; ``closest``
     p_v's smallest distance (m) to the goal so far, for the stuck test; ``velocity``
     the governor's estimate of the base's (v, ω) for a lagged prediction (the
-    stabilizer's command through the prediction's lag model)."""
+    stabilizer's command through the prediction's lag model); ``field_terms`` the
+    field's :class:`~drake_nav.governor.navigation_field.FieldTerms` of the last goal
+    and obstacle set (the field keeps no cache of its own)."""
 
     q_v: tuple
     margins: Margins
@@ -113,6 +115,7 @@ class GovernorState:
     resting: bool = True
     closest: float = math.inf
     velocity: tuple = (0.0, 0.0)
+    field_terms: FieldTerms | None = None
 
     def __deepcopy__(self, memo):
         # Immutable (frozen, of numbers and tuples): Drake clones the abstract state
@@ -143,11 +146,11 @@ class ReferenceGovernor:
         """q_v at the robot's pose, with its margins; finds the obstacles' close pairs
         for the field once, here rather than in the first update."""
         q_v = tuple(float(c) for c in pose)
-        self.field.prepare(obstacles)
+        terms = self.field.terms(q_v[:2], obstacles)
         margins = self.safety.margins(pose, q_v, obstacles, position_std, (0.0, 0.0))
         return GovernorState(q_v, margins, margins.dsm(self.params),
                              anchor=(*q_v, float(time)),
-                             loop_anchor=(*q_v[:2], float(time)))
+                             loop_anchor=(*q_v[:2], float(time)), field_terms=terms)
 
     def update(self, state: GovernorState, pose, goal, obstacles: ObstacleSet,
                position_std: float = 0.0, time: float = 0.0) -> GovernorState:
@@ -159,6 +162,9 @@ class ReferenceGovernor:
             state = dc.replace(state, latches=(), goal=goal, stuck=False,
                                anchor=(*state.q_v, float(time)),
                                loop_anchor=(*state.q_v[:2], float(time)), closest=math.inf)
+        terms = self.field.terms(goal, obstacles, state.field_terms)
+        if terms is not state.field_terms:
+            state = dc.replace(state, field_terms=terms)
         x_v, y_v, theta_v = state.q_v
         if (state.resting and (x_v, y_v) != goal
                 and math.hypot(pose[0] - x_v, pose[1] - y_v) < self.gains.rho_stop):
@@ -213,7 +219,7 @@ class ReferenceGovernor:
                 self.period / self.params.step)
         return GovernorState(q_v, margins, margins.dsm(p), tuple(sorted(latches.items())),
                              goal, anchor, stuck, loop_anchor, step_scale, braked,
-                             q_v[:2] == state.q_v[:2], closest, velocity)
+                             q_v[:2] == state.q_v[:2], closest, velocity, terms)
 
     def _candidate(self, state, pose, goal, obstacles, position_std):
         """The stepped reference and the field's latches."""
@@ -221,7 +227,7 @@ class ReferenceGovernor:
         x, y, theta = state.q_v
         (fx, fy), latches = self.field.evaluate(
             (x, y), goal, obstacles, dict(state.latches), heading=theta,
-            extra=p.std_factor * position_std)
+            extra=p.std_factor * position_std, terms=state.field_terms)
         to_goal = math.hypot(goal[0] - x, goal[1] - y)
         settle = min(1.0, to_goal / p.heading_settle_radius)
         norm = math.hypot(fx, fy)
