@@ -11,9 +11,9 @@ and the loggers ``pose_log`` (the station's pose), ``estimate_log`` (the ekf's q
 ``command_log`` (the unsaturated command) and ``reference_log`` (the reference the
 stabilizer tracks; NMPC's local goal), all sampled every ``log_period`` s; with ``erg``
 also ``governor``, ``obstacles`` and the governor's ``margins_log``, ``dsm_log``,
-``stuck_log`` (sampled at ``CONTROL_PERIOD``); ``controller_log``, once per control
-step, the controller's diagnostics whose first column is its update's wall time (ms):
-the governor's ``update_ms``, NMPC's ``solve_info``.
+``stuck_log`` (sampled at ``CONTROL_PERIOD``); with ``nmpc`` ``controller_log``, once
+per control step, its ``solve_info`` (the first column its update's wall time, ms).
+The governor's update wall times are in its ``update_times``, outside the Context.
 
 The loop is closed on the estimate (paper Fig. 2): the goal sequencer, planner,
 waypoint selector, controller and stabilizer read the ekf's ``estimated_pose``, never
@@ -185,7 +185,7 @@ def _wire_erg(builder, scenario, pose, selector, obstacles):
     # A replan starts at q_v: the selector then takes the new path without a jump.
     builder.Connect(reference, builder.GetSubsystemByName("planner").GetInputPort("start"))
     for name, log in (("margins", "margins_log"), ("dsm", "dsm_log"),
-                      ("stuck", "stuck_log"), ("update_ms", "controller_log")):
+                      ("stuck", "stuck_log")):
         LogVectorOutput(governor.GetOutputPort(name), builder, CONTROL_PERIOD).set_name(log)
     return reference
 

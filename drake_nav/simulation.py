@@ -84,8 +84,9 @@ class SimulationResult:
     Governed methods also log, at the governor's rate, ``margin_times`` (G,),
     ``margins`` (G, 3) [Δp, Δu, Δo] and ``dsm`` (G,) Δ_T; ``stuck`` tells whether the
     governor reported being stuck (the run then ends).
-    ``controller_log`` the controller's per-step diagnostics (one row per control step,
-    e.g. NMPC's ``solve_info``), or None if it logs none.
+    ``controller_log`` the controller's per-step diagnostics, the first column the
+    update's wall time (ms): NMPC's ``solve_info`` (one row per control step), the
+    governor's update times (one row per update that ran), else None.
     With lidar perception, ``detections`` the mapper's detected obstacles at the end
     (Obstacle list) and ``scan`` the last scan as (true pose [x, y, θ], beam angles
     (B,) in the robot frame, ranges (B,), m, ``inf`` = no return).
@@ -292,6 +293,8 @@ def simulate(
         summary["detections"] = len(result.detections)
     if navigation.HasSubsystemNamed("controller_log"):
         result.controller_log = log("controller_log").data().T
+    elif governor is not None:
+        result.controller_log = governor.update_times.milliseconds()[:, None]
     return result
 
 

@@ -12,6 +12,7 @@ from drake_nav.geometry import ObstacleSet
 from drake_nav.governor import reference_governor
 from drake_nav.governor.parameters import GovernorParameters
 from drake_nav.control import StabilizerGains
+from drake_nav.systems.timing import UpdateTimes
 
 
 class ExplicitReferenceGovernor(LeafSystem):
@@ -46,15 +47,18 @@ class ExplicitReferenceGovernor(LeafSystem):
       κ_u Δu, κ_o Δo));
     * ``stuck``: [1] while q_v makes no progress away from the goal (a local minimum:
       a goal unreachable without a planner), else [0]. The robot is kept safe either
-      way;
-    * ``update_ms``: [wall-clock time of the last update (ms)], a diagnostic for
-      benchmarks (the first column of a controller's per-step log, as for NMPC).
+      way.
+
+    ``update_times`` (:class:`~drake_nav.systems.timing.UpdateTimes`): the wall time
+    (ms) of every update that ran, a diagnostic for benchmarks kept outside the
+    Context (not state: nothing the system computes reads it).
     """
 
     def __init__(self, robot, bounds_min, bounds_max, *, period: float = 1 / 40,
                  params: GovernorParameters = GovernorParameters(),
                  gains: StabilizerGains = StabilizerGains(), follow_path: bool = False):
         super().__init__()
+        self.update_times = UpdateTimes()
         self.governor = reference_governor.ReferenceGovernor(
             robot, bounds_min, bounds_max, period=period, params=params, gains=gains,
             follow_path=follow_path)
@@ -67,7 +71,6 @@ class ExplicitReferenceGovernor(LeafSystem):
         self._q_v = self.DeclareDiscreteState(3)
         initial = self.governor.initial_state(np.zeros(3), ObstacleSet([]))
         self._memory = self.DeclareAbstractState(AbstractValue.Make(initial))
-        self._update_ms = self.DeclareDiscreteState(1)
         self.DeclareInitializationUnrestrictedUpdateEvent(self._initialize)
         self.DeclarePeriodicUnrestrictedUpdateEvent(period, 0.0, self._update)
         self.DeclareStateOutputPort("reference", self._q_v)
@@ -80,7 +83,6 @@ class ExplicitReferenceGovernor(LeafSystem):
         self.DeclareVectorOutputPort("stuck", 1, self._calc_stuck,
                                      prerequisites_of_calc={self.abstract_state_ticket(
                                          self._memory)})
-        self.DeclareStateOutputPort("update_ms", self._update_ms)
 
     def memory(self, context):
         """The :class:`~drake_nav.governor.GovernorState` in ``context``."""
@@ -107,8 +109,7 @@ class ExplicitReferenceGovernor(LeafSystem):
         memory = self.governor.update(self.memory(context), pose, self._goal.Eval(context)[:2],
                                       obstacles, std, context.get_time())
         self._store(state, memory)
-        state.get_mutable_discrete_state().get_mutable_vector(self._update_ms).SetAtIndex(
-            0, 1e3 * (time.perf_counter() - started))
+        self.update_times.record(context.get_time(), 1e3 * (time.perf_counter() - started))
 
     def _calc_dsm(self, context, output: BasicVector):
         output.SetAtIndex(0, self.memory(context).dsm)
