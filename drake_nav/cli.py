@@ -18,9 +18,6 @@ from pathlib import Path
 from drake_nav import options
 from drake_nav.errors import InputError
 
-#: The URL schemes LCM understands (a bad one only prints an error inside LCM).
-LCM_PROVIDERS = ("udpm", "mpudpm", "memq", "tcpq", "file")
-
 
 class _Parser(argparse.ArgumentParser):
     """Reports a bad command line as a one-line InputError (exit 2)."""
@@ -62,11 +59,16 @@ def _add_simulate(commands) -> None:
     p.add_argument("--method", default="veshp+erg", choices=METHODS)
     p.add_argument("--no-unmodelled", action="store_true",
                    help="remove the unmodelled obstacles from the world")
-    p.add_argument("--plant", default="kinematic", choices=("kinematic", "realistic"),
-                   help="the simulated base: eq. (7), or with velocity lag and "
-                        "acceleration limits")
-    p.add_argument("--seed", type=options.argument(options.check_seed, int), default=0,
-                   help="seed of the simulated pose sensor's noise and drops (default 0)")
+    p.add_argument("--config", default=None,
+                   help="how to simulate: a YAML file of SimulationConfig (seed, plant, "
+                        "perception, log period, LCM URL, integrator), or a name in "
+                        "models/simulation/ (default: default.yaml's values)")
+    p.add_argument("--plant", default=None, choices=("kinematic", "realistic"),
+                   help="the simulated base: eq. (7) (default), or with velocity lag and "
+                        "acceleration limits; replaces the config's")
+    p.add_argument("--seed", type=options.argument(options.check_seed, int), default=None,
+                   help="seed of the simulated pose sensor's noise and drops (default 0); "
+                        "replaces the config's")
     p.add_argument("--time-limit", type=options.argument(options.check_seconds), default=None,
                    help="simulated seconds before giving up (default: the scenario's)")
     p.add_argument("--via-lcm", action="store_true",
@@ -96,21 +98,23 @@ def _add_simulate(commands) -> None:
 def _simulate(args) -> int:
     from drake_nav.scenario import load_scenario
     from drake_nav.simulation import simulate
+    from drake_nav.simulation_config import load_simulation_config
     from drake_nav.visualization import meshcat_view
 
     from drake_nav.governor.parameters import load_profile
 
     if args.profile is not None:
         load_profile(args.profile, "--profile")
+    config = None if args.config is None else load_simulation_config(args.config)
     scenario = load_scenario(args.scenario)
     meshcat = None
     if args.meshcat or args.html is not None:
         meshcat = meshcat_view.open_view(interactive=args.meshcat)
     result = simulate(
-        scenario, args.method,
+        scenario, args.method, config=config,
         include_unmodelled=not args.no_unmodelled, time_limit=args.time_limit,
         plant=args.plant, seed=args.seed, via_lcm=args.via_lcm, latency=args.latency,
-        meshcat=meshcat, realtime_rate=1.0 if args.meshcat else 0.0,
+        meshcat=meshcat, realtime_rate=1.0 if args.meshcat else None,
         perception=args.perception, profile=args.profile,
     )
     summary = result.summary
@@ -164,10 +168,7 @@ def _hardware(args) -> int:
     from drake_nav.scenario import load_scenario
 
     scenario = load_scenario(args.scenario)
-    provider = args.lcm_url.partition("://")[0]
-    if args.lcm_url and provider not in LCM_PROVIDERS:
-        raise InputError(f"unknown LCM provider {provider!r} in {args.lcm_url!r} (expected "
-                         f"{', '.join(p + '://...' for p in LCM_PROVIDERS)})", field="--lcm-url")
+    options.check_lcm_url(args.lcm_url, "--lcm-url")
     summary = run_hardware(
         scenario, args.method, lcm=open_lcm(args.lcm_url), fake_husky=args.fake_husky,
         time_limit=args.time_limit, first_pose_timeout=args.first_pose_timeout,

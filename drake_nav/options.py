@@ -65,6 +65,21 @@ def check_choice(value, choices, field: str):
     return value
 
 
+#: The URL schemes LCM understands (a bad one only prints an error inside LCM).
+LCM_PROVIDERS = ("udpm", "mpudpm", "memq", "tcpq", "file")
+
+
+def check_lcm_url(url, field: str = "--lcm-url") -> str:
+    """An LCM URL: ``""`` (LCM's default) or ``PROVIDER://...`` of LCM_PROVIDERS."""
+    if not isinstance(url, str):
+        raise InputError(f"expected a string, got {url!r}", field=field)
+    provider = url.partition("://")[0]
+    if url and provider not in LCM_PROVIDERS:
+        raise InputError(f"unknown LCM provider {provider!r} in {url!r} (expected "
+                         f"{', '.join(p + '://...' for p in LCM_PROVIDERS)})", field=field)
+    return url
+
+
 def check_output_file(path, field: str = "--json") -> Path:
     """A file that can be written: not a directory, in a directory that exists and is
     writable, or that can be created."""

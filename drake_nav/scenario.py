@@ -403,7 +403,8 @@ def _load_typed(path: Path | None, schema, *, text: str | None = None, source: s
 
 def _check_structure(node, schema, field: str, source: str) -> None:
     """Checks ``node`` (parsed YAML, or a dataclass instance built in Python) against a
-    dataclass schema or type, naming the field."""
+    dataclass schema (or a pydrake config struct, with ``__fields__``) or type, naming
+    the field."""
     origin, args = _origin_args(schema)
     if origin in (typing.Union, types.UnionType):
         if node is None and type(None) in args:
@@ -416,9 +417,9 @@ def _check_structure(node, schema, field: str, source: str) -> None:
                 pass
         _check_structure(node, options[-1], field, source)
         return
-    if dc.is_dataclass(schema):
+    if dc.is_dataclass(schema) or hasattr(schema, "__fields__"):
         if isinstance(node, schema):
-            node = {f.name: getattr(node, f.name) for f in dc.fields(node)}
+            node = {name: getattr(node, name) for name in _names(schema)}
         if not isinstance(node, dict):
             if not field and node is None:
                 raise ScenarioError("the file is empty", source=source)
@@ -466,6 +467,9 @@ def _check_structure(node, schema, field: str, source: str) -> None:
             raise ScenarioError(f"must be at most {MAX_MAGNITUDE:g} in magnitude, got {node:g}",
                                 source=source, field=field)
         return
+    if schema is int and (isinstance(node, bool) or not isinstance(node, (int, np.integer))):
+        raise ScenarioError(f"expected an integer, got {_kind(node)}", source=source,
+                            field=field)
     if schema is bool and not isinstance(node, bool):
         raise ScenarioError(f"expected true or false, got {_kind(node)}", source=source,
                             field=field)
@@ -483,6 +487,8 @@ _NUMBER_TYPES = (int, float, np.float64, np.int64)
 
 @functools.cache
 def _type_hints(schema) -> dict:
+    if not dc.is_dataclass(schema):  # a pydrake config struct
+        return {f.name: f.type for f in schema.__fields__}
     return typing.get_type_hints(schema)
 
 
@@ -491,8 +497,15 @@ def _origin_args(schema) -> tuple:
     return typing.get_origin(schema), typing.get_args(schema)
 
 
+def _names(schema) -> tuple:
+    """The field names of a dataclass or a pydrake config struct."""
+    if dc.is_dataclass(schema):
+        return tuple(f.name for f in dc.fields(schema))
+    return tuple(f.name for f in schema.__fields__)
+
+
 def _field_names(schema) -> str:
-    return ", ".join(f.name for f in dc.fields(schema))
+    return ", ".join(_names(schema))
 
 
 def _kind(node) -> str:
