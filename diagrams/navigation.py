@@ -29,15 +29,14 @@ from pydrake.systems.primitives import LogVectorOutput
 
 from diagrams.estimation import AddPoseEstimator
 from diagrams.perception import AddPerception, check_perception
-from diagrams.station import MakeRobotStation
+from diagrams.station import MakeRobotStation, station_sensor
 from drake_nav.errors import InputError
 from drake_nav.estimation import scenario_sensor
 from drake_nav.governor.parameters import governor_parameters, with_profile
-from drake_nav.hardware import DEFAULT_SENSOR
-from drake_nav.options import check_nonnegative
 from drake_nav.planning import (FallbackPlanner, FreeStartPlanner, StraightLinePlanner,
                                 VeshpPlanner)
 from drake_nav.scenario import Scenario, validate_scenario
+from drake_nav.simulation_config import SimulationConfig, resolve_simulation_config
 from drake_nav.systems import (
     ExplicitReferenceGovernor,
     GoalSequencer,
@@ -136,6 +135,14 @@ def bounds_margin(scenario: Scenario, controller: str):
 
 
 CONTROL_PERIOD = 1 / 40  # s: the paper's 40 Hz governor; every discrete system runs at it
+#: erg: q_v lands exactly on each waypoint it can reach (so it never cuts a corner of
+#: the planned path); one held off a waypoint passes it by the selector's
+#: bisector-plane rule instead.
+ERG_WAYPOINT_TOLERANCE = 1e-3
+#: NMPC tracks waypoints with the robot itself, which keeps a margin beyond the robot
+#: radius from every obstacle, so it cannot reach a waypoint on an inflated corner
+#: within the goal tolerance: intermediate waypoints count as passed within this (m).
+NMPC_WAYPOINT_TOLERANCE = 0.3
 
 
 def stabilizer_gains(scenario: Scenario) -> StabilizerGains:
@@ -145,17 +152,24 @@ def stabilizer_gains(scenario: Scenario) -> StabilizerGains:
                                       scenario.robot_model)
 
 
+def selector_settings(scenario: Scenario, controller: str) -> dict:
+    """The waypoint selector's ``tolerance`` (m) and ``pass_plane`` for a controller:
+    the scenario's goal tolerance for ``pd``; for ``erg`` at most
+    :data:`ERG_WAYPOINT_TOLERANCE`, with the bisector-plane rule; for ``nmpc`` at least
+    :data:`NMPC_WAYPOINT_TOLERANCE`."""
+    tolerance = scenario.goal_tolerance
+    if controller == "erg":
+        return {"tolerance": min(tolerance, ERG_WAYPOINT_TOLERANCE), "pass_plane": True}
+    if controller == "nmpc":
+        return {"tolerance": max(tolerance, NMPC_WAYPOINT_TOLERANCE), "pass_plane": False}
+    return {"tolerance": tolerance, "pass_plane": False}
+
+
 def _wire_pd(builder, scenario, pose, selector, obstacles):
     """pd: the stabilizer tracks the waypoint itself, and the robot must reach it.
     Returns the port of the reference the stabilizer tracks."""
     builder.Connect(pose, selector.GetInputPort("tracked_pose"))
     return selector.GetOutputPort("local_goal")
-
-
-#: erg: q_v lands exactly on each waypoint it can reach (so it never cuts a corner of
-#: the planned path); one held off a waypoint passes it by the selector's
-#: bisector-plane rule instead.
-ERG_WAYPOINT_TOLERANCE = 1e-3
 
 
 def _wire_erg(builder, scenario, pose, selector, obstacles):
@@ -172,8 +186,6 @@ def _wire_erg(builder, scenario, pose, selector, obstacles):
         scenario.robot_model, scenario.bounds.min, scenario.bounds.max,
         period=CONTROL_PERIOD, params=governor_parameters(scenario.robot_model),
         gains=stabilizer_gains(scenario), follow_path=planned))
-    selector.tolerance = min(selector.tolerance, ERG_WAYPOINT_TOLERANCE)
-    selector.pass_plane = True
     builder.Connect(obstacles, governor.GetInputPort("obstacles"))
     builder.Connect(pose, governor.GetInputPort("pose"))
     # The estimate's uncertainty widens the governor's safety margins.
@@ -190,18 +202,11 @@ def _wire_erg(builder, scenario, pose, selector, obstacles):
     return reference
 
 
-# NMPC tracks waypoints with the robot itself, which keeps a margin beyond the robot
-# radius from every obstacle, so it cannot reach a waypoint on an inflated corner
-# within the goal tolerance: intermediate waypoints count as passed within this (m).
-NMPC_WAYPOINT_TOLERANCE = 0.3
-
-
 def _wire_nmpc(builder, scenario, pose, selector, obstacles):
     """nmpc: the controller drives the robot to the waypoint and outputs the command.
     Returns (command port, reference port to log: the local goal)."""
     nmpc = builder.AddNamedSystem("nmpc", NmpcController(
         scenario.robot_model, scenario.obstacles, scenario.bounds, period=CONTROL_PERIOD))
-    selector.tolerance = max(selector.tolerance, NMPC_WAYPOINT_TOLERANCE)
     builder.Connect(pose, selector.GetInputPort("tracked_pose"))
     builder.Connect(pose, nmpc.GetInputPort("pose"))
     builder.Connect(selector.GetOutputPort("local_goal"), nmpc.GetInputPort("local_goal"))
@@ -235,21 +240,24 @@ def MakeNavigationDiagram(
     scenario: Scenario,
     method: str = "veshp+erg",
     *,
+    config: SimulationConfig | None = None,
     hardware: bool = False,
-    plant: str = "kinematic",
     lcm=None,
-    log_period: float = 0.01,
-    seed: int = 0,
     meshcat=None,
     goal_request: bool = False,
-    perception: str | None = None,
     profile: str | None = None,
+    plant: str | None = None,
+    log_period: float | None = None,
+    seed: int | None = None,
+    perception: str | None = None,
 ) -> Diagram:
-    """The closed loop of ``method`` on ``scenario`` with the station's ``plant`` model
-    (``kinematic`` or ``realistic``); logs at 1/``log_period`` Hz; ``seed`` seeds the
-    simulated pose sensor. ``hardware=True``: the station is the robot over ``lcm``
-    (see MakeRobotStation). With a ``meshcat`` (pydrake.geometry.Meshcat), a
-    ``meshcat_drawer``
+    """The closed loop of ``method`` on ``scenario``, simulated as ``config`` says
+    (:class:`~drake_nav.simulation_config.SimulationConfig`, default its defaults):
+    the station's ``plant`` model, the loggers at 1/``log_period`` Hz, the simulated
+    sensors seeded by ``random_seed``. ``plant``, ``log_period``, ``seed`` and
+    ``perception``, when given, replace the config's. ``hardware=True``: the station
+    is the robot over ``lcm`` (see MakeRobotStation). With a ``meshcat``
+    (pydrake.geometry.Meshcat), a ``meshcat_drawer``
     (:class:`~drake_nav.visualization.meshcat_drawer.MeshcatNavigationDrawer`) shows
     the run.
 
@@ -257,7 +265,7 @@ def MakeNavigationDiagram(
     ``goal_request`` [x, y] (world, m) instead of the scenario's goal sequence: the
     planner plans whenever the value on that port changes.
 
-    ``perception`` (:mod:`diagrams.perception`): ``lidar`` (the default in simulation)
+    The perception (:mod:`diagrams.perception`): ``lidar`` (the default in simulation)
     senses the unmodelled obstacles and replans round them; ``oracle`` (the default on
     hardware, which has no laser driver yet) gives the governor every obstacle from
     t = 0.
@@ -269,20 +277,22 @@ def MakeNavigationDiagram(
     validate_scenario(scenario, source=getattr(scenario, "name", "") or "<scenario>")
     scenario = with_profile(scenario, profile or getattr(scenario, "profile", None),
                             "profile")
-    check_nonnegative(log_period, "log_period")
+    config = resolve_simulation_config(config, plant=plant, log_period=log_period, seed=seed,
+                                       perception=perception)
     planner_name, controller = parse_method(method)
-    perception = check_perception(perception or ("oracle" if hardware else "lidar"),
+    perception = check_perception(config.perception or ("oracle" if hardware else "lidar"),
                                   "perception")
     if hardware and perception == "lidar":
         raise InputError("the hardware station has no laser driver yet: use oracle",
                          field="perception")
     builder = DiagramBuilder()
     station = builder.AddNamedSystem("station", MakeRobotStation(
-        scenario, hardware=hardware, plant=plant, seed=seed, lcm=lcm))
+        scenario, hardware=hardware, config=config, lcm=lcm))
     true_pose = station.GetOutputPort("pose")  # for the loggers only
     ekf = AddPoseEstimator(builder, scenario, station, CONTROL_PERIOD)
     pose = ekf.GetOutputPort("estimated_pose")  # what the stack reads
-    perceived = AddPerception(builder, scenario, perception, true_pose, ekf, seed=seed)
+    perceived = AddPerception(builder, scenario, perception, true_pose, ekf,
+                              seed=config.random_seed)
 
     # The robot is where the controller believes it is within this radius, so it
     # advances once within half the scoring tolerance of the goal.
@@ -297,9 +307,8 @@ def MakeNavigationDiagram(
             CONTROL_PERIOD,
             blocking_radius=scenario.robot_model.radius + float(np.min(clearance)))
     )
-    selector = builder.AddNamedSystem(
-        "waypoint_selector", WaypointSelector(scenario.goal_tolerance, CONTROL_PERIOD)
-    )
+    selector = builder.AddNamedSystem("waypoint_selector", WaypointSelector(
+        period=CONTROL_PERIOD, **selector_settings(scenario, controller)))
     builder.Connect(pose, goals.GetInputPort("pose"))
     if goal_request:
         builder.ExportInput(planner.GetInputPort("goal"), "goal_request")
@@ -311,9 +320,8 @@ def MakeNavigationDiagram(
         builder.Connect(perceived.detections, planner.GetInputPort("detections"))
 
     # The terminal zone of the stabilizer (and of the governor's prediction) is sized
-    # to the pose sensor's noise: on hardware, the real sensor's, not a perfect one.
-    control = (dc.replace(scenario, sensor=DEFAULT_SENSOR)
-               if hardware and scenario.sensor is None else scenario)
+    # to the station's pose sensor: on hardware, the real sensor's, not a perfect one.
+    control = station_sensor(scenario, hardware=hardware)
     wired = CONTROLLERS[controller](builder, control, pose, selector, perceived.obstacles)
     if isinstance(wired, tuple):
         command, reference = wired
@@ -335,7 +343,7 @@ def MakeNavigationDiagram(
         ("command_log", command),
         ("reference_log", reference),
     ):
-        LogVectorOutput(port, builder, log_period).set_name(name)
+        LogVectorOutput(port, builder, config.log_period).set_name(name)
     if meshcat is not None:
         lidar = builder.GetSubsystemByName("lidar") if builder.HasSubsystemNamed(
             "lidar") else None

@@ -24,14 +24,16 @@ watchdog holds or while paused; the measured twist when the poses carry one), an
 pose measurements are the messages received, in the scenario's ``frame`` only.
 """
 
+import dataclasses as dc
+
 from pydrake.lcm import DrakeLcm
 from pydrake.systems.framework import Diagram, DiagramBuilder
 from pydrake.systems.primitives import ConstantVectorSource
 
 from drake_nav.estimation import PoseSensor, scenario_sensor
-from drake_nav.hardware import HuskyLcmBridge
-from drake_nav.options import check_choice
+from drake_nav.hardware import DEFAULT_SENSOR, HuskyLcmBridge
 from drake_nav.scenario import Scenario
+from drake_nav.simulation_config import SimulationConfig, resolve_simulation_config
 from drake_nav.systems import LaggedUnicyclePlant, UnicyclePlant
 
 #: Simulated plants: ``kinematic`` is eq. (7) with saturation (the governor's own model);
@@ -39,29 +41,45 @@ from drake_nav.systems import LaggedUnicyclePlant, UnicyclePlant
 PLANTS = {"kinematic": UnicyclePlant, "realistic": LaggedUnicyclePlant}
 
 
+def station_sensor(scenario: Scenario, *, hardware: bool = False) -> Scenario:
+    """The scenario with the station's pose sensor: the scenario's ``sensor``, else the
+    station's default — in simulation a perfect sensor (:func:`scenario_sensor`), on
+    hardware the real robot's (:data:`~drake_nav.hardware.DEFAULT_SENSOR`). The
+    controllers size their terminal zone to it."""
+    if hardware and scenario.sensor is None:
+        return dc.replace(scenario, sensor=DEFAULT_SENSOR)
+    return scenario
+
+
 def MakeRobotStation(
     scenario: Scenario,
     *,
     hardware: bool = False,
-    plant: str = "kinematic",
-    seed: int = 0,
+    config: SimulationConfig | None = None,
     lcm=None,
+    plant: str | None = None,
+    seed: int | None = None,
 ) -> Diagram:
-    """The simulated robot (``hardware=False``, with the ``plant`` model of PLANTS and a
-    pose sensor seeded by ``seed``) or the robot over LCM (``hardware=True``, on
-    ``lcm``, a ``DrakeLcmInterface``; default: a ``DrakeLcm`` on LCM's default URL)."""
-    check_choice(plant, PLANTS, "plant")
+    """The simulated robot (``hardware=False``: ``config.plant``, a model of PLANTS,
+    and a pose sensor seeded by ``config.random_seed``) or the robot over LCM
+    (``hardware=True``, on ``lcm``, a ``DrakeLcmInterface``; default: a ``DrakeLcm``
+    on ``config.lcm_url``, else LCM's default URL). ``plant`` and ``seed``, when
+    given, replace the config's (``resolve_simulation_config``)."""
+    config = resolve_simulation_config(config, plant=plant, seed=seed)
     if hardware:
-        return HuskyLcmBridge(scenario.robot_model, lcm if lcm is not None else DrakeLcm(),
-                              initial_pose=scenario.start, frame=scenario.frame)
+        if lcm is None:
+            lcm = DrakeLcm(config.lcm_url) if config.lcm_url else DrakeLcm()
+        return HuskyLcmBridge(scenario.robot_model, lcm, initial_pose=scenario.start,
+                              frame=scenario.frame)
     builder = DiagramBuilder()
     plant = builder.AddNamedSystem(
-        "plant", PLANTS[plant](scenario.robot_model, initial_pose=scenario.start)
+        "plant", PLANTS[config.plant](scenario.robot_model, initial_pose=scenario.start)
     )
     builder.ExportInput(plant.get_input_port(), "command")
     for name in ("pose", "velocity", "wheel_speeds"):
         builder.ExportOutput(plant.GetOutputPort(name), name)
-    sensor = builder.AddNamedSystem("pose_sensor", PoseSensor(scenario_sensor(scenario), seed))
+    sensor = builder.AddNamedSystem("pose_sensor", PoseSensor(scenario_sensor(scenario),
+                                                               config.random_seed))
     builder.Connect(plant.GetOutputPort("pose"), sensor.get_input_port())
     for name in ("pose_measurement", "pose_measurement_covariance"):
         builder.ExportOutput(sensor.GetOutputPort(name), name)

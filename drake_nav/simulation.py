@@ -11,7 +11,6 @@ import pathlib
 import time
 
 import numpy as np
-from pydrake.systems.analysis import ResetIntegratorFromFlags, Simulator
 from pydrake.systems.framework import EventStatus
 
 from diagrams import MakeLcmLoopbackDiagram, MakeNavigationDiagram
@@ -22,22 +21,13 @@ from drake_nav.metrics import score_run
 from drake_nav.options import check_nonnegative, check_seconds
 from drake_nav.planning import Path
 from drake_nav.scenario import Scenario, validate_scenario
+from drake_nav.simulation_config import (SimulationConfig, make_simulator,
+                                         resolve_simulation_config)
 from drake_nav.time_bound import executed_path, time_bound
 from drake_nav.visualization.meshcat_view import recording
 
 
 REFEREE_LOGS = ("pose_log", "estimate_log", "command_log", "reference_log")
-#: Drake's integrator: explicit second-order Runge-Kutta, steps of at most MAX_STEP
-#: (s). The plants are a kinematic unicycle and its first-order velocity lag (time
-#: constant 0.1 s, acceleration limits), driven by a command that only changes at
-#: the discrete events (the 40 Hz governor and ekf, the 60 Hz pose sensor; the
-#: stabilizer reads their discrete states) and logged at 100 Hz: those events cut
-#: every step to at most 10 ms anyway, within which the input is constant and the
-#: motion smooth. The error-controlled RK3 (Drake's default) took exactly the same
-#: steps with 3 evaluations each; RK2 takes 2 (a third fewer Python derivative calls)
-#: and the trajectory differs by < 1 µm on construction_site (docs/speed.md).
-INTEGRATOR = "runge_kutta2"
-MAX_STEP = 0.01
 
 
 @contextlib.contextmanager
@@ -114,42 +104,51 @@ def simulate(
     scenario: Scenario,
     method: str = "veshp+erg",
     *,
+    config: SimulationConfig | None = None,
     include_unmodelled: bool = True,
     time_limit: float | None = None,
-    plant: str = "kinematic",
     via_lcm: bool = False,
-    seed: int = 0,
     meshcat=None,
-    realtime_rate: float = 0.0,
     stop_on_collision: bool = False,
     stop_when_reached: bool = False,
     lcm_faults=(),
     latency: float = 0.0,
-    perception: str | None = None,
     profile: str | None = None,
+    plant: str | None = None,
+    seed: int | None = None,
+    perception: str | None = None,
+    realtime_rate: float | None = None,
 ) -> SimulationResult:
     """Simulates ``method`` on ``scenario`` until every goal is reached (as the robot
     believes) or ``time_limit`` (default: the scenario's) passes, and scores the run
     from the true state. ``include_unmodelled=False`` removes the unmodelled obstacles
-    from the world (the paper's Table 1 without "*"); ``plant`` is ``kinematic`` (eq. 7)
-    or ``realistic`` (velocity lag and acceleration limits). ``seed`` seeds the pose
-    sensor's noise and drops: the same seed gives the same run. ``via_lcm=True`` runs
-    the hardware diagram against the fake Husky over LCM ``memq://`` (its pose sensor
-    seeded with ``seed``) and scores the fake Husky's true pose; ``lcm_faults``
+    from the world (the paper's Table 1 without "*").
+
+    ``config`` (:class:`~drake_nav.simulation_config.SimulationConfig`, default its
+    defaults) says how: the seed of the simulated sensors' noise and drops (the same
+    seed gives the same run), the ``plant`` (``kinematic``, eq. 7, or ``realistic``:
+    velocity lag and acceleration limits), the perception, the loggers' period, the
+    LCM URL and Drake's integrator and real-time rate. ``plant``, ``seed`` (its
+    ``random_seed``), ``perception`` and ``realtime_rate`` (its
+    ``simulator.target_realtime_rate``: 1 runs in real time, 0 as fast as possible),
+    when given, replace the config's.
+
+    ``via_lcm=True`` runs the hardware diagram against the fake Husky over LCM
+    (the config's ``lcm_url``, default ``memq://``; its pose sensor seeded with the
+    seed) and scores the fake Husky's true pose; ``lcm_faults``
     (:class:`~drake_nav.hardware.faults.LinkFault` s) then disturb its LCM links, and
     ``latency`` (s) delays its poses (with jitter; see
     :class:`~drake_nav.hardware.fake_husky.PosePublisher`).
 
     With a ``meshcat`` (pydrake.geometry.Meshcat) the run is drawn there and recorded:
     afterwards the browser can replay it and ``meshcat.StaticHtml()`` saves the replay.
-    ``realtime_rate`` 1 runs in real time (0: as fast as possible).
 
     Benchmark rules (BARN): ``stop_on_collision`` ends the run when the true robot
     disk touches an obstacle, ``stop_when_reached`` as soon as the true position has
     reached every goal in order within the scenario's ``goal_tolerance`` (rather than
     when the robot believes it has).
 
-    ``perception`` is ``lidar`` (the default: the unmodelled obstacles are sensed,
+    The perception is ``lidar`` (the default: the unmodelled obstacles are sensed,
     mapped and replanned round) or ``oracle`` (the governor knows them from t = 0);
     over LCM only ``oracle``.
 
@@ -165,7 +164,8 @@ def simulate(
     Bad arguments raise an :class:`~drake_nav.errors.InputError` naming them, before
     anything runs."""
     time_limit = check_seconds(time_limit, "time_limit")
-    realtime_rate = check_nonnegative(realtime_rate, "realtime_rate")
+    config = resolve_simulation_config(config, plant=plant, seed=seed, perception=perception,
+                                       realtime_rate=realtime_rate)
     if lcm_faults and not via_lcm:
         raise InputError("LCM faults need via_lcm=True", field="lcm_faults")
     if check_nonnegative(latency, "latency") and not via_lcm:
@@ -176,15 +176,13 @@ def simulate(
     scenario = with_profile(scenario, profile or getattr(scenario, "profile", None),
                             "profile")
     if via_lcm:
-        diagram = MakeLcmLoopbackDiagram(scenario, method, seed=seed, meshcat=meshcat,
-                                         faults=lcm_faults, plant=plant, latency=latency,
-                                         perception=perception)
+        diagram = MakeLcmLoopbackDiagram(scenario, method, config=config, meshcat=meshcat,
+                                         faults=lcm_faults, latency=latency)
         navigation = diagram.GetSubsystemByName("navigation")
     else:
         diagram = navigation = MakeNavigationDiagram(
-            scenario, method, plant=plant, seed=seed, meshcat=meshcat,
-            perception=perception, profile=scenario.profile)
-    simulator = Simulator(diagram)
+            scenario, method, config=config, meshcat=meshcat, profile=scenario.profile)
+    simulator = make_simulator(diagram, config)
     context = simulator.get_mutable_context()
     goals = navigation.GetSubsystemByName("goal_sequencer")
     goals_context = goals.GetMyContextFromRoot(context)
@@ -224,8 +222,6 @@ def simulate(
         return EventStatus.DidNothing()
 
     simulator.set_monitor(monitor)
-    ResetIntegratorFromFlags(simulator, INTEGRATOR, MAX_STEP)
-    simulator.set_target_realtime_rate(realtime_rate)
     with recording(meshcat, navigation, context), _single_threaded_blas():
         started, cpu_started = time.perf_counter(), time.process_time()
         simulator.Initialize()
@@ -265,7 +261,7 @@ def simulate(
     summary["blocked"] = blocked
     summary["replans"] = int(planner.memory(planner_context).replans)
     robot = scenario.robot_model
-    realistic = plant == "realistic"
+    realistic = config.plant == "realistic"
     bound = time_bound(executed_path(paths), robot.v_max, robot.omega_max,
                        heading=scenario.start[2],
                        accel_max=robot.accel_max if realistic else math.inf,
