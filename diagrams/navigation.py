@@ -11,9 +11,8 @@ and the loggers ``pose_log`` (the station's pose), ``estimate_log`` (the ekf's q
 ``command_log`` (the unsaturated command) and ``reference_log`` (the reference the
 stabilizer tracks; NMPC's local goal), all sampled every ``log_period`` s; with ``erg``
 also ``governor``, ``obstacles`` and the governor's ``margins_log``, ``dsm_log``,
-``stuck_log`` (sampled at ``CONTROL_PERIOD``); with ``nmpc`` ``controller_log``, once
-per control step, its ``solve_info`` (the first column its update's wall time, ms).
-The governor's update wall times are in its ``update_times``, outside the Context.
+``stuck_log`` (sampled at ``CONTROL_PERIOD``). The controllers' update wall times are
+in their ``update_log`` (the governor's, NMPC's), outside the Context.
 
 The loop is closed on the estimate (paper Fig. 2): the goal sequencer, planner,
 waypoint selector, controller and stabilizer read the ekf's ``estimated_pose``, never
@@ -210,8 +209,6 @@ def _wire_nmpc(builder, scenario, pose, selector, obstacles):
     builder.Connect(pose, selector.GetInputPort("tracked_pose"))
     builder.Connect(pose, nmpc.GetInputPort("pose"))
     builder.Connect(selector.GetOutputPort("local_goal"), nmpc.GetInputPort("local_goal"))
-    LogVectorOutput(nmpc.GetOutputPort("solve_info"), builder, CONTROL_PERIOD).set_name(
-        "controller_log")
     return nmpc.GetOutputPort("command"), selector.GetOutputPort("local_goal")
 
 

@@ -74,9 +74,9 @@ class SimulationResult:
     Governed methods also log, at the governor's rate, ``margin_times`` (G,),
     ``margins`` (G, 3) [Δp, Δu, Δo] and ``dsm`` (G,) Δ_T; ``stuck`` tells whether the
     governor reported being stuck (the run then ends).
-    ``controller_log`` the controller's per-step diagnostics, the first column the
-    update's wall time (ms): NMPC's ``solve_info`` (one row per control step), the
-    governor's update times (one row per update that ran), else None.
+    ``controller_log`` the controller's ``update_log`` values, one row per update that
+    ran, the first column its wall time (ms): the governor's ``update_ms``, NMPC's
+    ``SOLVE_INFO``; None for ``pd``.
     With lidar perception, ``detections`` the mapper's detected obstacles at the end
     (Obstacle list) and ``scan`` the last scan as (true pose [x, y, θ], beam angles
     (B,) in the robot frame, ranges (B,), m, ``inf`` = no return).
@@ -287,10 +287,9 @@ def simulate(
         result.scan = (truth.Eval(station_context).copy(), lidar.angles(),
                        lidar.GetOutputPort("scan").Eval(lidar.GetMyContextFromRoot(context)))
         summary["detections"] = len(result.detections)
-    if navigation.HasSubsystemNamed("controller_log"):
-        result.controller_log = log("controller_log").data().T
-    elif governor is not None:
-        result.controller_log = governor.update_times.milliseconds()[:, None]
+    for name in ("governor", "nmpc"):
+        if navigation.HasSubsystemNamed(name):
+            result.controller_log = navigation.GetSubsystemByName(name).update_log.values()
     return result
 
 

@@ -31,7 +31,7 @@ def test_ports_and_initial_state():
     controller, context = _controller([0.0, 0.0, 0.0], [5.0, 0.0])
     assert [controller.get_input_port(i).get_name() for i in range(2)] == ["pose", "local_goal"]
     np.testing.assert_array_equal(controller.GetOutputPort("command").Eval(context), [0, 0])
-    assert controller.GetOutputPort("solve_info").size() == len(SOLVE_INFO)
+    assert controller.GetOutputPort("solve_info").size() == len(SOLVE_INFO) - 2  # no times
     assert controller.plan(context) is None
     # With no plan yet, the prediction is standing still.
     predicted = controller.GetOutputPort("predicted_poses").Eval(context).reshape(-1, 3)
@@ -47,7 +47,9 @@ def test_one_update_commands_towards_the_goal_and_keeps_the_plan():
     assert abs(omega) <= 1.8
     info = controller.info(context)
     assert info["fallback"] == FRESH and info["code"] == 1
-    assert info["step_ms"] >= info["solve_ms"] > 0
+    step_ms, solve_ms, *state = controller.update_log.values()[-1]
+    assert step_ms >= solve_ms > 0  # in the log, not in the state
+    assert state == list(info.values())
     assert info["failures"] == info["rejections"] == info["brakes"] == 0
     poses, inputs = controller.plan(context)
     np.testing.assert_allclose(poses[0], [0.0, 0.0, 0.0], atol=1e-9)

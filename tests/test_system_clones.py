@@ -101,7 +101,7 @@ def test_governor():
     logs = _check(governor, first, second, 80, dt)
     assert _differ(logs[0][-1], logs[1][-1])
     assert np.linalg.norm(logs[0][-1]["reference"][:2] - START[:2]) > 0.5  # q_v moved
-    assert len(governor.update_times) == 4 * 80  # timed, outside the Context
+    assert len(governor.update_log) == 4 * 80  # timed, outside the Context
 
 
 def test_planner_system():
@@ -176,3 +176,21 @@ def test_ekf(valid_every):
 
     logs = _check(ekf, drive(1, (0.5, 0.0)), drive(2, (0.0, 0.3)), 60, dt)
     assert _differ(logs[0][-1], logs[1][-1])
+
+
+def test_nmpc_controller():
+    """Its wall times are in ``update_log``, not in ``solve_info``: the outputs of two
+    contexts match those of each alone (they did not while the times were state)."""
+    from drake_nav.systems import NmpcController
+
+    controller = NmpcController(SCENARIO.robot_model, SCENARIO.obstacles, SCENARIO.bounds)
+    dt = 1 / 40
+
+    def drive(goal, velocity):
+        pose = _moving(START, velocity, dt)
+        return lambda k: {"pose": pose(k), "local_goal": np.array([*goal, 0.0])}
+
+    logs = _check(controller, drive((-5.0, -3.0), (0.3, 0.3)), drive((-7.0, -1.0), (0.1, 0.4)),
+                  12, dt)
+    assert _differ(logs[0][-1], logs[1][-1])
+    assert len(controller.update_log) == 4 * 12 and controller.update_log.columns[0] == "step_ms"

@@ -74,7 +74,7 @@ class NmpcDriver:
         self.controller.GetInputPort("local_goal").FixValue(self.context, [*goal, 0.0])
         self.context.SetDiscreteState(
             self.controller.EvalUniquePeriodicDiscreteUpdate(self.context))
-        return self.controller.info(self.context)["step_ms"]
+        return float(self.controller.update_log.values()[-1, 0])  # step_ms
 
     def advance(self, q):
         command = self.controller.GetOutputPort("command").Eval(self.context)
@@ -176,8 +176,7 @@ def scenario_rows(methods=SCENARIO_METHODS, runs=SCENARIO_RUNS) -> list[dict]:
             # NMPC sees every obstacle: so does the governor (oracle), for a fair match.
             result = simulate(load_scenario(name), method, include_unmodelled=unmodelled,
                               perception="oracle")
-            steps = result.controller_log[:, 0]
-            steps = steps[steps > 0]  # rows before the first update
+            steps = result.controller_log[:, 0]  # one row per update
             summary = result.summary
             rows.append({
                 "scenario": name, "unmodelled": unmodelled, "method": method,

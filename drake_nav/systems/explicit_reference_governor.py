@@ -12,7 +12,7 @@ from drake_nav.geometry import ObstacleSet
 from drake_nav.governor import reference_governor
 from drake_nav.governor.parameters import GovernorParameters
 from drake_nav.control import StabilizerGains
-from drake_nav.systems.timing import UpdateTimes
+from drake_nav.systems.timing import UpdateLog
 
 
 class ExplicitReferenceGovernor(LeafSystem):
@@ -49,16 +49,17 @@ class ExplicitReferenceGovernor(LeafSystem):
       a goal unreachable without a planner), else [0]. The robot is kept safe either
       way.
 
-    ``update_times`` (:class:`~drake_nav.systems.timing.UpdateTimes`): the wall time
-    (ms) of every update that ran, a diagnostic for benchmarks kept outside the
-    Context (not state: nothing the system computes reads it).
+    ``update_log`` (:class:`~drake_nav.systems.timing.UpdateLog`, columns
+    ``("update_ms",)``): the wall time (ms) of every update that ran, a diagnostic for
+    benchmarks kept outside the Context (not state: nothing the system computes reads
+    it).
     """
 
     def __init__(self, robot, bounds_min, bounds_max, *, period: float = 1 / 40,
                  params: GovernorParameters = GovernorParameters(),
                  gains: StabilizerGains = StabilizerGains(), follow_path: bool = False):
         super().__init__()
-        self.update_times = UpdateTimes()
+        self.update_log = UpdateLog(("update_ms",))
         self.governor = reference_governor.ReferenceGovernor(
             robot, bounds_min, bounds_max, period=period, params=params, gains=gains,
             follow_path=follow_path)
@@ -109,7 +110,7 @@ class ExplicitReferenceGovernor(LeafSystem):
         memory = self.governor.update(self.memory(context), pose, self._goal.Eval(context)[:2],
                                       obstacles, std, context.get_time())
         self._store(state, memory)
-        self.update_times.record(context.get_time(), 1e3 * (time.perf_counter() - started))
+        self.update_log.record(context.get_time(), 1e3 * (time.perf_counter() - started))
 
     def _calc_dsm(self, context, output: BasicVector):
         output.SetAtIndex(0, self.memory(context).dsm)

@@ -8,20 +8,25 @@ import numpy as np
 from pydrake.systems.framework import BasicVector, EventStatus, LeafSystem
 
 from drake_nav.nmpc import NmpcParameters, NmpcProblem, shifted
+from drake_nav.systems.timing import UpdateLog
 
-#: Layout of the ``solve_info`` output.
-SOLVE_INFO = (
-    "step_ms",      # wall time of the whole update: warm start, solve, checks (ms)
-    "solve_ms",     # wall time of the solver alone (ms)
+#: Wall times of an update (ms), in ``update_log`` only (not state).
+STEP_TIMES = (
+    "step_ms",      # the whole update: warm start, solve, checks
+    "solve_ms",     # the solver alone
+)
+#: Layout of the discrete state ``solve_info`` (and its output).
+SOLVE_STATE = (
     "code",         # the solver's status (SNOPT info / IPOPT status)
     "fallback",     # 0 the new solution's u_0, 1 the previous plan's next input, 2 brake
     "failures",     # solves the solver did not report successful, so far
     "rejections",   # successful solves whose u_0 failed the exact safety check, so far
     "brakes",       # steps that commanded zero, so far
 )
+#: Layout of ``update_log``'s rows (after the time): one per update.
+SOLVE_INFO = STEP_TIMES + SOLVE_STATE
 FRESH, PREVIOUS_PLAN, BRAKE = 0, 1, 2
-_FAILURES, _REJECTIONS, _BRAKES = (
-    SOLVE_INFO.index(k) for k in ("failures", "rejections", "brakes"))
+_CODE, _FALLBACK, _FAILURES, _REJECTIONS, _BRAKES = range(len(SOLVE_STATE))
 
 
 class NmpcController(LeafSystem):
@@ -41,9 +46,11 @@ class NmpcController(LeafSystem):
     solver failures, rejected solutions and brakes are kept in the state.
 
     Discrete state (and outputs): ``command`` u = [v, ω] (m/s, rad/s), the applied input,
-    always within (1 − δ_u) × the robot's limits; ``solve_info`` (:data:`SOLVE_INFO`);
+    always within (1 − δ_u) × the robot's limits; ``solve_info`` (:data:`SOLVE_STATE`);
     and the current plan, output as ``predicted_poses`` ((N+1)·3: [x, y, θ] per node,
-    every ``params.step`` s from now).
+    every ``params.step`` s from now). The wall times are not state: ``update_log``
+    (:class:`~drake_nav.systems.timing.UpdateLog`) has a row of :data:`SOLVE_INFO`
+    (times, then the state's values) per update.
     """
 
     def __init__(self, robot, obstacles, bounds, params: NmpcParameters = NmpcParameters(),
@@ -54,12 +61,13 @@ class NmpcController(LeafSystem):
                 f"the period {period} s must be shorter than the step {params.step} s")
         self.problem = NmpcProblem(robot, obstacles, bounds, params)
         self.period = float(period)
+        self.update_log = UpdateLog(SOLVE_INFO)
         n = params.horizon_steps
         self._shape = ((n + 1) * 3, n * 2)
         self.DeclareVectorInputPort("pose", 3)
         self.DeclareVectorInputPort("local_goal", 3)
         self._command = self.DeclareDiscreteState(2)
-        self._info = self.DeclareDiscreteState(len(SOLVE_INFO))
+        self._info = self.DeclareDiscreteState(len(SOLVE_STATE))
         # The plan: poses, inputs, and a flag "holds a plan" (0 before the first solve
         # and after a brake, when the next solve starts cold).
         self._plan = self.DeclareDiscreteState(BasicVector(np.zeros(sum(self._shape) + 1)))
@@ -79,9 +87,9 @@ class NmpcController(LeafSystem):
                 values[self._shape[0]: -1].reshape(n, 2))
 
     def info(self, context) -> dict:
-        """:data:`SOLVE_INFO` of the last update, by name."""
+        """:data:`SOLVE_STATE` of the last update, by name."""
         values = context.get_discrete_state(self._info).get_value()
-        return dict(zip(SOLVE_INFO, values.tolist()))
+        return dict(zip(SOLVE_STATE, values.tolist()))
 
     def _update(self, context, discrete_state):
         started = time.perf_counter()
@@ -107,9 +115,10 @@ class NmpcController(LeafSystem):
         flat = (np.zeros(sum(self._shape) + 1) if plan is None
                 else np.concatenate([plan[0].ravel(), plan[1].ravel(), [1.0]]))
         discrete_state.get_mutable_vector(self._plan).SetFromVector(flat)
-        info[:4] = ((time.perf_counter() - started) * 1e3, solution.solve_time * 1e3,
-                    solution.code, fallback)
+        info[_CODE], info[_FALLBACK] = solution.code, fallback
         discrete_state.get_mutable_vector(self._info).SetFromVector(info)
+        self.update_log.record(context.get_time(), (time.perf_counter() - started) * 1e3,
+                               solution.solve_time * 1e3, *info)
         return EventStatus.Succeeded()
 
     def _calc_predicted(self, context, output):
@@ -124,7 +133,7 @@ class NmpcController(LeafSystem):
 def step_statistics(controller_log: np.ndarray) -> dict:
     """Per-step compute time (median and p95 of ``step_ms`` and ``solve_ms``, ms) and the
     final counters of a run, from its ``controller_log`` (rows of :data:`SOLVE_INFO`,
-    one per control step; rows before the first update, all zero, are skipped)."""
+    one per update; rows with no update, all zero, are skipped)."""
     rows = np.asarray(controller_log, float).reshape(-1, len(SOLVE_INFO))
     rows = rows[rows[:, 0] > 0]
     stats = {"steps": len(rows)}
