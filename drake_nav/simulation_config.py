@@ -1,5 +1,5 @@
 """How a scenario is simulated: :class:`SimulationConfig`, a dataclass loaded with
-``yaml_load_typed`` (docs/design.md, "Configuration").
+``yaml_load_typed`` (docs/design.md, "State, timing and configuration").
 
 The scenario says *what* is simulated (site, robot, mission); the configuration says
 *how*: the random seed, the simulated base, the perception, the loggers' period, the
