@@ -18,6 +18,7 @@ import math
 from pathlib import Path
 
 import numpy as np
+import shapely
 
 from drake_nav.errors import InputError
 from drake_nav.scenario import Bounds, Cylinder, Obstacle, RobotChoice, Scenario, validate_scenario
@@ -82,6 +83,33 @@ def barn_metric(success: bool, time_s: float, reference_path_length: float) -> f
         return 0.0
     t_opt = reference_path_length / V_REFERENCE
     return t_opt / float(np.clip(time_s, 2 * t_opt, 8 * t_opt))
+
+
+def route_clearance(scenario: Scenario, resolution: float = 0.002) -> float:
+    """The widest route's clearance (m, beyond the robot's radius) from the start to the
+    goal past the true cylinders: the largest c (to ``resolution``, m) at which both lie
+    in one part of the bounds less the cylinders grown by radius + c (negative: the
+    robot does not fit; −radius: not even a point passes). What sensing may add to the
+    cylinders before the way closes (docs/results.md)."""
+    radius = scenario.robot_model.radius
+    box = shapely.box(*scenario.bounds.min, *scenario.bounds.max)
+    centres = shapely.points([o.cylinder.center for o in scenario.obstacles])
+    sizes = np.array([o.cylinder.radius for o in scenario.obstacles])
+    start, goal = shapely.Point(scenario.start[:2]), shapely.Point(scenario.goals[-1])
+
+    def joined(c: float) -> bool:
+        free = box.difference(shapely.union_all(shapely.buffer(centres, sizes + radius + c,
+                                                               quad_segs=64)))
+        return any(part.covers(start) and part.covers(goal)
+                   for part in getattr(free, "geoms", [free]))
+
+    lo, hi = -radius, 1.0
+    if not joined(lo):
+        return lo
+    while hi - lo > resolution:
+        mid = 0.5 * (lo + hi)
+        lo, hi = (mid, hi) if joined(mid) else (lo, mid)
+    return lo
 
 
 def _world(entry, rules: BarnRules, source: str, field: str) -> BarnWorld:

@@ -2,9 +2,10 @@
 
 import json
 
+import numpy as np
 import pytest
 
-from drake_nav.barn import barn_metric, load_barn_worlds
+from drake_nav.barn import barn_metric, load_barn_worlds, route_clearance
 from drake_nav.errors import InputError
 from drake_nav import MODELS_DIR
 
@@ -61,6 +62,26 @@ def test_bad_worlds_are_rejected_naming_the_field(tmp_path, change, field):
     with pytest.raises(InputError) as caught:
         load_barn_worlds(path)
     assert caught.value.field == field and str(path) in str(caught.value)
+
+
+def test_route_clearance_of_a_gap_in_a_wall(tmp_path):
+    """A wall of touching cylinders across the bounds with one 1 m gap (centre to
+    centre): the widest route keeps half the gap less the cylinder's and the Jackal's
+    radii; a cylinder in the middle of the gap leaves no route for the Jackal (a
+    negative clearance: a disk that much smaller would pass the two halves)."""
+    import dataclasses as dc
+
+    from drake_nav.scenario import Cylinder, Obstacle
+
+    xs = [x for x in np.arange(-6.0, 1.51, 0.15) if abs(x + 2.25) > 0.5 + 1e-9]
+    wall = [[float(x), 6.0] for x in xs] + [[-2.75, 6.0], [-1.75, 6.0]]
+    path = _write(tmp_path, {"success_radius_m": 1.0, "timeout_s": 100.0,
+                             "worlds": [{**WORLD, "cylinders": wall}]})
+    _, (world,) = load_barn_worlds(path)
+    assert route_clearance(world.scenario) == pytest.approx(0.5 - 0.075 - 0.333, abs=0.003)
+    plug = Obstacle(cylinder=Cylinder([-2.25, 6.0], 0.075))
+    closed = dc.replace(world.scenario, obstacles=[*world.scenario.obstacles, plug])
+    assert route_clearance(closed) == pytest.approx(0.25 - 0.075 - 0.333, abs=0.003)
 
 
 def test_not_a_worlds_file(tmp_path):

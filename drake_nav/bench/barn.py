@@ -7,11 +7,12 @@ touches a cylinder (collision) or at the timeout. This is a kinematic simulation
 worlds and the rules are the challenge's, the physics (Gazebo's) are not.
 """
 
+import math
 from pathlib import Path
 
 import numpy as np
 
-from drake_nav.barn import barn_metric, load_barn_worlds
+from drake_nav.barn import barn_metric, load_barn_worlds, route_clearance
 from drake_nav.bench import campaign
 from drake_nav.errors import InputError
 
@@ -69,6 +70,7 @@ def run_world(world, method: str, perception: str = "oracle") -> dict:
         "path_length_m": summary["path_length_m"],
         "min_clearance_m": summary["min_clearance_m"],
         "wall_time_s": summary["wall_time_s"],
+        "route_clearance_m": route_clearance(world.scenario),
     }
 
 
@@ -82,8 +84,19 @@ def blind(scenario):
 
 def summarise(rows) -> dict:
     """The rates and the mean metric over the worlds (a world whose run raised counts
-    as neither a success nor a collision, and scores 0)."""
-    def mean(key):
-        return float(np.mean([row.get(key) or 0 for row in rows])) if rows else 0.0
+    as neither a success nor a collision, and scores 0), and the success rate by the
+    widest route's clearance in the true world (``route_clearance_m``)."""
+    def mean(key, of=rows):
+        return float(np.mean([row.get(key) or 0 for row in of])) if of else 0.0
+    by_clearance = {}
+    for lo, hi in CLEARANCE_BINS:
+        within = [row for row in rows if lo <= (row.get("route_clearance_m") or 0.0) < hi]
+        by_clearance[f"{lo:g}-{hi:g}"] = {"worlds": len(within),
+                                          "success_rate": mean("success", within)}
     return {"success_rate": mean("success"), "collision_rate": mean("collision"),
-            "timeout_rate": mean("timeout"), "mean_metric": mean("metric")}
+            "timeout_rate": mean("timeout"), "mean_metric": mean("metric"),
+            "by_route_clearance_m": by_clearance}
+
+
+#: m: bins of the widest route's clearance (route_clearance_m) for the summary.
+CLEARANCE_BINS = ((0.0, 0.05), (0.05, 0.1), (0.1, 0.2), (0.2, 0.4), (0.4, math.inf))
