@@ -139,18 +139,35 @@ class FieldTerms:
     (:meth:`NavigationField.terms`) and kept by the caller (the governor: in its
     abstract state), never by the field. ``key`` (r_x, r_y, the set's fingerprint);
     per obstacle, ``goal_clearance`` (its signed distance from r less the robot radius,
-    m), ``close`` ({neighbour: gap (m)} of its close pairs) and ``planned`` (whether
+    m), ``close`` (its close pairs: ``close.pairs()`` is {neighbour: gap (m)} per
+    obstacle, found on first use) and ``planned`` (whether
     the planner planned round it: ``modelled``); ``goal_walls`` the four tightened
     bounds' (clearance (m), n_x, n_y) at r. Immutable."""
 
     key: tuple
     goal_clearance: tuple
     goal_walls: tuple
-    close: tuple
+    close: object
     planned: tuple
 
     def __deepcopy__(self, memo):
         return self  # immutable: pydrake copies abstract state at every update
+
+
+class _ClosePairs:
+    """The close pairs of one obstacle set for one field, found when first asked
+    (:meth:`NavigationField._pairs`): a pure function of the set, so the value may be
+    shared by copies of the terms that hold it."""
+
+    def __init__(self, field: "NavigationField", obstacles: ObstacleSet):
+        self._field, self._obstacles, self._pairs = field, obstacles, None
+
+    def pairs(self) -> tuple:
+        """Per obstacle, {neighbour: gap (m)}."""
+        if self._pairs is None:
+            self._pairs = self._field._pairs(self._obstacles)
+            self._field = self._obstacles = None
+        return self._pairs
 
 
 class NavigationField:
@@ -181,15 +198,19 @@ class NavigationField:
         ``previous`` itself if it is for both, its per-set part reused if it is for
         the same set (the close pairs are found once per obstacle set: the gaps that
         can matter, below 2 (radius + ε), vectorised in
-        :meth:`~drake_nav.geometry.ObstacleSet.close_pairs`)."""
+        :meth:`~drake_nav.geometry.ObstacleSet.close_pairs`; behind a planner only
+        when :meth:`blocked` first asks, which the field never does there: a detection
+        changes the set up to once a scan)."""
         key = (float(goal[0]), float(goal[1]), obstacles.fingerprint)
         if previous is not None and previous.key == key:
             return previous
         if previous is not None and previous.key[2] == key[2]:
             close, planned = previous.close, previous.planned
         else:
-            close, planned = self._pairs(obstacles), tuple(
+            close, planned = _ClosePairs(self, obstacles), tuple(
                 bool(getattr(o, "modelled", True)) for o in obstacles.obstacles)
+            if not self.follow_path:  # the chaining rule (defect 3) asks every update
+                close.pairs()
         gx, gy = key[0], key[1]
         clearance = (tuple((obstacles.signed_distance([[gx, gy]])[0] - self.radius).tolist())
                      if len(obstacles) else ())
@@ -211,7 +232,7 @@ class NavigationField:
         be at least 2 (radius + ``extra``) + δ_m,i + δ_m,j — what the field allows,
         not what the prediction's smaller margin δ would. Such neighbours share a
         vortex direction; a passable gap (a doorway) is gone through."""
-        gap = terms.close[i].get(j)
+        gap = terms.close.pairs()[i].get(j)
         if gap is None:
             return False
         need = (2.0 * (self.radius + extra) + self._dm(terms, i, extra)
