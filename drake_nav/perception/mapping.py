@@ -422,11 +422,11 @@ def _split(points, link, s: MapperSettings, robot, depth, tree) -> list[np.ndarr
     index = np.arange(len(points))
     if len(points) <= 1 or depth <= 0:
         return [index]
-    centred = points - points.mean(axis=0)
+    mean = points.mean(axis=0)
+    centred = points - mean
     _, vectors = np.linalg.eigh(centred.T @ centred)
     local = centred @ vectors  # principal axes: column 1 the major one
-    if _hull_fits(local, (robot - points.mean(axis=0)) @ vectors, s, tree, vectors,
-                  points.mean(axis=0)):
+    if _hull_fits(local, (robot - mean) @ vectors, s, tree, vectors, mean):
         return [index]
     along = local[:, 1]
     cut = float(np.median(along))
@@ -446,19 +446,26 @@ def _hull_fits(local, robot, s: MapperSettings, tree, vectors, mean) -> bool:
     grid of half the tolerance) and the hull keeps off the robot's disk (centre
     ``robot`` in the same frame)."""
     hull = shapely.convex_hull(shapely.multipoints(local))
-    if s.robot_radius > 0 and shapely.distance(hull, shapely.points(robot)) < s.robot_radius:
-        return False
+    (x_lo, y_lo), (x_hi, y_hi) = local.min(axis=0).tolist(), local.max(axis=0).tolist()
+    radius = s.robot_radius
+    if radius > 0:
+        # The hull lies in its box: only a box that comes near the disk needs the
+        # exact distance (the slack keeps the shortcut on the safe side of rounding).
+        rx, ry = float(robot[0]), float(robot[1])
+        bx, by = max(x_lo - rx, rx - x_hi, 0.0), max(y_lo - ry, ry - y_hi, 0.0)
+        if (bx * bx + by * by < (radius + 1e-9) ** 2
+                and shapely.distance(hull, shapely.points(robot)) < radius):
+            return False
     if not isinstance(hull, shapely.Polygon):
         return True  # collinear: within half the largest link of a point
     h = s.split_tolerance / 2.0
-    lo, hi = local.min(axis=0), local.max(axis=0)
     # Cell centres; a hull thinner than a cell is sampled along its middle line.
-    axes = [np.arange(lo[i] + h / 2, hi[i], h) if hi[i] - lo[i] >= h
-            else np.array([(lo[i] + hi[i]) / 2]) for i in (0, 1)]
-    gx, gy = np.meshgrid(*axes)
-    grid = np.c_[gx.ravel(), gy.ravel()]
-    grid = grid[shapely.intersects_xy(hull, grid[:, 0], grid[:, 1])]
-    if not len(grid):
+    gx, gy = (np.arange(lo + h / 2, hi, h) if hi - lo >= h else np.array([(lo + hi) / 2])
+              for lo, hi in ((x_lo, x_hi), (y_lo, y_hi)))
+    gx, gy = np.tile(gx, len(gy)), np.repeat(gy, len(gx))
+    inside = shapely.intersects_xy(hull, gx, gy)
+    if not inside.any():
         return True
+    grid = np.column_stack((gx[inside], gy[inside]))
     gap, _ = tree.query(grid @ vectors.T + mean, distance_upper_bound=s.split_tolerance)
-    return bool(np.all(np.isfinite(gap)))
+    return bool(np.isfinite(gap).all())
