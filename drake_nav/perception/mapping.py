@@ -394,7 +394,7 @@ def hulls_of_disks(points, radius, parts, quad_segs: int) -> tuple:
     unit = np.c_[np.cos(phase), np.sin(phase)] / math.cos(math.pi / corners)
     disks = points[:, None, :] + np.asarray(radius)[:, None, None] * unit[None]
     return tuple(shapely.convex_hull(np.array(
-        [shapely.multipoints(disks[i].reshape(-1, 2)) for i in parts])))
+        [_points(disks[i].reshape(-1, 2)) for i in parts])))
 
 
 def _one_per_voxel(points, radius, keys) -> tuple[np.ndarray, np.ndarray]:
@@ -429,7 +429,9 @@ def _split(points, link, s: MapperSettings, robot, depth, tree) -> list[np.ndarr
     if _hull_fits(local, (robot - mean) @ vectors, s, tree, vectors, mean):
         return [index]
     along = local[:, 1]
-    cut = float(np.median(along))
+    ordered = np.sort(along)  # the median, as np.median computes it
+    half = len(ordered) // 2
+    cut = float(ordered[half] if len(ordered) % 2 else 0.5 * (ordered[half - 1] + ordered[half]))
     band = float(link.max()) / 2.0
     left, right = index[along <= cut + band], index[along >= cut - band]
     if len(left) == len(points) or len(right) == len(points):
@@ -445,7 +447,7 @@ def _hull_fits(local, robot, s: MapperSettings, tree, vectors, mean) -> bool:
     frame) is within the split tolerance of a return of the detection (``tree``; on a
     grid of half the tolerance) and the hull keeps off the robot's disk (centre
     ``robot`` in the same frame)."""
-    hull = shapely.convex_hull(shapely.multipoints(local))
+    hull = shapely.convex_hull(_points(local))
     (x_lo, y_lo), (x_hi, y_hi) = local.min(axis=0).tolist(), local.max(axis=0).tolist()
     radius = s.robot_radius
     if radius > 0:
@@ -469,3 +471,10 @@ def _hull_fits(local, robot, s: MapperSettings, tree, vectors, mean) -> bool:
     grid = np.column_stack((gx[inside], gy[inside]))
     gap, _ = tree.query(grid @ vectors.T + mean, distance_upper_bound=s.split_tolerance)
     return bool(np.isfinite(gap).all())
+
+
+def _points(points: np.ndarray):
+    """The points (n, 2) as one geometry for their convex hull: a line string through
+    them (GEOS builds it ~3 times faster than a multipoint, and hulls the same
+    coordinates), a point when there is one."""
+    return shapely.linestrings(points) if len(points) > 1 else shapely.multipoints(points)
