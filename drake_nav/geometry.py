@@ -20,6 +20,10 @@ import shapely
 from scipy.spatial import cKDTree
 
 
+#: Above this many polygons, :meth:`ObstacleSet.min_boundary_distance` prunes by box.
+PRUNE_COUNT = 8
+
+
 class ObstacleSet:
     """Cylinders and polygons; ``obstacles`` are :class:`drake_nav.scenario.Obstacle`."""
 
@@ -206,17 +210,39 @@ class ObstacleSet:
         if cx.size:
             d = np.abs(np.hypot(p[:, :1] - cx, p[:, 1:] - cy) - cr)
             best = np.minimum(best, d.min(axis=1))
-        ax, ay = self._ax[poly], self._ay[poly]
-        if ax.size:
-            abx, aby, inv = self._abx[poly], self._aby[poly], self._inv_ab2[poly]
-            dx = p[:, 0, None, None] - ax
-            dy = p[:, 1, None, None] - ay
-            t = np.clip((dx * abx + dy * aby) * inv, 0.0, 1.0)
-            dx -= t * abx
-            dy -= t * aby
-            gap2 = dx * dx + dy * dy
-            best = np.minimum(best, np.sqrt(gap2.reshape(len(p), -1).min(axis=1)))
+        if self._ax[poly].size:
+            rank = np.arange(len(self._ax))[poly]
+            if len(rank) <= PRUNE_COUNT:
+                return np.minimum(best, np.sqrt(self._edge_gap2(p, rank)))
+            # Many polygons (a detection split into small pieces): the exact distance
+            # to each point's nearest box first, then only to the polygons whose box
+            # comes nearer than that to some point (a box's distance bounds its
+            # polygon's from below; the slack keeps rounding on the safe side).
+            boxes = self.boxes[np.flatnonzero(~self._is_cylinder)[rank]]
+            bx = np.maximum(np.maximum(boxes[:, 0] - p[:, :1], p[:, :1] - boxes[:, 2]), 0.0)
+            by = np.maximum(np.maximum(boxes[:, 1] - p[:, 1:], p[:, 1:] - boxes[:, 3]), 0.0)
+            bound = np.hypot(bx, by)
+            first = np.unique(bound.argmin(axis=1))
+            gap = np.sqrt(self._edge_gap2(p, rank[first]))
+            rest = np.flatnonzero((bound < gap[:, None] + 1e-9).any(axis=0))
+            rest = rest[~np.isin(rest, first)]
+            if rest.size:
+                gap = np.minimum(gap, np.sqrt(self._edge_gap2(p, rank[rest])))
+            best = np.minimum(best, gap)
         return best
+
+    def _edge_gap2(self, p, rank) -> np.ndarray:
+        """(P,) squared distance from each point to the nearest edge of the polygons
+        ``rank`` (positions in the polygon arrays)."""
+        ax, ay = self._ax[rank], self._ay[rank]
+        abx, aby, inv = self._abx[rank], self._aby[rank], self._inv_ab2[rank]
+        dx = p[:, 0, None, None] - ax
+        dy = p[:, 1, None, None] - ay
+        t = np.clip((dx * abx + dy * aby) * inv, 0.0, 1.0)
+        dx -= t * abx
+        dy -= t * aby
+        gap2 = dx * dx + dy * dy
+        return gap2.reshape(len(p), -1).min(axis=1)
 
     def distance_and_normal_at(self, x: float, y: float, index: int):
         """(signed distance, n_x, n_y) of the point (x, y) to obstacle ``index``, n the

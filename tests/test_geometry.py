@@ -4,6 +4,7 @@ import numpy as np
 import pytest
 import shapely
 
+from drake_nav import geometry
 from drake_nav.geometry import ObstacleSet
 from drake_nav.scenario import Cylinder, Obstacle
 
@@ -65,7 +66,7 @@ def test_polygon_sign(point, expected):
     assert square.signed_distance([point])[0, 0] == pytest.approx(expected)
 
 
-def test_fast_paths_match_the_exact_distances():
+def test_fast_paths_match_the_exact_distances(monkeypatch):
     """The governor's fast paths: prefilter, subsets, unsigned minimum, one-point
     distance and normal."""
     rng = np.random.default_rng(5)
@@ -78,6 +79,12 @@ def test_fast_paths_match_the_exact_distances():
                                distance[:, indices], atol=1e-12)
     np.testing.assert_allclose(full.min_boundary_distance(points, indices),
                                np.abs(distance[:, indices]).min(axis=1), atol=1e-12)
+    many = ObstacleSet(_random_obstacles(rng, 60))  # above PRUNE_COUNT: pruned by box
+    pruned = many.min_boundary_distance(points)
+    np.testing.assert_allclose(pruned, np.abs(many.signed_distance(points)).min(axis=1),
+                               atol=1e-12)
+    monkeypatch.setattr(geometry, "PRUNE_COUNT", len(many))
+    assert np.array_equal(pruned, many.min_boundary_distance(points))  # the same numbers
     for k, (x, y) in enumerate(points[:40]):
         for i in range(len(full)):
             d, nx, ny = full.distance_and_normal_at(x, y, i)
