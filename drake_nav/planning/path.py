@@ -42,6 +42,14 @@ class Path:
     def __hash__(self):
         return hash(self.waypoints.tobytes())
 
+    # Immutable (frozen, read-only waypoints): pydrake deep-copies abstract state at
+    # every update (the waypoint selector's (path, index), 40 Hz).
+    def __deepcopy__(self, memo) -> "Path":
+        return self
+
+    def __copy__(self) -> "Path":
+        return self
+
 
 class StraightLinePlanner:
     """The planner of the methods without one (``pd``, ``erg``): straight to the goal."""
