@@ -162,16 +162,18 @@ def stabilizer_gains(scenario: Scenario) -> StabilizerGains:
                                       scenario.robot_model)
 
 
-def selector_settings(scenario: Scenario, controller: str) -> dict:
+def selector_settings(scenario: Scenario, controller: str, planner: str = "veshp") -> dict:
     """The waypoint selector's ``tolerance`` (m) and ``pass_plane`` for a controller:
     the scenario's goal tolerance for ``pd``; for ``erg`` at most
     :data:`ERG_WAYPOINT_TOLERANCE`, with the bisector-plane rule; for ``nmpc`` at least
-    :data:`NMPC_WAYPOINT_TOLERANCE`."""
+    :data:`NMPC_WAYPOINT_TOLERANCE`, with the rule behind a planner (a waypoint its
+    guidance round an unplanned obstacle holds it off is passed abreast, as for erg)."""
     tolerance = scenario.goal_tolerance
     if controller == "erg":
         return {"tolerance": min(tolerance, ERG_WAYPOINT_TOLERANCE), "pass_plane": True}
     if controller == "nmpc":
-        return {"tolerance": max(tolerance, NMPC_WAYPOINT_TOLERANCE), "pass_plane": False}
+        return {"tolerance": max(tolerance, NMPC_WAYPOINT_TOLERANCE),
+                "pass_plane": planner != "direct"}
     return {"tolerance": tolerance, "pass_plane": False}
 
 
@@ -219,6 +221,11 @@ def _wire_nmpc(builder, scenario, pose, selector, obstacles):
         scenario.robot_model, scenario.obstacles, scenario.bounds, period=CONTROL_PERIOD))
     builder.Connect(pose, selector.GetInputPort("tracked_pose"))
     builder.Connect(pose, nmpc.GetInputPort("pose"))
+    planner = builder.GetSubsystemByName("planner")
+    if not isinstance(planner.planner, StraightLinePlanner):
+        # Behind a planner, as erg's field: round an obstacle the planner did not plan
+        # round (drake_nav.nmpc.guidance).
+        builder.Connect(planner.GetOutputPort("path"), nmpc.GetInputPort("path"))
     builder.Connect(selector.GetOutputPort("local_goal"), nmpc.GetInputPort("local_goal"))
     return nmpc.GetOutputPort("command"), selector.GetOutputPort("local_goal")
 
@@ -316,7 +323,7 @@ def MakeNavigationDiagram(
             blocking_radius=scenario.robot_model.radius + float(np.min(clearance)))
     )
     selector = builder.AddNamedSystem("waypoint_selector", WaypointSelector(
-        period=CONTROL_PERIOD, **selector_settings(scenario, controller)))
+        period=CONTROL_PERIOD, **selector_settings(scenario, controller, planner_name)))
     builder.Connect(pose, goals.GetInputPort("pose"))
     if goal_request:
         builder.ExportInput(planner.GetInputPort("goal"), "goal_request")

@@ -5,9 +5,12 @@ from __future__ import annotations
 import time
 
 import numpy as np
+from pydrake.common.value import AbstractValue
 from pydrake.systems.framework import BasicVector, EventStatus, LeafSystem
 
 from drake_nav.nmpc import NmpcParameters, NmpcProblem, shifted
+from drake_nav.nmpc.guidance import Guidance
+from drake_nav.planning import Path
 from drake_nav.systems.timing import UpdateLog
 
 #: Wall times of an update (ms), in ``update_log`` only (not state).
@@ -45,6 +48,11 @@ class NmpcController(LeafSystem):
     brakes (u = 0, always safe for a kinematic robot at a safe pose). Counters of
     solver failures, rejected solutions and brakes are kept in the state.
 
+    Optional input ``path`` (abstract :class:`~drake_nav.planning.Path`, the planned
+    path r belongs to): where an obstacle the planner did not plan round stands in the
+    straight way to r, the NMPC heads along a path round it instead
+    (:class:`~drake_nav.nmpc.guidance.Guidance`). Unconnected: r alone.
+
     Discrete state (and outputs): ``command`` u = [v, ω] (m/s, rad/s), the applied input,
     always within (1 − δ_u) × the robot's limits; ``solve_info`` (:data:`SOLVE_STATE`);
     and the current plan, output as ``predicted_poses`` ((N+1)·3: [x, y, θ] per node,
@@ -66,6 +74,11 @@ class NmpcController(LeafSystem):
         self._shape = ((n + 1) * 3, n * 2)
         self.DeclareVectorInputPort("pose", 3)
         self.DeclareVectorInputPort("local_goal", 3)
+        self._path = self.DeclareAbstractInputPort("path", AbstractValue.Make(
+            Path(np.zeros((1, 2)))))
+        self.guidance = Guidance(obstacles, bounds, robot.radius, self.problem.clearance,
+                                 params.safety_margin,
+                                 self.problem.input_limits[0] * params.horizon)
         self._command = self.DeclareDiscreteState(2)
         self._info = self.DeclareDiscreteState(len(SOLVE_STATE))
         # The plan: poses, inputs, and a flag "holds a plan" (0 before the first solve
@@ -95,6 +108,8 @@ class NmpcController(LeafSystem):
         started = time.perf_counter()
         pose = self.get_input_port(0).Eval(context)
         goal = self.get_input_port(1).Eval(context)
+        if self._path.HasValue(context):
+            goal = self.guidance.target(pose, goal, self._path.Eval(context))
         command = context.get_discrete_state(self._command).get_value()
         info = context.get_discrete_state(self._info).get_value().copy()
         problem, params = self.problem, self.problem.params
