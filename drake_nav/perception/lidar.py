@@ -15,6 +15,7 @@ constrain where the robot may go, they do not reflect.
 
 import dataclasses as dc
 import math
+import weakref
 
 import numpy as np
 
@@ -121,16 +122,13 @@ def cast_rays(pose, angles_body, obstacles, range_max: float,
     near = obstacles.near(p[:2], p[:2], margin=range_max)
     if alpha.size == 0 or near.size == 0:
         return out
-    s = obstacles.subset(near)
+    s, (ax, ay, ex, ey) = _prepared(obstacles, near)
     dx, dy = np.cos(alpha), np.sin(alpha)
     first = np.full(alpha.shape, np.inf)
     if s.radii.size:
         first = np.minimum(first, _cylinder_ranges(p, alpha, dx, dy, s.centers, s.radii))
     if s._a.size:
         # Edges a + u e, u in [0, 1]; ray p + t d: t = (w × e)/(d × e), u = (w × d)/(d × e).
-        valid = s._valid.ravel()
-        ax, ay = s._a[..., 0].ravel()[valid], s._a[..., 1].ravel()[valid]
-        ex, ey = s._ab[..., 0].ravel()[valid], s._ab[..., 1].ravel()[valid]
         wx, wy = ax - p[0], ay - p[1]
         den = dx[:, None] * ey - dy[:, None] * ex
         with np.errstate(divide="ignore", invalid="ignore"):
@@ -139,13 +137,35 @@ def cast_rays(pose, angles_body, obstacles, range_max: float,
         eps = 1e-12
         hit = (den != 0.0) & (u >= -eps) & (u <= 1.0 + eps) & (t >= 0.0)
         first = np.minimum(first, np.where(hit, t, np.inf).min(axis=1))
-        # A ray from inside (or on) a polygon returns 0.
-        polygons = np.flatnonzero(~s._is_cylinder)
-        if np.any(s.signed_distance(p[:2])[0, polygons] <= 0.0):
+        # A ray from inside (or on) a polygon returns 0 (only a polygon whose box
+        # holds the origin can).
+        boxes = s.containing_boxes(p[:2])
+        polygons = boxes[~s._is_cylinder[boxes]]
+        if polygons.size and np.any(s.subset(polygons).signed_distance(p[:2]) <= 0.0):
             first[:] = 0.0
     ok = (first >= range_min) & (first <= range_max)
     out[ok] = first[ok]
     return out
+
+
+#: Per world (an ObstacleSet, immutable), the subsets within range last cast from.
+_PREPARED = weakref.WeakKeyDictionary()
+
+
+def _prepared(obstacles: ObstacleSet, near: np.ndarray):
+    """The subset ``near`` of ``obstacles`` and its valid polygon edges (a_x, a_y, e_x,
+    e_y), kept while the same obstacles are within range (a static world: every scan
+    from nearby reuses them)."""
+    key = near.tobytes()
+    cached = _PREPARED.get(obstacles)
+    if cached is None or cached[0] != key:
+        s = obstacles.subset(near)
+        valid = s._valid.ravel()
+        edges = (s._a[..., 0].ravel()[valid], s._a[..., 1].ravel()[valid],
+                 s._ab[..., 0].ravel()[valid], s._ab[..., 1].ravel()[valid])
+        cached = (key, s, edges)
+        _PREPARED[obstacles] = cached
+    return cached[1], cached[2]
 
 
 #: Above this many (beam, cylinder) pairs, each cylinder meets only the beams within
