@@ -165,3 +165,18 @@ def test_many_cylinders_meet_only_the_beams_they_subtend(monkeypatch):
         sample = slice(None, None, 37)
         np.testing.assert_allclose(sparse[sample], _reference(pose, angles[sample], obstacles,
                                                               25.0), atol=1e-7)
+
+
+def test_a_world_cast_from_again_gives_the_same_ranges():
+    """The subset in range is kept per world between casts: the same ranges as a
+    fresh set, whether the obstacles in range change or not."""
+    obstacles = [Obstacle(polygon=[[2, -1], [3, -1], [3, 1], [2, 1]]),
+                 Obstacle(cylinder=Cylinder([-2.0, 0.5], 0.4)),
+                 Obstacle(polygon=[[9, 9], [10, 9], [10, 10]])]
+    world = ObstacleSet(obstacles)
+    angles = np.linspace(-math.pi, math.pi, 181)
+    for pose in ([0, 0, 0.1], [0.2, 0.1, 0.3], [8.5, 8.5, 0.0], [0, 0, 0.1], [2.5, 0, 0]):
+        for range_max in (5.0, 20.0):
+            np.testing.assert_array_equal(cast_rays(pose, angles, world, range_max),
+                                          cast_rays(pose, angles, ObstacleSet(obstacles),
+                                                    range_max))

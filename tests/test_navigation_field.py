@@ -106,6 +106,13 @@ def test_blocked_pairs_are_gaps_the_field_cannot_take_p_v_through():
     assert not field.blocked(terms, 1, 2) and not field.blocked(terms, 0, 2)
     # A poorer estimate (0.05 m taken off every clearance) closes the 1.55 m gap.
     assert field.blocked(terms, 1, 2, extra=0.05)
+    # Behind a planner the pairs are found only when asked, with the same answers.
+    follow = NavigationField(field.radius, field.lower, field.upper, field.params,
+                             follow_path=True)
+    lazy = follow.terms((9.0, 9.0), obstacles)
+    assert lazy.close._pairs is None
+    assert [follow.blocked(lazy, i, j) for i, j in ((0, 1), (1, 2), (0, 2))] == [
+        True, False, False]
 
 
 def _follow(field, obstacles, start, goal, heading, steps=3000, step=0.02):
