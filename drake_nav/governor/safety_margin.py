@@ -101,7 +101,6 @@ from drake_nav.errors import InputError
 from drake_nav.geometry import ObstacleSet
 from drake_nav.governor.parameters import GovernorParameters
 from drake_nav.control import StabilizerGains, polar_law, terminal_law, wrap_angle
-from drake_nav.control.kinematics import TAU
 
 #: In the terminal zone the robot counts as at rest once its translation along its
 #: heading is below this (m) and its heading error below REST_ANGLE (rad).
@@ -237,29 +236,17 @@ class SafetyMargin:
         lag = self.lag > 0
         va, wa = velocity if (lag and velocity is not None) else (None, None)
         gain, dv_max, dw_max = self.lag_gain, self.dv_max, self.dw_max
-        hypot, atan2, remainder, cos, sin, pi = (math.hypot, math.atan2, math.remainder,
-                                                 math.cos, math.sin, math.pi)
         for k in range(self.steps):
             dx, dy = xv - x, yv - y
-            rho = hypot(dx, dy)
+            rho = math.hypot(dx, dy)
             if rho < rho_stop:
                 # The terminal zone, a terminal set: ρ, |v| ≤ k1 ρ and |ω| = k2 |θ_v − θ|
                 # never grow again. Its motion is followed to the horizon's end (or to
                 # rest), so that the terminal disk is the final ρ, not the ρ of entry.
                 return self._terminal(xs, ys, max_v, max_w, x, y, th, xv, yv, tv,
                                       self.steps - k, rho_stop - band, va, wa)
-            # polar_law(ρ, wrap(ψ − θ), wrap(ψ − θ_v)) inlined, the same arithmetic
-            # (the calls were a third of the prediction's time).
-            psi = atan2(dy, dx)
-            alpha, beta = remainder(psi - th, TAU), remainder(psi - tv, TAU)
-            if alpha == -pi:
-                alpha = pi
-            if beta == -pi:
-                beta = pi
-            cos_alpha = cos(alpha)
-            sinc = sin(alpha) / alpha if abs(alpha) > 1e-8 else 1.0 - alpha * alpha / 6.0
-            v = k1 * rho * cos_alpha
-            w = k2 * alpha + k1 * sinc * cos_alpha * (alpha + k3 * beta)
+            psi = math.atan2(dy, dx)
+            v, w = polar_law(rho, wrap_angle(psi - th), wrap_angle(psi - tv), k1, k2, k3)
             if abs(v) > max_v:
                 max_v = abs(v)
             if abs(w) > max_w:
@@ -273,8 +260,8 @@ class SafetyMargin:
                 wa += min(dw_max, max(-dw_max, gain * (w - wa)))
                 v, w = va, wa
             heading = th + 0.5 * w * dt
-            x += v * dt * cos(heading)
-            y += v * dt * sin(heading)
+            x += v * dt * math.cos(heading)
+            y += v * dt * math.sin(heading)
             th += w * dt
             xs.append(x)
             ys.append(y)
