@@ -17,6 +17,8 @@ def random_convex_polygons(count: int, seed: int, size: float = 20.0, *,
     random centres), at least ``min_gap`` apart and from the walls."""
     rng = np.random.default_rng(seed)
     polygons, shapes = [], []
+    cell = 2 * radius[1] + min_gap  # a neighbour closer than min_gap is in the 3 × 3 cells
+    grid: dict[tuple[int, int], list[int]] = {}
     for _ in range(200 * count):
         if len(polygons) == count:
             break
@@ -29,8 +31,12 @@ def random_convex_polygons(count: int, seed: int, size: float = 20.0, *,
         hull = shapely.MultiPoint(points).convex_hull
         if hull.geom_type != "Polygon" or hull.area < 0.05 * r * r:
             continue
-        if any(hull.distance(other) < min_gap for other in shapes):
+        ix, iy = int(center[0] // cell), int(center[1] // cell)
+        near = [k for dx in (-1, 0, 1) for dy in (-1, 0, 1)
+                for k in grid.get((ix + dx, iy + dy), ())]
+        if any(hull.distance(shapes[k]) < min_gap for k in near):
             continue
+        grid.setdefault((ix, iy), []).append(len(shapes))
         shapes.append(hull)
         polygons.append(np.asarray(shapely.orient_polygons(hull).exterior.coords)[:-1])
     return polygons

@@ -4,8 +4,9 @@ The visibility polygon VP(c) of a node c is star-shaped about c, so it is stored
 polar form: sorted *break angles* and, for the angular interval that starts at each
 break, the boundary edge of F whose line bounds VP(c) there (or -1: the interval
 points into c's own obstacle, VP is {c} there). It is computed by casting one ray
-per interval between consecutive vertex angles (the nearest edge cannot change
-inside such an interval) against the edges that face c, all in numpy, then merging
+per interval between consecutive angles of edge ends (the nearest edge cannot change
+inside such an interval) against the edges that face c, for all nodes at once and
+only against the edges near each (:mod:`.visibility_sweep`), then merging
 neighbouring intervals with the same edge.
 
 A point x is then tested against VP(c) with one binary search on the angle of x and
@@ -22,6 +23,7 @@ import dataclasses as dc
 import numpy as np
 
 from drake_nav.planning.free_space import FreeSpace
+from drake_nav.planning.visibility_sweep import polar_visibility
 
 TWO_PI = 2 * np.pi
 MIN_INTERVAL = 1e-12  # rad: vertex angles closer than this are one break
@@ -75,23 +77,15 @@ class VisibilityPolygons:
     @classmethod
     def compute(cls, space: FreeSpace, node_vertices: np.ndarray) -> "VisibilityPolygons":
         """The visibility polygons of the given vertices of F (indices into
-        ``space.vertices``), which must be reflex vertices."""
+        ``space.vertices``), which must be reflex vertices (all at once, each against
+        the edges near it: :mod:`.visibility_sweep`)."""
         v = space.vertices
-        a, b = v, v[space.next]
-        e = b - a
+        e = v[space.next] - v
         length = np.hypot(e[:, 0], e[:, 1])
         normals = np.c_[-e[:, 1], e[:, 0]] / np.where(length > 0, length, 1.0)[:, None]
-        offsets = np.einsum("ij,ij->i", normals, a)
-        starts, angles, edges = [0], [], []
-        for vi in node_vertices:
-            u, ids = _polar_visibility(space, int(vi), a, e)
-            angles.append(u)
-            edges.append(ids)
-            starts.append(starts[-1] + len(u))
-        cat = (lambda xs, dtype: np.concatenate(xs).astype(dtype) if xs
-               else np.zeros(0, dtype))
-        return cls(v[node_vertices].copy(), np.array(starts, np.int64),
-                   cat(angles, float), cat(edges, np.int64), normals, offsets,
+        offsets = np.einsum("ij,ij->i", normals, v)
+        starts, angles, edges = polar_visibility(space, node_vertices, normals, offsets)
+        return cls(v[node_vertices].copy(), starts, angles, edges, normals, offsets,
                    2 * space.tau)
 
     # -- the fast test -------------------------------------------------------------
@@ -139,69 +133,3 @@ class VisibilityPolygons:
             t = np.where(bounding < 0, 0.0, np.maximum(t, 0.0))
             points.append(c + t[:, None] * d)
         return np.stack(points, axis=1).reshape(-1, 2), exact
-
-
-def _nearest_hits(dx, dy, front, w, ex, ey, first: int = 48) -> np.ndarray:
-    """For rays from c with directions (dx, dy) (M,), the index (from ``front``) of
-    the first edge each hits (-1 for none); the edges start at c + w and run along
-    (ex, ey). Edges are tried nearest first, in growing batches, and a ray stops as
-    soon as its hit is closer than every edge not tried yet."""
-    length2 = ex * ex + ey * ey
-    along = np.clip(-(w[:, 0] * ex + w[:, 1] * ey) / length2, 0.0, 1.0)
-    reach = np.hypot(w[:, 0] + along * ex, w[:, 1] + along * ey)  # min distance from c
-    order = np.argsort(reach)
-    front, reach = front[order], reach[order]
-    wx, wy, ex, ey = w[order, 0], w[order, 1], ex[order], ey[order]
-    t_num = _cross(wx, wy, ex, ey)
-    best_t = np.full(len(dx), np.inf)
-    best = np.full(len(dx), -1)
-    rows = np.arange(len(dx))
-    start, size = 0, first
-    while rows.size and start < len(front):
-        stop = min(len(front), start + size)
-        rdx, rdy = dx[rows, None], dy[rows, None]
-        sl = slice(start, stop)
-        denom = _cross(rdx, rdy, ex[sl], ey[sl])  # > 0 when the ray enters the obstacle
-        s_num = _cross(wx[sl], wy[sl], rdx, rdy)
-        with np.errstate(divide="ignore", invalid="ignore"):
-            hit = (denom > 0) & (s_num >= 0) & (s_num <= denom)
-            t = np.where(hit, t_num[sl] / denom, np.inf)
-        k = np.argmin(t, axis=1)
-        t_k = t[np.arange(len(rows)), k]
-        better = t_k < best_t[rows]
-        best_t[rows[better]] = t_k[better]
-        best[rows[better]] = front[start + k[better]]
-        start, size = stop, 4 * size
-        if start < len(front):
-            rows = rows[best_t[rows] > reach[start]]
-    return best
-
-
-def _polar_visibility(space: FreeSpace, vi: int, a: np.ndarray, e: np.ndarray):
-    """(break angles, edge ids) of VP(vertex vi); see the module docstring."""
-    c = space.vertices[vi]
-    same = np.flatnonzero(space.component == space.component[vi])
-    others = same[np.any(space.vertices[same] != c, axis=1)]
-    rel = space.vertices[others] - c
-    u = np.arctan2(rel[:, 1], rel[:, 0])
-    u = np.unique(np.where(u == -np.pi, np.pi, u))  # breaks in (-π, π]
-    u = u[np.r_[True, np.diff(u) > MIN_INTERVAL]]
-    if len(u) > 1 and u[-1] - u[0] > TWO_PI - MIN_INTERVAL:
-        u = u[:-1]
-    mids = 0.5 * (u + np.r_[u[1:], u[0] + TWO_PI])
-    dx, dy = np.cos(mids), np.sin(mids)
-    # Rays into c's own obstacle: the convex cone from (next - c) clockwise to (prev - c).
-    e1 = space.vertices[space.next[vi]] - c
-    e2 = space.vertices[space.prev[vi]] - c
-    inside = (_cross(e1[0], e1[1], dx, dy) < 0) & (_cross(dx, dy, e2[0], e2[1]) < 0)
-    ids = np.full(len(u), -1)
-    w = a[same] - c
-    ex, ey = e[same, 0], e[same, 1]
-    facing = _cross(ex, ey, -w[:, 0], -w[:, 1]) > 0  # c strictly on the free side
-    front, w, ex, ey = same[facing], w[facing], ex[facing], ey[facing]
-    if front.size:
-        ids[~inside] = _nearest_hits(dx[~inside], dy[~inside], front, w, ex, ey)
-    change = ids != np.roll(ids, 1)
-    if not change.any():
-        change[0] = True
-    return u[change], ids[change]
