@@ -101,7 +101,7 @@ class DynamicVeshpPlanner:
         (from_s, ds), (to_g, dg) = base._query.dynamic_edges(complex(*s), complex(*g))
         # The static answer is a lower bound only if it is F's shortest path: not
         # when the segment (blocked in F') lies in F.
-        static = None if in_f else _static_answer(base.graph, from_s, ds, to_g, dg)
+        static = None if in_f else base.graph.shortest(s, g, from_s, ds, to_g, dg)
         if static is not None:
             chain, length = static
             points = np.concatenate([s[None], base.graph.nodes[chain], g[None]])
@@ -170,17 +170,6 @@ class DynamicVeshpPlanner:
         to_s = good[(good < ns) | ((good >= ns + ng) & (good < ns + ng + f))]
         to_g = good[((good >= ns) & (good < ns + ng)) | (good >= ns + ng + f)]
         return (ends[to_s], length[to_s]), (ends[to_g], length[to_g])
-
-
-def _static_answer(graph, from_s, ds, to_g, dg):
-    """(static node chain, length (m)) of the static query's answer, or None."""
-    if not (from_s.size and to_g.size):
-        return None
-    total = graph.distances[from_s][:, to_g] + ds[:, None] + dg
-    i, j = divmod(int(np.argmin(total)), len(to_g))
-    if not np.isfinite(total[i, j]):
-        return None
-    return graph.node_path(int(from_s[i]), int(to_g[j])), float(total[i, j])
 
 
 def path_blocked(waypoints, obstacles, radius: float, *, origin=None,

@@ -45,44 +45,61 @@ class RegionGrid:
     @classmethod
     def build(cls, lo, hi, visibility: VisibilityPolygons) -> "RegionGrid":
         n_nodes = len(visibility.nodes)
-        extent = np.asarray(hi, float) - np.asarray(lo, float)
-        cells = min(max(CELLS_PER_NODE * n_nodes, MIN_CELLS), MAX_CELLS)
+        lo = np.asarray(lo, float)
+        extent = np.asarray(hi, float) - lo
+        cells = min(max(CELLS_PER_NODE * n_nodes, MIN_CELLS), max(MAX_CELLS, n_nodes))
         size = math.sqrt(extent[0] * extent[1] / cells)
         shape = np.maximum(np.ceil(extent / size).astype(int), 1)
         ix, iy = np.meshgrid(np.arange(shape[0]), np.arange(shape[1]), indexing="ij")
         corner = np.asarray(lo, float) + size * np.c_[ix.ravel(), iy.ravel()]
         band = visibility.band
+        n_cells = len(corner)
         boxes = shapely.box(*(corner - band).T, *(corner + size + band).T)
         # Cells that the boundary of a visibility polygon crosses: "maybe".
-        rings, exact = zip(*(visibility.ring(k) for k in range(n_nodes))) if n_nodes \
-            else ((), ())
-        sizes = np.array([len(r) for r in rings], int)
-        owner = np.repeat(np.arange(n_nodes), sizes)
-        points = np.concatenate(rings) if n_nodes else np.zeros((0, 2))
-        ends = np.cumsum(sizes)
+        points, owner, exact = visibility.rings()
         following = np.arange(len(points)) + 1
-        following[ends - 1] = ends - sizes  # close each ring
+        ends = np.flatnonzero(np.r_[owner[1:] != owner[:-1], True]) if len(owner) else \
+            np.zeros(0, int)
+        following[ends] = np.r_[0, ends[:-1] + 1]  # close each ring
         segments = shapely.linestrings(np.stack([points, points[following]], axis=1))
-        segment, cell_m = shapely.STRtree(boxes).query(segments, predicate="intersects")
-        n_cells = len(boxes)
-        maybe = np.zeros((n_nodes, n_cells), bool)
-        maybe[owner[segment], cell_m] = True
-        maybe[~np.array(exact, bool)] = True  # a degenerate ring: test everywhere
-        # Every other cell is inside or outside as a whole: its centre tells which
-        # (an uncertain centre makes the cell "maybe" too).
-        centers = corner + size / 2
-        sure = np.zeros_like(maybe)
-        block = max(1, CHUNK // max(n_cells, 1))
-        for a in range(0, n_nodes, block):
-            rows = slice(a, a + block)
-            node, cell = np.nonzero(~maybe[rows])
-            node += a
-            status = visibility.classify(centers[cell], node)
-            sure[node[status > 0], cell[status > 0]] = True
-            maybe[node[status == 0], cell[status == 0]] = True
-        sure_indptr, sure_indices = _csr(*np.nonzero(sure.T), n_cells)
-        maybe_indptr, maybe_indices = _csr(*np.nonzero(maybe.T), n_cells)
-        return cls(np.asarray(lo, float), float(size), shape, sure_indptr, sure_indices,
+        segment, cell = shapely.STRtree(boxes).query(segments, predicate="intersects")
+        inexact = np.flatnonzero(~exact)  # a degenerate ring: test everywhere
+        maybe = np.unique(np.concatenate((owner[segment] * n_cells + cell, (
+            inexact[:, None] * n_cells + np.arange(n_cells)).ravel())))
+        # Every other cell of a node's bounding box is inside or outside as a whole: its
+        # centre tells which (an uncertain centre makes the cell "maybe" too). Cells
+        # outside the box are outside.
+        low = np.full((n_nodes, 2), np.inf)
+        high = np.full((n_nodes, 2), -np.inf)
+        np.minimum.at(low, owner, points)
+        np.maximum.at(high, owner, points)
+        first = np.clip(np.floor((low - band - lo) / size).astype(int), 0, shape - 1)
+        last = np.clip(np.floor((high + band - lo) / size).astype(int), 0, shape - 1)
+        span = np.maximum(last - first + 1, 0)
+        count = span[:, 0] * span[:, 1]
+        count[inexact] = 0
+        sure, also = [], []
+        cuts = np.searchsorted(np.cumsum(count), np.arange(CHUNK, count.sum(), CHUNK),
+                               side="right")
+        cuts = np.unique(np.r_[0, np.minimum(cuts, n_nodes), n_nodes])
+        for a, b in zip(cuts[:-1], cuts[1:]):
+            rows = np.arange(a, b)
+            node = np.repeat(rows, count[rows])
+            k = np.arange(len(node)) - np.repeat(np.cumsum(count[rows]) - count[rows],
+                                                 count[rows])
+            cx = first[node, 0] + k // np.maximum(span[node, 1], 1)
+            cy = first[node, 1] + k % np.maximum(span[node, 1], 1)
+            key = node * n_cells + cx * shape[1] + cy
+            fresh = ~np.isin(key, maybe, assume_unique=False)
+            node, key = node[fresh], key[fresh]
+            status = visibility.classify(corner[key % n_cells] + size / 2, node)
+            sure.append(key[status > 0])
+            also.append(key[status == 0])
+        sure = np.concatenate(sure) if sure else np.zeros(0, np.int64)
+        maybe = np.concatenate([maybe, *also])
+        sure_indptr, sure_indices = _csr(sure % n_cells, sure // n_cells, n_cells)
+        maybe_indptr, maybe_indices = _csr(maybe % n_cells, maybe // n_cells, n_cells)
+        return cls(lo, float(size), shape, sure_indptr, sure_indices,
                    maybe_indptr, maybe_indices)
 
     def __post_init__(self):

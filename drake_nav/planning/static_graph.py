@@ -4,22 +4,30 @@ Nodes are the reflex vertices of the free space F (the free-space-convex corners
 the inflated obstacles: a shortest path bends only there). Two nodes are joined
 when they see each other and the line through them is *bitangent* (tangent to the
 boundary at both ends: both ring neighbours of each node lie on one side of it),
-since a shortest path can only turn around a corner, never into it. All-pairs
-shortest distances and predecessors over this graph (scipy's Dijkstra) make an
-online query a table look-up.
+since a shortest path can only turn around a corner, never into it; candidate
+pairs are only those closer than both nodes' visibility polygons reach. Up to
+``DENSE_MAX_NODES`` nodes, all-pairs shortest distances and predecessors over this
+graph (scipy's Dijkstra) make an online query a table look-up; above, the table
+(12·N² bytes) is not kept and a query searches the graph (:mod:`.search`).
 """
 
 from __future__ import annotations
 
 import dataclasses as dc
+import functools
+import itertools
 
 import numpy as np
 from scipy.sparse import coo_matrix
 from scipy.sparse.csgraph import shortest_path
+from scipy.spatial import cKDTree
 
 from drake_nav.planning.free_space import FreeSpace
 from drake_nav.planning.regions import RegionGrid
+from drake_nav.planning.search import EllipseSearch
 from drake_nav.planning.visibility import VisibilityPolygons
+
+DENSE_MAX_NODES = 2500  # 12·N² bytes of all-pairs table: 75 MB at this size
 
 
 def reflex_vertices(space: FreeSpace) -> np.ndarray:
@@ -57,8 +65,9 @@ def tangent_sides(side_p, side_n, length, band: float) -> np.ndarray:
 class StaticGraph:
     """Nodes (local frame), their ring neighbours, the bitangent visibility edges
     (``edge_i`` < ``edge_j``), all-pairs ``distances`` (m, inf between separate parts
-    of F) and ``predecessors`` (-9999 for none), the visibility polygons and the
-    sub-region grid."""
+    of F) and ``predecessors`` (-9999 for none) when there are at most
+    ``DENSE_MAX_NODES`` nodes (else both (0, 0): a query searches the graph,
+    :mod:`.search`), the visibility polygons and the sub-region grid."""
 
     node_vertices: np.ndarray
     nodes: np.ndarray
@@ -72,7 +81,10 @@ class StaticGraph:
     regions: RegionGrid
 
     @classmethod
-    def build(cls, space: FreeSpace) -> "StaticGraph":
+    def build(cls, space: FreeSpace, dense_max_nodes: int | None = None) -> "StaticGraph":
+        """``dense_max_nodes``: the largest graph given the all-pairs table (default
+        ``DENSE_MAX_NODES``)."""
+        limit = DENSE_MAX_NODES if dense_max_nodes is None else dense_max_nodes
         node_vertices = reflex_vertices(space)
         nodes = space.vertices[node_vertices]
         prev = space.vertices[space.prev[node_vertices]]
@@ -81,35 +93,82 @@ class StaticGraph:
         edge_i, edge_j = _visible_bitangent_pairs(space, node_vertices, nodes, prev, nxt,
                                                   visibility)
         n = len(nodes)
-        weights = np.linalg.norm(nodes[edge_i] - nodes[edge_j], axis=1)
-        graph = coo_matrix((weights, (edge_i, edge_j)), shape=(n, n)).tocsr()
-        if n:
+        distances, predecessors = np.zeros((0, 0)), np.zeros((0, 0), np.int32)
+        if 0 < n <= limit:
+            weights = np.linalg.norm(nodes[edge_i] - nodes[edge_j], axis=1)
+            graph = coo_matrix((weights, (edge_i, edge_j)), shape=(n, n)).tocsr()
             distances, predecessors = shortest_path(graph, method="D", directed=False,
                                                     return_predecessors=True)
-        else:
-            distances, predecessors = np.zeros((0, 0)), np.zeros((0, 0), np.int32)
         regions = RegionGrid.build(space.lo, space.hi, visibility)
         return cls(node_vertices, nodes, prev, nxt, edge_i, edge_j, distances,
                    predecessors.astype(np.int32), visibility, regions)
 
+    @property
+    def dense(self) -> bool:
+        """Whether the all-pairs table is kept (else queries search the graph)."""
+        return self.distances.shape == (len(self.nodes), len(self.nodes))
+
+    @functools.cached_property
+    def search(self) -> EllipseSearch:
+        return EllipseSearch(self.nodes, self.edge_i, self.edge_j)
+
+    def shortest(self, s, g, from_s, ds, to_g, dg):
+        """(node chain, length (m)) of the shortest path from the local point s to g
+        through the nodes ``from_s`` that see s (at distances ``ds``) and ``to_g`` that
+        see g (``dg``), or None when there is none."""
+        if not (from_s.size and to_g.size):
+            return None
+        if not self.dense:
+            return self.search.shortest(s, g, from_s, ds, to_g, dg)
+        total = self.distances[from_s][:, to_g]
+        total += ds[:, None]
+        total += dg
+        i, j = divmod(int(np.argmin(total)), len(to_g))
+        if not np.isfinite(total[i, j]):
+            return None
+        return self.node_path(int(from_s[i]), int(to_g[j])), float(total[i, j])
+
     def node_path(self, i: int, j: int) -> list[int]:
-        """The nodes of the shortest static path from node i to node j, both included."""
+        """The nodes of the shortest static path from node i to node j, both included
+        (with the all-pairs table)."""
         chain = [j]
         while chain[-1] != i:
             chain.append(int(self.predecessors[i, chain[-1]]))
         return chain[::-1]
 
+    def nbytes(self) -> int:
+        """The size (bytes) of the arrays this graph keeps (visibility polygons and
+        sub-regions included; the search's graph once built)."""
+        arrays = [getattr(self, f.name) for f in dc.fields(self)][:8]
+        arrays += [getattr(self.visibility, k) for k in ("starts", "angles", "edges",
+                                                         "normals", "offsets", "intervals",
+                                                         "_keys", "key_offset")]
+        arrays += [getattr(self.regions, k) for k in ("sure_indptr", "sure_indices",
+                                                      "maybe_indptr", "maybe_indices",
+                                                      "indptr", "candidates_flat")]
+        return int(sum(np.asarray(a).nbytes for a in arrays))
+
 
 def _visible_bitangent_pairs(space, node_vertices, nodes, prev, nxt, visibility,
-                             chunk: int = 200_000):
-    """The pairs (i < j) of mutually visible nodes whose line is bitangent."""
+                             chunk: int = 2000):
+    """The pairs (i < j) of mutually visible nodes whose line is bitangent: among the
+    pairs closer than both nodes' visibility polygons reach (a k-d tree query)."""
     n = len(nodes)
-    i_all, j_all = np.triu_indices(n, k=1)
+    if not n:
+        return np.zeros(0, np.int64), np.zeros(0, np.int64)
+    reach = visibility.extent() * (1 + 1e-9) + visibility.band
+    reach = np.minimum(reach, 2 * float(np.hypot(*np.ptp(space.vertices, axis=0))) + 1.0)
+    tree = cKDTree(nodes)
     found_i, found_j = [], []
     component = space.component[node_vertices]
-    for start in range(0, len(i_all), chunk):
-        i, j = i_all[start:start + chunk], j_all[start:start + chunk]
-        keep = (component[i] == component[j])
+    for start in range(0, n, chunk):
+        rows = np.arange(start, min(n, start + chunk))
+        near = tree.query_ball_point(nodes[rows], reach[rows], return_sorted=False)
+        i = np.repeat(rows, [len(x) for x in near])
+        j = np.fromiter(itertools.chain.from_iterable(near), np.int64, len(i))
+        keep = (j > i) & (component[i] == component[j])
+        i, j = i[keep], j[keep]
+        keep = np.hypot(*(nodes[i] - nodes[j]).T) <= reach[j]
         keep &= tangent_at(nodes[i], prev[i], nxt[i], nodes[j], visibility.band)
         keep &= tangent_at(nodes[j], prev[j], nxt[j], nodes[i], visibility.band)
         i, j = i[keep], j[keep]
@@ -119,5 +178,6 @@ def _visible_bitangent_pairs(space, node_vertices, nodes, prev, nxt, visibility,
         visible = space.segments_admissible(nodes[i], nodes[j])
         found_i.append(i[visible])
         found_j.append(j[visible])
-    cat = (lambda xs: np.concatenate(xs).astype(np.int64) if xs else np.zeros(0, np.int64))
-    return cat(found_i), cat(found_j)
+    i, j = np.concatenate(found_i).astype(np.int64), np.concatenate(found_j).astype(np.int64)
+    order = np.lexsort((j, i))
+    return i[order], j[order]

@@ -90,7 +90,8 @@ def load_planner(cls, path, expected_fingerprint: str | None = None):
 
 def _check_consistent(space: FreeSpace, graph: StaticGraph) -> None:
     n = len(graph.nodes)
-    ok = (graph.distances.shape == (n, n) and graph.predecessors.shape == (n, n)
+    table = graph.distances.shape  # (n, n), or (0, 0) without the all-pairs table
+    ok = (table in ((n, n), (0, 0)) and graph.predecessors.shape == table
           and len(graph.visibility.starts) == n + 1
           and np.all(graph.node_vertices < len(space.vertices))
           and np.array_equal(space.vertices[graph.node_vertices], graph.nodes))

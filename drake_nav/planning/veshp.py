@@ -3,7 +3,8 @@
 Offline (:meth:`VeshpPlanner.from_scenario`, once per map): inflate the modelled
 obstacles by the robot radius and shrink the bounds (:mod:`.free_space`), then build
 the static sub-graph over the reflex corners with bitangent pruning, a visibility
-polygon per node, all-pairs distances, and the sub-region grid (:mod:`.static_graph`).
+polygon per node, all-pairs distances (up to a size), and the sub-region grid
+(:mod:`.static_graph`).
 The static part is saved and loaded with :meth:`save`/:meth:`load` (:mod:`.storage`).
 
 Online (:meth:`plan`):
@@ -14,7 +15,9 @@ Online (:meth:`plan`):
    among the candidates of its sub-region by point-in-visibility-polygon tests, and
    only those whose line to the point is tangent at the node are kept;
 4. the shortest path is min over (i, j) of |s−i| + D[i, j] + |j−g|, one vectorised
-   reduction over the all-pairs table, and its nodes come from the predecessors.
+   reduction over the all-pairs table, and its nodes come from the predecessors; on
+   a graph too large for the table, a Dijkstra search confined to an ellipse about
+   s and g (:mod:`.search`).
 
 The result equals the shortest path of the full visibility graph searched with
 Dijkstra (``tests/test_planning_exactness.py`` checks it to 1e-9 relative).
@@ -188,16 +191,10 @@ class VeshpPlanner:
         if space.segment_admissible(s, g):
             return self._path(start_w, s, np.zeros(0, int), g, goal_w, math.dist(s, g))
         (from_s, ds), (to_g, dg) = query.dynamic_edges(complex(*s), complex(*g))
-        if from_s.size and to_g.size:
-            total = graph.distances[from_s][:, to_g]
-            total += ds[:, None]
-            total += dg
-            best = int(np.argmin(total))
-            i, j = divmod(best, len(to_g))
-            if np.isfinite(total[i, j]):
-                chain = graph.node_path(int(from_s[i]), int(to_g[j]))
-                return self._path(start_w, s, chain, g, goal_w, float(total[i, j]))
-        raise NoPathError(self._no_path_reason(s, g), field="goal")
+        found = graph.shortest(s, g, from_s, ds, to_g, dg)
+        if found is None:
+            raise NoPathError(self._no_path_reason(s, g), field="goal")
+        return self._path(start_w, s, np.asarray(found[0], int), g, goal_w, found[1])
 
     def _path(self, start_w, s, chain, g, goal_w, between: float) -> Path:
         return assemble_path(self.free_space.origin, start_w, s, self._nodes_world[chain],

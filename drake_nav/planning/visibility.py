@@ -114,6 +114,36 @@ class VisibilityPolygons:
 
     # -- as polygons (for the sub-region classification) ----------------------------
 
+    def rings(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """(points (M, 2), owner (M,), exact (N,)): the boundaries of all VPs as
+        :meth:`ring` gives each, node after node (owner: the node of each point)."""
+        n = len(self.nodes)
+        owner = np.repeat(np.arange(n), np.diff(self.starts))
+        c = self.nodes[owner]
+        d = np.c_[np.cos(self.angles), np.sin(self.angles)]
+        previous = np.arange(len(owner)) - 1
+        first = self.starts[:-1][np.diff(self.starts) > 0]
+        previous[first] = self.starts[1:][np.diff(self.starts) > 0] - 1  # cyclic
+        points, parallel = [], np.zeros(len(owner), bool)
+        for bounding in (self.edges[previous], self.edges):
+            safe = np.where(bounding < 0, 0, bounding)
+            normal = self.normals[safe]
+            along = np.einsum("ij,ij->i", normal, d)
+            parallel |= (bounding >= 0) & (along >= 0)
+            t = (self.offsets[safe] - np.einsum("ij,ij->i", normal, c)) / np.where(
+                along < 0, along, -1.0)
+            t = np.where(bounding < 0, 0.0, np.maximum(t, 0.0))
+            points.append(c + t[:, None] * d)
+        exact = np.bincount(owner[parallel], minlength=n) == 0
+        return np.stack(points, axis=1).reshape(-1, 2), np.repeat(owner, 2), exact
+
+    def extent(self) -> np.ndarray:
+        """(N,) how far (m) each VP reaches from its node (inf for an inexact ring)."""
+        points, owner, exact = self.rings()
+        far = np.zeros(len(self.nodes))
+        np.maximum.at(far, owner, np.hypot(*(points - self.nodes[owner]).T))
+        return np.where(exact, far, np.inf)
+
     def ring(self, k: int) -> tuple[np.ndarray, bool]:
         """The boundary of VP(node k) as an (M, 2) ring (local frame), and whether it
         is exact (False if a break's ray runs parallel to its edge, a degenerate case
