@@ -68,3 +68,7 @@ def test_bench_planner_quick_smoke(tmp_path):
         for name in ("veshp", "extremitypathfinder", "visibility_graph"):
             assert row[name]["median_query_ms"] > 0
             assert row[name]["max_relative_length_difference"] <= 1e-9
+    for row in report["scale"]["rows"]:  # sizes 30 and 60 in their own processes
+        assert row["peak_rss_mb"] >= row["baseline_rss_mb"] > 0
+        assert row["median_query_ms"] > 0 and row["preprocess_s"] > 0
+        assert row["checked_queries"] > 0 and row["lengths_agree"]

@@ -18,6 +18,10 @@ the largest relative difference of the path lengths to VESHP's (they must agree 
   where a plan is asked for now and then. Fixed per-call costs weigh more here.
 
 The ratios are what to read; the machine may be shared.
+
+``--sizes`` adds building-sized maps (by default 120, 1000 and 5000 polygons at the
+density of the 120-polygon map), VESHP alone with its peak memory
+(:mod:`.planner_scale`).
 """
 
 from __future__ import annotations
@@ -28,6 +32,7 @@ import numpy as np
 from tqdm import tqdm
 
 from drake_nav.bench.maps import random_convex_polygons, random_queries
+from drake_nav.bench.planner_scale import run_sizes
 from drake_nav.bench.visibility_graph import FullVisibilityGraph
 from drake_nav.planning import PlanningError, VeshpPlanner
 
@@ -42,8 +47,16 @@ def add_arguments(parser) -> None:
     parser.add_argument("--seed", type=int, default=0)
     parser.add_argument("--rounds", type=int, default=3,
                         help="turns of back-to-back queries per planner (default 3)")
+    parser.add_argument("--sizes", type=int, nargs="*", default=[120, 1000, 5000],
+                        help="polygon counts of the building-sized maps, at the density of "
+                             "120 polygons in 20 m, VESHP alone, each in its own process "
+                             "with its peak memory (default: 120 1000 5000; none: skip)")
+    parser.add_argument("--check", type=int, default=10,
+                        help="queries per building-sized map checked against the clipped "
+                             "brute force (default 10)")
     parser.add_argument("--quick", action="store_true",
-                        help="a smoke run: maps of 8 and 16 polygons, 10 queries")
+                        help="a smoke run: maps of 8 and 16 polygons, 10 queries, "
+                             "sizes 30 and 60")
 
 
 def run(args) -> dict:
@@ -51,14 +64,20 @@ def run(args) -> dict:
     if args.quick:
         counts, queries = [8, 16], 10
     rounds = 1 if args.quick else max(1, args.rounds)
+    sizes = [30, 60] if args.quick else args.sizes
     numba = _warm_up_extremitypathfinder()
     maps = [_bench_map(n, queries, args.seed + k, rounds) for k, n in enumerate(counts)]
+    scale = run_sizes(sizes, queries, args.seed, 2 if args.quick else args.check)
     largest = maps[-1]
     return {
         "size_m": SIZE,
         "extremitypathfinder_numba": numba,
         "maps": maps,
-        "all_lengths_agree": all(m["lengths_agree"] for m in maps),
+        "scale": {"note": "VESHP alone (the peers take too long at these sizes); "
+                          "peak_rss_mb: ru_maxrss of a fresh process per size; exactness "
+                          "against the brute force clipped round each checked query",
+                  "rows": scale},
+        "all_lengths_agree": all(m["lengths_agree"] for m in maps + scale),
         "goal": {
             "median_speedup_vs_extremitypathfinder_on_largest": largest[
                 "median_speedup_vs_extremitypathfinder"],

@@ -203,6 +203,42 @@ class FreeSpace:
             ok[same] = shapely.intersects_xy(self.region, *p[same].T)
         return ok
 
+    def segments_admissible_near(self, p: np.ndarray, q: np.ndarray) -> np.ndarray:
+        """:meth:`segments_admissible` for many segments at once, each tested only
+        against the parts of the complement of F whose bounding box it meets (an
+        STRtree): a segment lies in F iff it meets none of their interiors, i.e. every
+        one it meets it only touches. (F of several parts: :meth:`segments_admissible`.)"""
+        parts = self._blocked_parts
+        if parts is None:
+            return self.segments_admissible(p, q)
+        p, q = np.broadcast_arrays(np.atleast_2d(p), np.atleast_2d(q))
+        lines = shapely.linestrings(np.stack([p, q], axis=1))
+        same = (p[:, 0] == q[:, 0]) & (p[:, 1] == q[:, 1])
+        lines[same] = shapely.points(p[same])
+        line, part = self._blocked_tree.query(lines, predicate="intersects")
+        ok = np.ones(len(lines), bool)
+        ok[line[~shapely.touches(lines[line], parts[part])]] = False
+        return ok
+
+    @functools.cached_property
+    def _blocked_parts(self):
+        """The closed complement of F (one polygon) in a box 1 m round the workspace,
+        in parts: F's holes, and the frame between its outer ring and the box (None
+        for F of several parts)."""
+        if shapely.get_type_id(self.region) != 3:
+            return None
+        lo, hi = self.lo - 1.0, self.hi + 1.0
+        frame = shapely.Polygon([lo, (hi[0], lo[1]), hi, (lo[0], hi[1])],
+                                [self.region.exterior.coords])
+        parts = np.array([frame, *(shapely.Polygon(r.coords) for r in self.region.interiors)],
+                         dtype=object)
+        shapely.prepare(parts)
+        return parts
+
+    @functools.cached_property
+    def _blocked_tree(self) -> shapely.STRtree:
+        return shapely.STRtree(self._blocked_parts)
+
     def segment_admissible(self, p: np.ndarray, q: np.ndarray) -> bool:
         """Whether the one segment p–q (local) lies in F."""
         if p[0] == q[0] and p[1] == q[1]:

@@ -20,7 +20,6 @@ import dataclasses as dc
 import math
 
 import numpy as np
-import shapely
 
 from drake_nav.planning.visibility import VisibilityPolygons
 
@@ -54,15 +53,13 @@ class RegionGrid:
         corner = np.asarray(lo, float) + size * np.c_[ix.ravel(), iy.ravel()]
         band = visibility.band
         n_cells = len(corner)
-        boxes = shapely.box(*(corner - band).T, *(corner + size + band).T)
         # Cells that the boundary of a visibility polygon crosses: "maybe".
         points, owner, exact = visibility.rings()
         following = np.arange(len(points)) + 1
         ends = np.flatnonzero(np.r_[owner[1:] != owner[:-1], True]) if len(owner) else \
             np.zeros(0, int)
         following[ends] = np.r_[0, ends[:-1] + 1]  # close each ring
-        segments = shapely.linestrings(np.stack([points, points[following]], axis=1))
-        segment, cell = shapely.STRtree(boxes).query(segments, predicate="intersects")
+        segment, cell = crossed_cells(points, points[following], lo, size, shape, band)
         inexact = np.flatnonzero(~exact)  # a degenerate ring: test everywhere
         maybe = np.unique(np.concatenate((owner[segment] * n_cells + cell, (
             inexact[:, None] * n_cells + np.arange(n_cells)).ravel())))
@@ -127,6 +124,56 @@ class RegionGrid:
         c = self.cell(x)
         return (self.sure_indices[self.sure_indptr[c]:self.sure_indptr[c + 1]],
                 self.maybe_indices[self.maybe_indptr[c]:self.maybe_indptr[c + 1]])
+
+
+def crossed_cells(a: np.ndarray, b: np.ndarray, lo: np.ndarray, size: float, shape,
+                  grow: float, chunk: int = 200_000) -> tuple[np.ndarray, np.ndarray]:
+    """(segment, cell) pairs: the cells of the grid (corner ``lo``, square cells of
+    ``size`` m, ``shape`` (nx, ny)) whose square grown by ``grow`` (m) meets segment
+    a[k]–b[k]. Candidates from pieces of the segment no longer than a cell (each meets
+    at most 3 × 3 cells), decided by clipping the segment to the square (Liang-Barsky)."""
+    found_s, found_c = [], []
+    nx, ny = int(shape[0]), int(shape[1])
+    for start in range(0, len(a), chunk):
+        p, q = a[start:start + chunk], b[start:start + chunk]
+        d = q - p
+        pieces = np.maximum(np.ceil(np.hypot(*d.T) / size), 1).astype(int)
+        seg = np.repeat(np.arange(len(p)), pieces)
+        k = np.arange(len(seg)) - np.repeat(np.cumsum(pieces) - pieces, pieces)
+        t0, t1 = (k / pieces[seg])[:, None], ((k + 1) / pieces[seg])[:, None]
+        e0, e1 = p[seg] + t0 * d[seg], p[seg] + t1 * d[seg]
+        margin = grow + 1e-9 * size
+        first = np.floor((np.minimum(e0, e1) - margin - lo) / size).astype(int)
+        ix = first[:, 0, None] + np.repeat(np.arange(3), 3)[None, :]
+        iy = first[:, 1, None] + np.tile(np.arange(3), 3)[None, :]
+        last = np.floor((np.maximum(e0, e1) + margin - lo) / size).astype(int)
+        ok = (ix <= last[:, 0, None]) & (iy <= last[:, 1, None])
+        ok &= (ix >= 0) & (iy >= 0) & (ix < nx) & (iy < ny)
+        key = np.unique((seg[:, None] * (nx * ny) + ix * ny + iy)[ok])
+        s_k, c_k = key // (nx * ny), key % (nx * ny)
+        box_lo = lo + size * np.c_[c_k // ny, c_k % ny] - grow
+        meets = _segment_meets_box(p[s_k], d[s_k], box_lo, box_lo + size + 2 * grow)
+        found_s.append(start + s_k[meets])
+        found_c.append(c_k[meets])
+    if not found_s:
+        return np.zeros(0, np.int64), np.zeros(0, np.int64)
+    return np.concatenate(found_s), np.concatenate(found_c)
+
+
+def _segment_meets_box(p: np.ndarray, d: np.ndarray, box_lo: np.ndarray,
+                       box_hi: np.ndarray) -> np.ndarray:
+    """(K,) whether segment p + t·d, t in [0, 1], meets the closed box [lo, hi]."""
+    t0, t1 = np.zeros(len(p)), np.ones(len(p))
+    ok = np.ones(len(p), bool)
+    for axis in (0, 1):
+        flat = d[:, axis] == 0
+        ok &= ~flat | ((box_lo[:, axis] <= p[:, axis]) & (p[:, axis] <= box_hi[:, axis]))
+        with np.errstate(divide="ignore", invalid="ignore"):
+            ta = (box_lo[:, axis] - p[:, axis]) / d[:, axis]
+            tb = (box_hi[:, axis] - p[:, axis]) / d[:, axis]
+        t0 = np.where(flat, t0, np.maximum(t0, np.minimum(ta, tb)))
+        t1 = np.where(flat, t1, np.minimum(t1, np.maximum(ta, tb)))
+    return ok & (t0 <= t1)
 
 
 def _csr(rows: np.ndarray, columns: np.ndarray, n_rows: int):

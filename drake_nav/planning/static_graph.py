@@ -175,7 +175,7 @@ def _visible_bitangent_pairs(space, node_vertices, nodes, prev, nxt, visibility,
         # The fast test rules out the clearly hidden pairs; the exact test decides.
         status = visibility.classify(nodes[j], i)
         i, j = i[status >= 0], j[status >= 0]
-        visible = space.segments_admissible(nodes[i], nodes[j])
+        visible = space.segments_admissible_near(nodes[i], nodes[j])
         found_i.append(i[visible])
         found_j.append(j[visible])
     i, j = np.concatenate(found_i).astype(np.int64), np.concatenate(found_j).astype(np.int64)

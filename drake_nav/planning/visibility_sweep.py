@@ -24,7 +24,9 @@ from drake_nav.planning.free_space import FreeSpace
 TWO_PI = 2 * np.pi
 MIN_INTERVAL = 1e-12  # rad: vertex angles closer than this are one break
 REACH_SPACINGS = 4.0  # the first round's reach, in mean vertex spacings
-PAIRS_PER_CHUNK = 2_000_000  # (ray, edge) pairs tested at once
+PAIRS_PER_CHUNK = 250_000  # (ray, edge) pairs tested at once
+REACH_GROWTH = 2.0  # the reach's factor from round to round
+NODES_PER_BATCH = 1000  # nodes swept together (bounds the memory of the tables)
 ANGLE_STEP = np.pi / 8  # rad: the widest piece of a sector asked of the tree at once
 
 
@@ -33,7 +35,13 @@ def polar_visibility(space: FreeSpace, node_vertices: np.ndarray, normals: np.nd
     """(starts (N + 1,), break angles, edge ids) of the nodes at ``node_vertices``
     (reflex vertices of F), as :class:`~.visibility.VisibilityPolygons` stores them;
     ``normals``/``offsets`` of F's edges (n·x = h, n into F)."""
-    return _Sweep(space, normals, offsets).run(np.asarray(node_vertices, int))
+    sweep, vi = _Sweep(space, normals, offsets), np.asarray(node_vertices, int)
+    parts = [sweep.run(vi[k:k + NODES_PER_BATCH]) for k in range(0, len(vi), NODES_PER_BATCH)]
+    if not parts:
+        return np.zeros(1, np.int64), np.zeros(0), np.zeros(0, np.int64)
+    counts = np.concatenate([np.diff(p[0]) for p in parts])
+    return (np.concatenate(([0], np.cumsum(counts))).astype(np.int64),
+            np.concatenate([p[1] for p in parts]), np.concatenate([p[2] for p in parts]))
 
 
 class _Sweep:
@@ -69,7 +77,7 @@ class _Sweep:
         state = self._split(sectors, node, edge, theta,
                             np.inf if reach >= self.whole else reach)
         while not state[3].all():
-            reach = min(2 * reach, self.whole)
+            reach = min(REACH_GROWTH * reach, self.whole)
             sectors = _open_sectors(*state)
             pieces, owner = _wedges(self.c[sectors[0]], sectors[1], sectors[2], reach,
                                     self.first)
