@@ -2,9 +2,9 @@
 
 A query is dominated by the fixed cost of each numpy call, not by arithmetic (a
 sub-region holds a few dozen candidates), and after other work the caches are cold,
-so every call counts. Hence flat per-candidate tables aligned with the sub-regions'
-candidate lists, 2-D vectors as complex numbers (cross(a, b) = Im(conj(a)·b),
-n·x = Re(conj(n)·x)), and start and goal processed in one batch.
+so every call counts. Hence the sub-regions' candidate lists in one flat array,
+per-node tables gathered by it, 2-D vectors as complex numbers (cross(a, b) =
+Im(conj(a)·b), n·x = Re(conj(n)·x)), and start and goal processed in one batch.
 """
 
 from __future__ import annotations
@@ -24,16 +24,17 @@ class QueryTables:
         regions, visibility = graph.regions, graph.visibility
         self.band = visibility.band
         self.indptr = regions.indptr
+        # Per candidate only its node and whether it is a "maybe" (5 bytes: a large map
+        # has millions); the rest per node, gathered at query time.
         self.node = regions.candidates_flat
-        at = graph.nodes[self.node]
+        at = graph.nodes
         self.z = at[:, 0] + 1j * at[:, 1]
-        self.key = visibility.key_offset[self.node]
-        prev, nxt = graph.node_prev[self.node] - at, graph.node_next[self.node] - at
+        self.key = visibility.key_offset
+        prev, nxt = graph.node_prev - at, graph.node_next - at
         self.neighbours = np.c_[prev[:, 0] + 1j * prev[:, 1], nxt[:, 0] + 1j * nxt[:, 1]]
         cell_of = np.repeat(np.arange(len(regions.n_sure)), np.diff(regions.indptr))
         rank = np.arange(len(self.node)) - regions.indptr[cell_of]
         self.maybe = rank >= regions.n_sure[cell_of]
-        self.positions = np.arange(len(self.node))
         iv = visibility.intervals
         self.keys = visibility._keys
         # Per padded interval: [lower + i·upper angle, normal n, offset h].
@@ -59,14 +60,15 @@ class QueryTables:
         band = self.band
         a1, b1, a2, b2 = self._span(s) + self._span(g)
         k1 = b1 - a1
-        idx = np.concatenate((self.positions[a1:b1], self.positions[a2:b2]))
+        span = np.r_[a1:b1, a2:b2]
+        idx = self.node[span]  # the candidates' nodes
         x = np.full(len(idx), g)
         x[:k1] = s
         d = self.z[idx] - x
         r = np.abs(d)
         sides = (np.conj(d)[:, None] * self.neighbours[idx]).imag
         ok = tangent_sides(sides[:, 0], sides[:, 1], r, band)
-        m = np.flatnonzero(ok & self.maybe[idx])
+        m = np.flatnonzero(ok & self.maybe[span])
         if m.size:
             xm, rm = x[m], r[m]
             theta = np.angle(-d[m])
@@ -84,7 +86,7 @@ class QueryTables:
                 ok[u] = self.space.segments_admissible(p, q)
         keep = np.flatnonzero(ok)
         split = int(np.searchsorted(keep, k1))
-        return [(self.node[idx[part]], r[part]) for part in (keep[:split], keep[split:])]
+        return [(idx[part], r[part]) for part in (keep[:split], keep[split:])]
 
     def _span(self, z: complex) -> tuple[int, int]:
         cell = self.graph.regions.cell((z.real, z.imag))

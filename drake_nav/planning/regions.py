@@ -111,7 +111,8 @@ class RegionGrid:
         order = np.argsort(np.r_[np.repeat(np.arange(len(n_sure)), n_sure) * 2,
                                  np.repeat(np.arange(len(n_maybe)), n_maybe) * 2 + 1],
                            kind="stable")
-        self.candidates_flat = np.r_[self.sure_indices, self.maybe_indices][order]
+        self.candidates_flat = np.r_[self.sure_indices, self.maybe_indices][order].astype(
+            np.int32)
 
     def cell(self, x) -> int:
         """Index of the cell that holds the local point x (clamped to the grid)."""

@@ -4,8 +4,8 @@ Nodes are the reflex vertices of the free space F (the free-space-convex corners
 the inflated obstacles: a shortest path bends only there). Two nodes are joined
 when they see each other and the line through them is *bitangent* (tangent to the
 boundary at both ends: both ring neighbours of each node lie on one side of it),
-since a shortest path can only turn around a corner, never into it; candidate
-pairs are only those closer than both nodes' visibility polygons reach. Up to
+since a shortest path can only turn around a corner, never into it; the candidate
+pairs of a node are those listed in its sub-region's cell (:mod:`.regions`). Up to
 ``DENSE_MAX_NODES`` nodes, all-pairs shortest distances and predecessors over this
 graph (scipy's Dijkstra) make an online query a table look-up; above, the table
 (12·N² bytes) is not kept and a query searches the graph (:mod:`.search`).
@@ -15,12 +15,10 @@ from __future__ import annotations
 
 import dataclasses as dc
 import functools
-import itertools
 
 import numpy as np
 from scipy.sparse import coo_matrix
 from scipy.sparse.csgraph import shortest_path
-from scipy.spatial import cKDTree
 
 from drake_nav.planning.free_space import FreeSpace
 from drake_nav.planning.regions import RegionGrid
@@ -90,8 +88,9 @@ class StaticGraph:
         prev = space.vertices[space.prev[node_vertices]]
         nxt = space.vertices[space.next[node_vertices]]
         visibility = VisibilityPolygons.compute(space, node_vertices)
+        regions = RegionGrid.build(space.lo, space.hi, visibility)
         edge_i, edge_j = _visible_bitangent_pairs(space, node_vertices, nodes, prev, nxt,
-                                                  visibility)
+                                                  visibility, regions)
         n = len(nodes)
         distances, predecessors = np.zeros((0, 0)), np.zeros((0, 0), np.int32)
         if 0 < n <= limit:
@@ -99,7 +98,6 @@ class StaticGraph:
             graph = coo_matrix((weights, (edge_i, edge_j)), shape=(n, n)).tocsr()
             distances, predecessors = shortest_path(graph, method="D", directed=False,
                                                     return_predecessors=True)
-        regions = RegionGrid.build(space.lo, space.hi, visibility)
         return cls(node_vertices, nodes, prev, nxt, edge_i, edge_j, distances,
                    predecessors.astype(np.int32), visibility, regions)
 
@@ -149,27 +147,23 @@ class StaticGraph:
         return int(sum(np.asarray(a).nbytes for a in arrays))
 
 
-def _visible_bitangent_pairs(space, node_vertices, nodes, prev, nxt, visibility,
+def _visible_bitangent_pairs(space, node_vertices, nodes, prev, nxt, visibility, regions,
                              chunk: int = 2000):
-    """The pairs (i < j) of mutually visible nodes whose line is bitangent: among the
-    pairs closer than both nodes' visibility polygons reach (a k-d tree query)."""
+    """The pairs (i < j) of mutually visible nodes whose line is bitangent. Node j can
+    only be seen by the nodes listed in its sub-region's cell (their visibility
+    polygons meet it), so only those pairs are tested."""
     n = len(nodes)
-    if not n:
-        return np.zeros(0, np.int64), np.zeros(0, np.int64)
-    reach = visibility.extent() * (1 + 1e-9) + visibility.band
-    reach = np.minimum(reach, 2 * float(np.hypot(*np.ptp(space.vertices, axis=0))) + 1.0)
-    tree = cKDTree(nodes)
     found_i, found_j = [], []
     component = space.component[node_vertices]
+    cells = np.array([regions.cell(x) for x in nodes], int) if n else np.zeros(0, int)
     for start in range(0, n, chunk):
-        rows = np.arange(start, min(n, start + chunk))
-        near = tree.query_ball_point(nodes[rows], reach[rows], return_sorted=False)
-        i = np.repeat(rows, [len(x) for x in near])
-        j = np.fromiter(itertools.chain.from_iterable(near), np.int64, len(i))
-        keep = (j > i) & (component[i] == component[j])
+        j = np.arange(start, min(n, start + chunk))
+        begin, count = regions.indptr[cells[j]], np.diff(regions.indptr)[cells[j]]
+        at = np.repeat(begin - np.cumsum(count) + count, count) + np.arange(count.sum())
+        i, j = regions.candidates_flat[at], np.repeat(j, count)
+        keep = (i < j) & (component[i] == component[j])
         i, j = i[keep], j[keep]
-        keep = np.hypot(*(nodes[i] - nodes[j]).T) <= reach[j]
-        keep &= tangent_at(nodes[i], prev[i], nxt[i], nodes[j], visibility.band)
+        keep = tangent_at(nodes[i], prev[i], nxt[i], nodes[j], visibility.band)
         keep &= tangent_at(nodes[j], prev[j], nxt[j], nodes[i], visibility.band)
         i, j = i[keep], j[keep]
         # The fast test rules out the clearly hidden pairs; the exact test decides.
@@ -178,6 +172,8 @@ def _visible_bitangent_pairs(space, node_vertices, nodes, prev, nxt, visibility,
         visible = space.segments_admissible_near(nodes[i], nodes[j])
         found_i.append(i[visible])
         found_j.append(j[visible])
+    if not found_i:
+        return np.zeros(0, np.int64), np.zeros(0, np.int64)
     i, j = np.concatenate(found_i).astype(np.int64), np.concatenate(found_j).astype(np.int64)
     order = np.lexsort((j, i))
     return i[order], j[order]
