@@ -92,7 +92,8 @@ def _check(planner, polygons, length: float, count: int, seed: int) -> tuple[flo
 
     space, origin = planner.free_space, planner.free_space.origin
     rng = np.random.default_rng(seed + 2000)
-    pool = random_queries(20 * count, seed + 3000, polygons, length)
+    pool = random_queries(max(20, int(2 * count * (length / CHECK_DISTANCE_M) ** 2)),
+                          seed + 3000, polygons, length)
     near = pool[np.hypot(*(pool[:, 0] - pool[:, 1]).T) <= CHECK_DISTANCE_M]
     worst, done = 0.0, 0
     for start, goal in near[rng.permutation(len(near))[:count]]:

@@ -59,9 +59,9 @@ class RegionGrid:
         ends = np.flatnonzero(np.r_[owner[1:] != owner[:-1], True]) if len(owner) else \
             np.zeros(0, int)
         following[ends] = np.r_[0, ends[:-1] + 1]  # close each ring
-        segment, cell = crossed_cells(points, points[following], lo, size, shape, band)
+        crossed = crossed_cells(points, points[following], lo, size, shape, band, owner)
         inexact = np.flatnonzero(~exact)  # a degenerate ring: test everywhere
-        maybe = np.unique(np.concatenate((owner[segment] * n_cells + cell, (
+        maybe = np.unique(np.concatenate((crossed, (
             inexact[:, None] * n_cells + np.arange(n_cells)).ravel())))
         # Every other cell of a node's bounding box is inside or outside as a whole: its
         # centre tells which (an uncertain centre makes the cell "maybe" too). Cells
@@ -87,7 +87,8 @@ class RegionGrid:
             cx = first[node, 0] + k // np.maximum(span[node, 1], 1)
             cy = first[node, 1] + k % np.maximum(span[node, 1], 1)
             key = node * n_cells + cx * shape[1] + cy
-            fresh = ~np.isin(key, maybe, assume_unique=False)
+            at = np.minimum(np.searchsorted(maybe, key), max(len(maybe) - 1, 0))
+            fresh = maybe[at] != key if len(maybe) else np.ones(len(key), bool)
             node, key = node[fresh], key[fresh]
             status = visibility.classify(corner[key % n_cells] + size / 2, node)
             sure.append(key[status > 0])
@@ -128,12 +129,13 @@ class RegionGrid:
 
 
 def crossed_cells(a: np.ndarray, b: np.ndarray, lo: np.ndarray, size: float, shape,
-                  grow: float, chunk: int = 200_000) -> tuple[np.ndarray, np.ndarray]:
-    """(segment, cell) pairs: the cells of the grid (corner ``lo``, square cells of
-    ``size`` m, ``shape`` (nx, ny)) whose square grown by ``grow`` (m) meets segment
-    a[k]–b[k]. Candidates from pieces of the segment no longer than a cell (each meets
-    at most 3 × 3 cells), decided by clipping the segment to the square (Liang-Barsky)."""
-    found_s, found_c = [], []
+                  grow: float, label: np.ndarray, chunk: int = 40_000) -> np.ndarray:
+    """The distinct keys label[k]·(cells) + cell of the cells of the grid (corner ``lo``,
+    square cells of ``size`` m, ``shape`` (nx, ny)) whose square grown by ``grow`` (m)
+    meets segment a[k]–b[k]. Candidates from pieces of the segment no longer than a
+    cell (each meets at most 3 × 3 cells), decided by clipping the segment to the
+    square (Liang-Barsky)."""
+    found = []
     nx, ny = int(shape[0]), int(shape[1])
     for start in range(0, len(a), chunk):
         p, q = a[start:start + chunk], b[start:start + chunk]
@@ -154,11 +156,8 @@ def crossed_cells(a: np.ndarray, b: np.ndarray, lo: np.ndarray, size: float, sha
         s_k, c_k = key // (nx * ny), key % (nx * ny)
         box_lo = lo + size * np.c_[c_k // ny, c_k % ny] - grow
         meets = _segment_meets_box(p[s_k], d[s_k], box_lo, box_lo + size + 2 * grow)
-        found_s.append(start + s_k[meets])
-        found_c.append(c_k[meets])
-    if not found_s:
-        return np.zeros(0, np.int64), np.zeros(0, np.int64)
-    return np.concatenate(found_s), np.concatenate(found_c)
+        found.append(np.unique(label[start + s_k[meets]] * (nx * ny) + c_k[meets]))
+    return np.unique(np.concatenate(found)) if found else np.zeros(0, np.int64)
 
 
 def _segment_meets_box(p: np.ndarray, d: np.ndarray, box_lo: np.ndarray,

@@ -115,9 +115,18 @@ class _Sweep:
         (sector, edge) inside them, decided against those edges."""
         s_node, s_lo, s_hi = sectors
         k = len(s_node)
+        # Only the edges the node is strictly on the free side of can be hit, and the
+        # nearest of them changes only at their ends; the node's own two edges give
+        # the bounds of the cone into its obstacle.
+        node = s_node[sector]
+        w = self.a[edge] - self.c[node]
+        ev = self.b[edge] - self.a[edge]
+        facing = _cross(ev[:, 0], ev[:, 1], -w[:, 0], -w[:, 1]) > 0
+        own = (edge == self.vi[node]) | (edge == self.space.prev[self.vi[node]])
         # Breaks: each sector's start and the end angles strictly inside it.
-        owner = np.repeat(sector, 2)
-        angle = theta.ravel()
+        owner = np.repeat(sector[facing | own], 2)
+        angle = theta[facing | own].ravel()
+        sector, edge = sector[facing], edge[facing]
         ok = np.isfinite(angle)
         owner, angle = owner[ok], angle[ok]
         unwrapped = np.where(angle < s_lo[owner], angle + TWO_PI, angle)
@@ -140,18 +149,15 @@ class _Sweep:
     def _cast(self, node, owner, lo, hi, k, sector, sector_node, edge, reach):
         """(edge ids, resolved) of intervals [lo, hi) (unwrapped) of ``node``, each
         tested against the edges of its sector ``owner`` (of ``k``; the pairs (sector,
-        edge), ``sector_node`` the node of each)."""
+        edge) of edges facing the node, ``sector_node`` the node of each)."""
         mids = 0.5 * (lo + hi)
         dx, dy = np.cos(mids), np.sin(mids)
         e1, e2 = self.e1[node], self.e2[node]
         # Rays into the node's own obstacle: the cone from (next - c) clockwise to (prev - c).
         blocked = (_cross(e1[:, 0], e1[:, 1], dx, dy) < 0) & (_cross(dx, dy, e2[:, 0],
                                                                      e2[:, 1]) < 0)
-        # The edges each sector's node is strictly on the free side of.
         w = self.a[edge] - self.c[sector_node]
         ev = self.b[edge] - self.a[edge]
-        facing = _cross(ev[:, 0], ev[:, 1], -w[:, 0], -w[:, 1]) > 0
-        sector, edge, w, ev = sector[facing], edge[facing], w[facing], ev[facing]
         order = np.argsort(sector, kind="stable")
         sector, edge, w, ev = sector[order], edge[order], w[order], ev[order]
         counts = np.bincount(sector, minlength=k)
