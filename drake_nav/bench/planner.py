@@ -74,7 +74,7 @@ def run(args) -> dict:
         "extremitypathfinder_numba": numba,
         "maps": maps,
         "scale": {"note": "VESHP alone (the peers take too long at these sizes); "
-                          "peak_rss_mb: ru_maxrss of a fresh process per size; exactness "
+                          "peak_rss_mb: VmHWM of a fresh process per size; exactness "
                           "against the brute force clipped round each checked query",
                   "rows": scale},
         "all_lengths_agree": all(m["lengths_agree"] for m in maps + scale),

@@ -3,9 +3,9 @@
 Maps of ``count`` random convex polygons at the density of the 120-polygon map in
 20 × 20 m (a square of side 20·√(count/120) m), a point robot. Each size runs in a
 fresh process (``multiprocessing`` spawn) so that its peak memory is its own:
-``peak_rss_mb`` is that process's ``resource.getrusage(RUSAGE_SELF).ru_maxrss``
-(imports, map, build and queries), ``baseline_rss_mb`` its resident size before the
-build (after the imports and the map). Reported: preprocessing time (wall and CPU),
+``peak_rss_mb`` is that process's peak resident size (VmHWM of /proc/self/status:
+imports, map, build and queries; MiB), ``baseline_rss_mb`` its resident size before
+the build (after the imports and the map). Reported: preprocessing time (wall and CPU),
 the static graph's arrays (``graph_mb``) and whether it keeps the all-pairs table,
 median and 95th-percentile query time, and exactness: the lengths of the
 ``--check`` shortest queries (start and goal at most ``CHECK_DISTANCE_M`` apart)
@@ -123,8 +123,15 @@ def _ellipse_box(s: np.ndarray, g: np.ndarray, total: float):
 
 
 def _rss_mb(peak: bool = False) -> float:
-    """This process's peak resident size (MB), or the current one (from /proc)."""
-    if peak:
-        return resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024
-    with open("/proc/self/statm") as stream:
-        return int(stream.read().split()[1]) * resource.getpagesize() / 2**20
+    """This process's peak resident size (MiB: VmHWM, which starts afresh with the
+    process's own image, unlike ``ru_maxrss``, which keeps the high-water mark of the
+    process that forked it), or the current one (VmRSS)."""
+    key = "VmHWM:" if peak else "VmRSS:"
+    try:
+        with open("/proc/self/status") as stream:
+            for line in stream:
+                if line.startswith(key):
+                    return int(line.split()[1]) / 1024
+    except OSError:
+        pass
+    return resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024

@@ -26,12 +26,7 @@ from drake_nav.planning.free_space import FreeSpace
 from drake_nav.planning.visibility_sweep import polar_visibility
 
 TWO_PI = 2 * np.pi
-MIN_INTERVAL = 1e-12  # rad: vertex angles closer than this are one break
 NODE_STRIDE = 20.0  # > 6π: padded angles + 20·node form one sorted array
-
-
-def _cross(ax, ay, bx, by):
-    return ax * by - ay * bx
 
 
 @dc.dataclass(eq=False)

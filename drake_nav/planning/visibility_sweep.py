@@ -6,10 +6,14 @@ one full turn per node), asks an STRtree for the edges that meet their sector ou
 to the round's reach, splits each at the angles of those edges' ends inside it,
 casts one ray per piece against those edges, all nodes at once, and marks a piece
 resolved when its boundary is closer than the reach at both of its rays (an edge
-farther away cannot hide any of it). The reach starts at ``REACH_SPACINGS`` mean
-vertex spacings and doubles each round, so the work per node depends on the
-density, not the size of the map. Intervals and their angles are those of
-:mod:`.visibility` (breaks in (-π, π], merged where the edge does not change).
+farther away cannot hide any of it). Only the edges a node faces (it lies strictly
+on their free side) can be hit, and the nearest of them changes only at their ends,
+so only those ends (and the node's own two edges, the bounds of the cone into its
+obstacle) give breaks. The reach starts at ``REACH_SPACINGS`` mean vertex spacings
+and doubles each round, so the work per node depends on the density, not the size
+of the map; nodes go in batches of ``NODES_PER_BATCH`` to bound the memory.
+Intervals and their angles are those of :mod:`.visibility` (breaks in (-π, π],
+merged where the edge does not change).
 """
 
 from __future__ import annotations
@@ -45,6 +49,8 @@ def polar_visibility(space: FreeSpace, node_vertices: np.ndarray, normals: np.nd
 
 
 class _Sweep:
+    """The rounds of :func:`polar_visibility` for one batch of nodes at a time."""
+
     def __init__(self, space: FreeSpace, normals, offsets):
         v = space.vertices
         self.space, self.normals, self.offsets = space, normals, offsets
@@ -56,6 +62,7 @@ class _Sweep:
         self.first = min(self.whole, REACH_SPACINGS * spacing)
 
     def run(self, vi: np.ndarray):
+        """(starts, angles, ids) of the nodes at the vertices ``vi``."""
         space, n = self.space, len(vi)
         self.c = space.vertices[vi]
         self.vi = vi
