@@ -132,9 +132,9 @@ def crossed_cells(a: np.ndarray, b: np.ndarray, lo: np.ndarray, size: float, sha
                   grow: float, label: np.ndarray, chunk: int = 40_000) -> np.ndarray:
     """The distinct keys label[k]·(cells) + cell of the cells of the grid (corner ``lo``,
     square cells of ``size`` m, ``shape`` (nx, ny)) whose square grown by ``grow`` (m)
-    meets segment a[k]–b[k]. Candidates from pieces of the segment no longer than a
-    cell (each meets at most 3 × 3 cells), decided by clipping the segment to the
-    square (Liang-Barsky)."""
+    meets segment a[k]–b[k]. Candidates: the cells of the bounding boxes of pieces of
+    the segment no longer than a cell; decided by clipping the segment to the square
+    (Liang-Barsky)."""
     found = []
     nx, ny = int(shape[0]), int(shape[1])
     for start in range(0, len(a), chunk):
@@ -147,12 +147,15 @@ def crossed_cells(a: np.ndarray, b: np.ndarray, lo: np.ndarray, size: float, sha
         e0, e1 = p[seg] + t0 * d[seg], p[seg] + t1 * d[seg]
         margin = grow + 1e-9 * size
         first = np.floor((np.minimum(e0, e1) - margin - lo) / size).astype(int)
-        ix = first[:, 0, None] + np.repeat(np.arange(3), 3)[None, :]
-        iy = first[:, 1, None] + np.tile(np.arange(3), 3)[None, :]
         last = np.floor((np.maximum(e0, e1) + margin - lo) / size).astype(int)
-        ok = (ix <= last[:, 0, None]) & (iy <= last[:, 1, None])
-        ok &= (ix >= 0) & (iy >= 0) & (ix < nx) & (iy < ny)
-        key = np.unique((seg[:, None] * (nx * ny) + ix * ny + iy)[ok])
+        first, last = np.maximum(first, 0), np.minimum(last, (nx - 1, ny - 1))
+        span = np.maximum(last - first + 1, 0)
+        count = span[:, 0] * span[:, 1]  # the cells of each piece's bounding box
+        piece = np.repeat(np.arange(len(seg)), count)
+        k = np.arange(len(piece)) - np.repeat(np.cumsum(count) - count, count)
+        ix = first[piece, 0] + k // span[piece, 1]
+        iy = first[piece, 1] + k % span[piece, 1]
+        key = np.unique(seg[piece] * (nx * ny) + ix * ny + iy)
         s_k, c_k = key // (nx * ny), key % (nx * ny)
         box_lo = lo + size * np.c_[c_k // ny, c_k % ny] - grow
         meets = _segment_meets_box(p[s_k], d[s_k], box_lo, box_lo + size + 2 * grow)
