@@ -31,7 +31,8 @@ REACH_SPACINGS = 4.0  # the first round's reach, in mean vertex spacings
 PAIRS_PER_CHUNK = 250_000  # (ray, edge) pairs tested at once
 REACH_GROWTH = 2.0  # the reach's factor from round to round
 NODES_PER_BATCH = 1000  # nodes swept together (bounds the memory of the tables)
-ANGLE_STEP = np.pi / 8  # rad: the widest piece of a sector asked of the tree at once
+PIECE_FRACTION = 2.0  # the wedges' pieces are this many first reaches long (or wider)
+ANGLE_STEP = np.pi / 4  # rad: the widest piece of a sector asked of the tree at once
 
 
 def polar_visibility(space: FreeSpace, node_vertices: np.ndarray, normals: np.ndarray,
@@ -87,7 +88,7 @@ class _Sweep:
             reach = min(REACH_GROWTH * reach, self.whole)
             sectors = _open_sectors(*state)
             pieces, owner = _wedges(self.c[sectors[0]], sectors[1], sectors[2], reach,
-                                    self.first)
+                                    PIECE_FRACTION * self.first)
             piece, edge = self.tree.query(pieces, predicate="intersects")
             key = np.unique(owner[piece] * len(self.a) + edge)
             sector, edge = key // len(self.a), key % len(self.a)
