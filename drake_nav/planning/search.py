@@ -27,8 +27,9 @@ FIRST_SLACK = 0.1  # U = |s−g| + max(FIRST_SLACK·|s−g|, 2 mean edge lengths
 GROWTH = 4.0
 
 
-class EllipseSearch:
-    """The graph of ``nodes`` (N, 2) and undirected ``edges`` i[k]–j[k] (m, Euclidean)."""
+class GraphSearch:
+    """Shortest paths in the graph of ``nodes`` (N, 2) and undirected edges
+    edge_i[k]–edge_j[k] (Euclidean lengths, m), kept in compressed-row form."""
 
     def __init__(self, nodes: np.ndarray, edge_i: np.ndarray, edge_j: np.ndarray):
         n = len(nodes)
@@ -71,6 +72,7 @@ class EllipseSearch:
         return self._ellipse(s, g, sources, ds, targets, dg)
 
     def _ellipse(self, s, g, sources, ds, targets, dg):
+        """:meth:`shortest` by Dijkstra in growing ellipses (see the module docstring)."""
         to_s = np.hypot(*(self.nodes - s).T)
         to_g = np.hypot(*(self.nodes - g).T)
         around = to_s + to_g

@@ -22,7 +22,7 @@ from scipy.sparse.csgraph import shortest_path
 
 from drake_nav.planning.free_space import FreeSpace
 from drake_nav.planning.regions import RegionGrid
-from drake_nav.planning.search import EllipseSearch
+from drake_nav.planning.search import GraphSearch
 from drake_nav.planning.visibility import VisibilityPolygons
 
 DENSE_MAX_NODES = 2500  # 12·N² bytes of all-pairs table: 75 MB at this size
@@ -107,8 +107,8 @@ class StaticGraph:
         return self.distances.shape == (len(self.nodes), len(self.nodes))
 
     @functools.cached_property
-    def search(self) -> EllipseSearch:
-        return EllipseSearch(self.nodes, self.edge_i, self.edge_j)
+    def search(self) -> GraphSearch:
+        return GraphSearch(self.nodes, self.edge_i, self.edge_j)
 
     def shortest(self, s, g, from_s, ds, to_g, dg):
         """(node chain, length (m)) of the shortest path from the local point s to g
