@@ -25,6 +25,7 @@ from drake_nav.planning.visibility import VisibilityPolygons
 
 CELLS_PER_NODE = 8.0
 MIN_CELLS, MAX_CELLS = 64, 4096
+LARGE_CELLS_PER_NODE = 0.5  # cells per node on a map that would exceed MAX_CELLS
 CHUNK = 500_000
 
 
@@ -46,7 +47,8 @@ class RegionGrid:
         n_nodes = len(visibility.nodes)
         lo = np.asarray(lo, float)
         extent = np.asarray(hi, float) - lo
-        cells = min(max(CELLS_PER_NODE * n_nodes, MIN_CELLS), max(MAX_CELLS, n_nodes))
+        cells = min(max(CELLS_PER_NODE * n_nodes, MIN_CELLS),
+                    max(MAX_CELLS, int(LARGE_CELLS_PER_NODE * n_nodes)))
         size = math.sqrt(extent[0] * extent[1] / cells)
         shape = np.maximum(np.ceil(extent / size).astype(int), 1)
         ix, iy = np.meshgrid(np.arange(shape[0]), np.arange(shape[1]), indexing="ij")
