@@ -158,6 +158,10 @@ def _add_hardware(commands) -> None:
                    default=10.0, help="seconds to wait for the robot's first pose")
     p.add_argument("--fake-husky", action="store_true",
                    help="drive the fake Husky in this process instead of a robot (a dry run)")
+    p.add_argument("--config", default=None,
+                   help="a SimulationConfig YAML file or a name in models/simulation/ "
+                        "(seed, the fake Husky's plant, perception, log period, integrator; "
+                        "always real time here)")
     p.add_argument("--json", type=_output_file("--json"), default=None,
                    help="write the summary here (default: print it)")
     p.set_defaults(run=_hardware)
@@ -166,12 +170,15 @@ def _add_hardware(commands) -> None:
 def _hardware(args) -> int:
     from drake_nav.hardware.runner import open_lcm, run_hardware
     from drake_nav.scenario import load_scenario
+    from drake_nav.simulation_config import load_simulation_config
 
     scenario = load_scenario(args.scenario)
+    config = None if args.config is None else load_simulation_config(args.config)
     options.check_lcm_url(args.lcm_url, "--lcm-url")
     summary = run_hardware(
         scenario, args.method, lcm=open_lcm(args.lcm_url), fake_husky=args.fake_husky,
         time_limit=args.time_limit, first_pose_timeout=args.first_pose_timeout,
+        config=config,
     )
     _write_json(summary, args.json)
     return 1 if summary["stopped"] == "interrupted" else 0

@@ -98,6 +98,36 @@ def test_ctrl_c_stops_the_robot(monkeypatch):
     assert commands[-1].utime == 300_000
 
 
+def test_the_simulation_config_sets_the_loop(monkeypatch):
+    """run_hardware applies a SimulationConfig's integrator, but always runs in real
+    time (a config made for a batch run asks for as fast as possible)."""
+    import dataclasses as dc
+
+    from pydrake.systems.analysis import SimulatorConfig
+
+    from drake_nav.simulation_config import SimulationConfig
+
+    made = []
+
+    class Recorded(Simulator):
+        def __init__(self, diagram):
+            super().__init__(diagram)
+            made.append(self)
+
+    monkeypatch.setattr(runner, "Simulator", Recorded)
+    base = SimulationConfig()
+    simulator = SimulatorConfig(**{f.name: getattr(base.simulator, f.name)
+                                   for f in SimulatorConfig.__fields__})
+    simulator.max_step_size, simulator.target_realtime_rate = 0.004, 0.0
+    summary = runner.run_hardware(load_scenario("lab_single_cube"), "pd",
+                                  lcm=DrakeLcm("memq://"), fake_husky=True, time_limit=0.3,
+                                  config=dc.replace(base, simulator=simulator))
+    assert summary["stopped"] == "time limit"
+    (loop,) = made
+    assert loop.get_integrator().get_maximum_step_size() == 0.004
+    assert loop.get_target_realtime_rate() == 1.0
+
+
 def test_no_pose_exits_2_with_one_line(capsys):
     assert main(["hardware", "lab_single_cube", "--lcm-url", "memq://",
                  "--first-pose-timeout", "0.2"]) == 2
@@ -108,6 +138,7 @@ def test_no_pose_exits_2_with_one_line(capsys):
 @pytest.mark.parametrize("argv, message", [
     (["--lcm-url", "udp://1.2.3.4"], "unknown LCM provider 'udp'"),
     (["--time-limit", "0"], "--time-limit: must be positive"),
+    (["--config", "no_such_config.yaml"], "no_such_config.yaml"),
 ])
 def test_bad_options_exit_2(argv, message, capsys):
     assert main(["hardware", "lab_single_cube", *argv]) == 2

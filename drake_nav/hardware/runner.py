@@ -10,7 +10,7 @@ import tempfile
 import time
 
 from pydrake.lcm import DrakeLcm
-from pydrake.systems.analysis import Simulator
+from pydrake.systems.analysis import ApplySimulatorConfig, Simulator
 from pydrake.systems.framework import EventStatus
 
 from diagrams import MakeLcmLoopbackDiagram, MakeNavigationDiagram
@@ -21,6 +21,7 @@ from drake_nav.hardware.realtime import MAX_LAG, HealthReport, LoopGuard
 from drake_nav.hardware.remote_stop import terminal_keys
 from drake_nav.options import check_seconds
 from drake_nav.scenario import Scenario, validate_scenario
+from drake_nav.simulation_config import SimulationConfig, resolve_simulation_config
 from drake_nav.control import wrap_angle
 
 #: How long to wait for the robot's first pose before giving up (s).
@@ -147,6 +148,7 @@ def run_hardware(
     start_tolerance=START_TOLERANCE,
     report=sys.stderr,
     keys=None,
+    config: SimulationConfig | None = None,
 ) -> dict:
     """Runs ``method`` on the robot over ``lcm`` in real time, until every goal is
     reached (as the robot believes), ``time_limit`` (default: the scenario's) passes,
@@ -158,6 +160,9 @@ def run_hardware(
     Unix time, synchronised with this computer's within :data:`CLOCK_TOLERANCE`,
     in the scenario's ``frame``, within ``start_tolerance`` (m, rad) of its start
     (all checked on the first pose: an InputError, exit 2, before anything moves).
+    ``config`` (:class:`~drake_nav.simulation_config.SimulationConfig`, default the
+    defaults) sets the seed, plant (of the fake Husky), perception, log period and
+    integrator; its real-time rate is always 1 here.
     ``fake_husky=True`` runs the fake Husky in this process instead (a dry run of
     the real-time loop, e.g. to watch the channels with ``lcm-spy``); its clock is
     the diagram's.
@@ -178,8 +183,9 @@ def run_hardware(
     """
     time_limit = check_seconds(time_limit, "time_limit")
     first_pose_timeout = check_seconds(first_pose_timeout, "first_pose_timeout")
+    config = resolve_simulation_config(config, realtime_rate=1.0)
     if fake_husky:
-        diagram = MakeLcmLoopbackDiagram(scenario, method, lcm=lcm)
+        diagram = MakeLcmLoopbackDiagram(scenario, method, config=config, lcm=lcm)
         navigation = diagram.GetSubsystemByName("navigation")
     else:
         first = wait_for_first_pose(lcm, first_pose_timeout)
@@ -187,11 +193,12 @@ def run_hardware(
         check_frame(scenario, first)
         check_start(scenario, first, start_tolerance)
         scenario = start_from_robot(scenario, first)
-        diagram = navigation = MakeNavigationDiagram(scenario, method, hardware=True, lcm=lcm)
+        diagram = navigation = MakeNavigationDiagram(scenario, method, config=config,
+                                                     hardware=True, lcm=lcm)
     bridge = navigation.GetSubsystemByName("station")
     goals = navigation.GetSubsystemByName("goal_sequencer")
     simulator = Simulator(diagram)
-    simulator.set_target_realtime_rate(1.0)
+    ApplySimulatorConfig(config.simulator, simulator)
     context = simulator.get_mutable_context()
     goals_context = goals.GetMyContextFromRoot(context)
     clock_offset = 0.0 if fake_husky else time.time() - context.get_time()
