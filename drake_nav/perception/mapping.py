@@ -268,25 +268,23 @@ class ObstacleMap:
             pick, weight = pick[~covered], weight[~covered]
         if len(pick) and self.detections:
             # A return whose disk the detections already contain teaches nothing.
-            union = self._union()
+            union, boundary = self._union()
             x, y = points[pick].T
             inside = shapely.contains_xy(union, x, y)
-            inside[inside] = shapely.distance(union.boundary, shapely.points(
+            inside[inside] = shapely.distance(boundary, shapely.points(
                 points[pick][inside])) >= weight[inside]
             pick, weight = pick[~inside], weight[~inside]
         if not len(pick):
             return self
-        order = np.argsort(pick)
-        pick, weight = pick[order], weight[order]
         new = (points[pick], link[pick], weight, keys[pick])
         return self._with_new_points(new, pose)
 
-    def _union(self) -> shapely.Geometry:
-        """The union of every detection's pieces (built once per map)."""
+    def _union(self) -> tuple:
+        """The union of every detection's pieces and its boundary (built once per map)."""
         if self._pieces_union is None:
-            self._pieces_union = shapely.union_all(
-                [p for d in self.detections for p in d.pieces])
-            shapely.prepare(self._pieces_union)
+            union = shapely.union_all([p for d in self.detections for p in d.pieces])
+            shapely.prepare(union)
+            self._pieces_union = union, union.boundary
         return self._pieces_union
 
     # ------------------------------------------------------------------
@@ -359,14 +357,12 @@ class ObstacleMap:
 
     def _detection(self, ident, points, link, weight, keys, pose) -> Detection:
         s = self.settings
-        pick, radius = _one_per_voxel(points, weight, keys)
-        order = np.argsort(pick)
-        pick, radius = pick[order], radius[order]
-        points, link, weight, keys = points[pick], link[pick], radius, keys[pick]
+        pick, weight = _one_per_voxel(points, weight, keys)
+        points, link, keys = points[pick], link[pick], keys[pick]
         tree = cKDTree(points)
         parts = _split(points, link, s, np.asarray(pose[:2], float), s.max_depth, tree)
-        pieces = hulls_of_disks(points, radius, parts, s.quad_segs)
-        margin = float(radius.max())
+        pieces = hulls_of_disks(points, weight, parts, s.quad_segs)
+        margin = float(weight.max())
         box = np.array(shapely.total_bounds(np.array(pieces)))
         return Detection(int(ident), points, link, weight, keys, margin, pieces, box)
 
@@ -398,15 +394,17 @@ def hulls_of_disks(points, radius, parts, quad_segs: int) -> tuple:
 
 
 def _one_per_voxel(points, radius, keys) -> tuple[np.ndarray, np.ndarray]:
-    """The index of one point per voxel ``keys`` (the one of largest ``radius``, m) and
-    the radius (m) about it that covers every disk of its voxel: max(|p_j − p| + r_j)."""
+    """The index of one point per voxel ``keys`` (the one of largest ``radius``, m),
+    ascending, and the radius (m) about it that covers every disk of its voxel:
+    max(|p_j − p| + r_j)."""
     order = np.lexsort((-radius, keys.imag, keys.real))
     first = np.r_[True, keys[order][1:] != keys[order][:-1]]
     starts = np.flatnonzero(first)
     kept = order[starts]
     group = np.cumsum(first) - 1
     reach = np.linalg.norm(points[order] - points[kept][group], axis=1) + radius[order]
-    return kept, np.maximum.reduceat(reach, starts)
+    ascending = np.argsort(kept)
+    return kept[ascending], np.maximum.reduceat(reach, starts)[ascending]
 
 
 def _overlap(a: Detection, b: Detection) -> bool:
