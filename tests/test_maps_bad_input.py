@@ -18,6 +18,8 @@ from drake_nav.scenario import load_scenario
 
 DATA = Path(__file__).parent / "data"
 GRID_YAML = (DATA / "tiny_grid.yaml").read_text()
+#: drake-nav import-map of the case's grid file g.yaml.
+IMPORT_GRID = ("import-map", "{tmp}/g.yaml", "-o", "{tmp}/o.yaml")
 SITE = "robot: {{model: jackal}}\nmap: {map}\nstart: [-0.3, 5.2, 0.0]\ngoals: [[4.3, 4.0]]\n"
 
 
@@ -58,34 +60,34 @@ CASES = [
                                                 "s.yaml": ON_GRID},
          ("s.yaml",), "g.yaml: occupied_thresh", "must be in [0, 1], got 1.5"),
     Case("negative threshold", "cli", {"g.yaml": grid(free_thresh=-0.1)},
-         ("import-map", "{tmp}/g.yaml", "-o", "{tmp}/o.yaml"), "g.yaml: free_thresh",
+         IMPORT_GRID, "g.yaml: free_thresh",
          "must be in [0, 1], got -0.1"),
     Case("free threshold not below occupied", "cli subprocess",
-         {"g.yaml": grid(free_thresh=0.7)}, ("import-map", "{tmp}/g.yaml", "-o", "{tmp}/o.yaml"),
+         {"g.yaml": grid(free_thresh=0.7)}, IMPORT_GRID,
          "g.yaml: free_thresh", "free_thresh 0.7 must be below occupied_thresh 0.65"),
     Case("missing field", "cli", {"g.yaml": grid(resolution=None)},
-         ("import-map", "{tmp}/g.yaml", "-o", "{tmp}/o.yaml"), "g.yaml: resolution",
+         IMPORT_GRID, "g.yaml: resolution",
          "required field is missing"),
     Case("zero resolution", "cli", {"g.yaml": grid(resolution=0)},
-         ("import-map", "{tmp}/g.yaml", "-o", "{tmp}/o.yaml"), "g.yaml: resolution",
+         IMPORT_GRID, "g.yaml: resolution",
          "must be positive"),
     Case("unknown mode", "cli", {"g.yaml": grid(mode="fuzzy")},
-         ("import-map", "{tmp}/g.yaml", "-o", "{tmp}/o.yaml"), "g.yaml: mode",
+         IMPORT_GRID, "g.yaml: mode",
          "unknown mode 'fuzzy'"),
     Case("bad negate", "cli", {"g.yaml": grid(negate=2)},
-         ("import-map", "{tmp}/g.yaml", "-o", "{tmp}/o.yaml"), "g.yaml: negate",
+         IMPORT_GRID, "g.yaml: negate",
          "expected 0 or 1"),
     Case("origin without yaw", "cli", {"g.yaml": grid(origin="[1.0, 2.0]")},
-         ("import-map", "{tmp}/g.yaml", "-o", "{tmp}/o.yaml"), "g.yaml: origin",
+         IMPORT_GRID, "g.yaml: origin",
          "expected [x, y, yaw]"),
     Case("unknown grid field", "cli", {"g.yaml": grid(colour="red")},
-         ("import-map", "{tmp}/g.yaml", "-o", "{tmp}/o.yaml"), "g.yaml: colour",
+         IMPORT_GRID, "g.yaml: colour",
          "unknown field"),
     Case("unreadable image", "cli", {"g.yaml": grid(), "tiny_grid.pgm": b"P5 nonsense"},
-         ("import-map", "{tmp}/g.yaml", "-o", "{tmp}/o.yaml"), "g.yaml: image",
+         IMPORT_GRID, "g.yaml: image",
          "cannot be read"),
     Case("not YAML", "cli", {"g.yaml": "image: [unclosed"},
-         ("import-map", "{tmp}/g.yaml", "-o", "{tmp}/o.yaml"), "g.yaml", "not valid YAML"),
+         IMPORT_GRID, "g.yaml", "not valid YAML"),
     Case("missing map file", "cli subprocess", {"s.yaml": site("{occupancy_grid: none.yaml}")},
          ("simulate", "{tmp}/s.yaml"), "{tmp}/s.yaml: map.occupancy_grid: {tmp}/none.yaml",
          "file not found"),
