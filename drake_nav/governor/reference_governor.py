@@ -166,13 +166,14 @@ class ReferenceGovernor:
         if terms is not state.field_terms:
             state = dc.replace(state, field_terms=terms)
         x_v, y_v, theta_v = state.q_v
+        own = self.safety.own_margin(pose, obstacles, position_std)
         if (state.resting and (x_v, y_v) != goal
                 and math.hypot(pose[0] - x_v, pose[1] - y_v) < self.gains.rho_stop):
             # The robot is in the terminal zone, whatever p_v within ρ_stop: leave from
             # where it is, not from a point beside it (if that is safe too).
             snapped = (float(pose[0]), float(pose[1]), theta_v)
-            if self.safety.margins(pose, snapped, obstacles, position_std,
-                                   state.velocity).dsm(p) > 0.0:
+            if self._dsm(self.safety.margins(pose, snapped, obstacles, position_std,
+                                             state.velocity), own) > 0.0:
                 state = dc.replace(state, q_v=snapped)
         candidate, latches = self._candidate(state, pose, goal, obstacles, position_std)
         step_scale, braked = state.step_scale, False
@@ -184,7 +185,7 @@ class ReferenceGovernor:
                 continue
             margins = self.safety.margins(pose, trial, obstacles, position_std,
                                           state.velocity)
-            if margins.dsm(p) > 0.0:
+            if self._dsm(margins, own) > 0.0:
                 q_v = trial
                 if trial == candidate:
                     step_scale = min(1.0, 2.0 * step_scale)
@@ -209,7 +210,7 @@ class ReferenceGovernor:
                              q_v[1] + ahead * math.sin(q_v[2]), q_v[2])
                     coasting = self.safety.margins(pose, coast, obstacles, position_std,
                                                    state.velocity)
-                    if coasting.dsm(p) > 0.0:
+                    if self._dsm(coasting, own) > 0.0:
                         q_v, margins = coast, coasting
         anchor, loop_anchor, stuck, closest = self._stuck_test(state, q_v, goal, time)
         velocity = state.velocity
@@ -217,9 +218,25 @@ class ReferenceGovernor:
             velocity = self.safety.lagged(
                 velocity, polar_control(*pose, *q_v, self.gains),
                 self.period / self.params.step)
-        return GovernorState(q_v, margins, margins.dsm(p), tuple(sorted(latches.items())),
+        return GovernorState(q_v, margins, self._dsm(margins, own), tuple(sorted(latches.items())),
                              goal, anchor, stuck, loop_anchor, step_scale, braked,
                              q_v[:2] == state.q_v[:2], closest, velocity, terms)
+
+    def _dsm(self, margins: Margins, own: float) -> float:
+        """Δ_T of a prediction. Where the map puts the robot itself within its obstacle
+        margin (``own`` ≤ 0, the margin of its disk at the estimate: a detection grew
+        into it, or the estimate jumped), no prediction has a positive obstacle
+        margin, since it starts there. A prediction that never comes closer to an
+        obstacle than the robot is now (its obstacle margin is ``own``, that of its
+        first point) then has the Δ_T of its position and input margins: the robot
+        may move, but only away from or along what it is too close to, until it is
+        clear again (docs/design.md, "Recovery"). Not when the estimate's centre is
+        inside an obstacle (``own`` = −inf): the robot then stays stopped."""
+        p = self.params
+        dsm = margins.dsm(p)
+        if dsm > 0.0 or not -math.inf < own <= 0.0 or margins.obstacle < own - 1e-12:
+            return dsm
+        return max(0.0, min(p.kappa_p * margins.position, p.kappa_u * margins.input))
 
     def _candidate(self, state, pose, goal, obstacles, position_std):
         """The stepped reference and the field's latches."""

@@ -200,6 +200,21 @@ class SafetyMargin:
                 velocity=None) -> Margins:
         return self.predict(q, q_v, obstacles, position_std, velocity).margins
 
+    def own_margin(self, q, obstacles: ObstacleSet, position_std: float = 0.0) -> float:
+        """The obstacle margin (m) of the robot's disk at the estimate ``q`` alone, as
+        the prediction's first point counts it (at most ``margin_cap``); ``-inf`` when
+        the estimate's centre is inside an obstacle."""
+        p = self.params
+        reach = self.radius + p.obstacle_margin + p.std_factor * position_std + p.model_margin
+        point = np.array([[float(q[0]), float(q[1])]])
+        near = obstacles.near(point[0], point[0], reach + p.margin_cap) if len(obstacles) else []
+        if not len(near):
+            return p.margin_cap
+        inside = obstacles.containing_boxes(point[0])
+        if len(inside) and obstacles.subset(inside).signed_distance(point).min() <= 0.0:
+            return -math.inf
+        return min(p.margin_cap, float(obstacles.min_boundary_distance(point, near)[0]) - reach)
+
     def lagged(self, velocity, command, steps: float = 1.0):
         """The base's (v, ω) after ``steps`` prediction steps of ``command`` from
         ``velocity`` (the prediction's lag model; the command itself without lag)."""
