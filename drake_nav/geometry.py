@@ -64,6 +64,7 @@ class ObstacleSet:
                               np.cumsum(~self._is_cylinder)) - 1
         self._split_components()
         self._scalar = None  # per-obstacle Python tuples, built on first use
+        self._exact = None  # the same, for min_signed_distance
         #: Identifies the set by value (a copy has the same one), for caches.
         self.fingerprint = hash((self.centers.tobytes(), self.radii.tobytes(),
                                  self._a.tobytes(), self._valid.tobytes(),
@@ -147,7 +148,7 @@ class ObstacleSet:
         for name in ("_a", "_b", "_valid", "_ab", "_ab2"):
             setattr(sub, name, getattr(self, name)[poly])
         sub.boxes, sub._is_cylinder = self.boxes[indices], is_cyl
-        sub._scalar = None
+        sub._scalar = sub._exact = None
         sub.fingerprint = hash((self.fingerprint, indices.tobytes()))
         sub._rank = np.where(is_cyl, np.cumsum(is_cyl), np.cumsum(~is_cyl)) - 1
         sub._split_components()
@@ -188,6 +189,51 @@ class ObstacleSet:
         distance = np.concatenate([d_cyl, d_poly], axis=1)[:, self._order]
         closest = np.concatenate([c_cyl, c_poly], axis=1)[:, self._order]
         return distance, closest
+
+    def min_signed_distance(self, point, indices) -> float:
+        """The smallest signed distance (m) from one point [x, y] to the obstacles
+        ``indices`` (+inf for none): ``self.subset(indices).signed_distance([point]).min()``
+        with the same arithmetic (the same numbers: every operation is the array code's
+        own, element by element), in plain ``math`` on the few obstacles whose box holds
+        one point: the inside tests of the governor and the LiDAR, at every update."""
+        if self._exact is None:
+            self._exact = {}
+        x, y = float(point[0]), float(point[1])
+        best = math.inf
+        for index in np.asarray(indices, int).reshape(-1).tolist():
+            shape = self._exact.get(index)
+            if shape is None:
+                shape = self._exact[index] = self._exact_shape(index)
+            if isinstance(shape, tuple):  # a cylinder
+                cx, cy, r = shape
+                dx, dy = x - cx, y - cy
+                distance = math.sqrt(dx * dx + dy * dy) - r
+            else:
+                gap, crossings = math.inf, 0
+                for ax, ay, abx, aby, ab2, by in shape:
+                    t = ((x - ax) * abx + (y - ay) * aby) / ab2
+                    t = 0.0 if t < 0.0 else (1.0 if t > 1.0 else t)
+                    fx, fy = x - (ax + t * abx), y - (ay + t * aby)
+                    g = math.sqrt(fx * fx + fy * fy)
+                    if g < gap:
+                        gap = g
+                    if (ay > y) != (by > y) and x < ax + (y - ay) * abx / (by - ay):
+                        crossings += 1
+                distance = -gap if crossings % 2 == 1 else gap
+            if distance < best:
+                best = distance
+        return best
+
+    def _exact_shape(self, index: int):
+        """Obstacle ``index``'s numbers as the array code reads them: (x, y, r) of a
+        cylinder, (a_x, a_y, ab_x, ab_y, |ab|², b_y) of each valid edge of a polygon."""
+        k = int(self._rank[index])
+        if self._is_cylinder[index]:
+            return (float(self.centers[k, 0]), float(self.centers[k, 1]), float(self.radii[k]))
+        valid = self._valid[k]
+        return [tuple(map(float, edge)) for edge in zip(
+            self._a[k, valid, 0], self._a[k, valid, 1], self._ab[k, valid, 0],
+            self._ab[k, valid, 1], self._ab2[k][valid], self._b[k, valid, 1])]
 
     def min_boundary_distance(self, points, indices=None) -> np.ndarray:
         """(P,) unsigned distance from each point (P, 2) to the nearest boundary among

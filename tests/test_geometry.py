@@ -97,3 +97,19 @@ def test_fast_paths_match_the_exact_distances(monkeypatch):
     probe = np.array([[x, y] for x in np.linspace(-1, 1, 21) for y in np.linspace(-1, 0.5, 16)])
     within = np.flatnonzero(np.abs(full.signed_distance(probe)).min(axis=0) < margin)
     assert set(within.tolist()) <= near
+
+
+def test_min_signed_distance_is_the_subsets_signed_distance():
+    # The same numbers as the array code, not only close ones: the governor's and the
+    # LiDAR's inside tests use it in place of subset(...).signed_distance(...).min().
+    for seed in range(40):
+        rng = np.random.default_rng(seed)
+        obstacles = ObstacleSet(_random_obstacles(rng, 14))
+        for _ in range(40):
+            point = rng.uniform(-9, 9, 2)
+            indices = obstacles.containing_boxes(point)
+            if not len(indices) or rng.random() < 0.5:
+                indices = rng.choice(len(obstacles), rng.integers(1, len(obstacles) + 1),
+                                     replace=False)
+            expected = obstacles.subset(indices).signed_distance([point]).min()
+            assert obstacles.min_signed_distance(point, indices) == expected

@@ -334,8 +334,8 @@ class SafetyMargin:
             # inside an obstacle has no positive margin.
             inside = obstacles.containing_boxes(points[0])
             if len(inside):
-                own = obstacles.subset(inside).signed_distance(points[:1]).min()
-                obstacle_margin = min(obstacle_margin, float(own) - reach)
+                own = obstacles.min_signed_distance(points[0], inside)
+                obstacle_margin = min(obstacle_margin, own - reach)
         return Margins(min(cap, position_margin), min(cap, input_margin), obstacle_margin)
 
 

@@ -141,7 +141,7 @@ def cast_rays(pose, angles_body, obstacles, range_max: float,
         # holds the origin can).
         boxes = s.containing_boxes(p[:2])
         polygons = boxes[~s._is_cylinder[boxes]]
-        if polygons.size and np.any(s.subset(polygons).signed_distance(p[:2]) <= 0.0):
+        if polygons.size and s.min_signed_distance(p[:2], polygons) <= 0.0:
             first[:] = 0.0
     ok = (first >= range_min) & (first <= range_max)
     out[ok] = first[ok]
