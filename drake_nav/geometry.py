@@ -224,6 +224,33 @@ class ObstacleSet:
                 best = distance
         return best
 
+    def strictly_inside(self, points, indices) -> np.ndarray:
+        """(P,) whether each point (P, 2) lies inside one of the obstacles ``indices``
+        by :meth:`signed_distance`'s own rule and arithmetic (a cylinder: distance to
+        its centre less its radius ≤ 0; a polygon: an odd crossing number), without
+        the distances. Unlike ``signed_distance(points).min(axis=1) <= 0`` it does
+        not count a point lying exactly on a polygon's boundary (distance 0, even
+        crossing number): callers ask it of points off every boundary."""
+        p = np.asarray(points, float).reshape(-1, 2)
+        indices = np.asarray(indices, int).reshape(-1)
+        kind = self._is_cylinder[indices]
+        inside = np.zeros(len(p), bool)
+        if kind.any():
+            cyl = self._rank[indices[kind]]
+            norm = np.linalg.norm(p[:, None, :] - self.centers[cyl][None], axis=2)
+            inside |= ((norm - self.radii[cyl]) <= 0.0).any(axis=1)
+        if not kind.all():
+            poly = self._rank[indices[~kind]]
+            a, ab, valid = self._a[poly], self._ab[poly], self._valid[poly]
+            ay, by = a[None, ..., 1], self._b[poly][None, ..., 1]
+            py, px = p[:, None, None, 1], p[:, None, None, 0]
+            straddle = (ay > py) != (by > py)
+            x_cross = a[None, ..., 0] + (py - ay) * ab[None, ..., 0] / np.where(
+                straddle, by - ay, 1.0)
+            crossings = np.sum(straddle & (px < x_cross) & valid, axis=2)
+            inside |= (crossings % 2 == 1).any(axis=1)
+        return inside
+
     def _exact_shape(self, index: int):
         """Obstacle ``index``'s numbers as the array code reads them: (x, y, r) of a
         cylinder, (a_x, a_y, ab_x, ab_y, |ab|², b_y) of each valid edge of a polygon."""

@@ -113,3 +113,14 @@ def test_min_signed_distance_is_the_subsets_signed_distance():
                                      replace=False)
             expected = obstacles.subset(indices).signed_distance([point]).min()
             assert obstacles.min_signed_distance(point, indices) == expected
+
+
+def test_strictly_inside_is_the_signed_distance_sign_off_the_boundaries():
+    for seed in range(40):
+        rng = np.random.default_rng(seed)
+        obstacles = ObstacleSet(_random_obstacles(rng, 14))
+        points = rng.uniform(-9, 9, (100, 2))
+        indices = rng.choice(len(obstacles), rng.integers(1, len(obstacles) + 1),
+                             replace=False)
+        expected = obstacles.subset(indices).signed_distance(points).min(axis=1) <= 0.0
+        assert np.array_equal(obstacles.strictly_inside(points, indices), expected)
