@@ -235,8 +235,16 @@ class ObstacleMap:
                 gap = self._modelled_set.min_boundary_distance(points, near)
                 free = gap > u + s.explain_margin
                 if free.any():
-                    inside = self._modelled_set.subset(near).signed_distance(points[free])
-                    free[np.flatnonzero(free)[inside.min(axis=1) <= 0.0]] = False
+                    # Inside a modelled obstacle (signed distance <= 0): the crossing
+                    # rule alone, except for a point whose gap is at rounding level,
+                    # which may lie on a boundary (distance 0).
+                    candidates = points[free]
+                    inside = self._modelled_set.strictly_inside(candidates, near)
+                    edge = gap[free] <= 1e-9
+                    if edge.any():
+                        inside[edge] |= self._modelled_set.subset(near).signed_distance(
+                            candidates[edge]).min(axis=1) <= 0.0
+                    free[np.flatnonzero(free)[inside]] = False
         if not free.any():
             return self
         points, beams, r, u = points[free], beams[free], r[free], u[free]
