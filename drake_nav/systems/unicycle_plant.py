@@ -31,7 +31,8 @@ def UnicyclePlant_(T):
         def _construct(self, robot, initial_pose=(0.0, 0.0, 0.0), converter=None):
             LeafSystem_[T].__init__(self, converter)
             self.robot = robot
-            self.DeclareVectorInputPort("command", 2)
+            self._limits = (float(robot.v_max), float(robot.omega_max))
+            self._command = self.DeclareVectorInputPort("command", 2)
             state = self.DeclareContinuousState(BasicVector_[T](np.asarray(initial_pose, float)))
             self.DeclareStateOutputPort("pose", state)
             self.DeclareVectorOutputPort("velocity", 2, self._calc_velocity)
@@ -46,8 +47,10 @@ def UnicyclePlant_(T):
             return saturate(self.robot, *self.get_input_port(0).Eval(context))
 
         def DoCalcTimeDerivatives(self, context, derivatives):
+            # applied_velocity's numbers, without its array (twice per integrator step).
             theta = context.get_continuous_state_vector().GetAtIndex(2)
-            v, omega = self.applied_velocity(context)
+            v, omega = self._command.Eval(context)
+            v, omega = _clip(v, self._limits[0]), _clip(omega, self._limits[1])
             derivatives.get_mutable_vector().SetFromVector(
                 np.array([v * np.cos(theta), v * np.sin(theta), omega])
             )
