@@ -129,14 +129,17 @@ def cast_rays(pose, angles_body, obstacles, range_max: float,
         first = np.minimum(first, _cylinder_ranges(p, alpha, dx, dy, s.centers, s.radii))
     if s._a.size:
         # Edges a + u e, u in [0, 1]; ray p + t d: t = (w × e)/(d × e), u = (w × d)/(d × e).
-        wx, wy = ax - p[0], ay - p[1]
-        den = dx[:, None] * ey - dy[:, None] * ex
+        # (E, B) arrays, the beams contiguous: numpy reduces over the edges (axis 0)
+        # an order of magnitude faster than along a short last axis.
+        wx, wy = (ax - p[0])[:, None], (ay - p[1])[:, None]
+        ex, ey = ex[:, None], ey[:, None]
+        den = dx * ey - dy * ex
         with np.errstate(divide="ignore", invalid="ignore"):
             t = (wx * ey - wy * ex) / den
-            u = (wx * dy[:, None] - wy * dx[:, None]) / den
+            u = (wx * dy - wy * dx) / den
         eps = 1e-12
         hit = (den != 0.0) & (u >= -eps) & (u <= 1.0 + eps) & (t >= 0.0)
-        first = np.minimum(first, np.where(hit, t, np.inf).min(axis=1))
+        first = np.minimum(first, np.where(hit, t, np.inf).min(axis=0))
         # A ray from inside (or on) a polygon returns 0 (only a polygon whose box
         # holds the origin can).
         boxes = s.containing_boxes(p[:2])
@@ -181,9 +184,10 @@ def _cylinder_ranges(p, alpha, dx, dy, centers, radii) -> np.ndarray:
     if np.any(q <= 0.0):
         return np.zeros(len(alpha))  # the origin is inside (or on) a cylinder
     if len(alpha) * len(radii) <= DENSE_PAIRS:
+        # (N, B) arrays, reduced over the cylinders (axis 0: see cast_rays).
         beam, cyl = slice(None), slice(None)
-        b = dx[:, None] * ox + dy[:, None] * oy
-        q = q[None, :]
+        b = dx * ox[:, None] + dy * oy[:, None]
+        q = q[:, None]
     else:
         # The beams within each cylinder's angular extent (widened by 1e-9 rad: the
         # quadratic decides), found on the sorted beam angles, over three turns.
@@ -208,7 +212,7 @@ def _cylinder_ranges(p, alpha, dx, dy, centers, radii) -> np.ndarray:
     near_root = -b - np.sqrt(np.maximum(disc, 0.0))
     t = np.where((disc >= 0.0) & (near_root >= 0.0), near_root, np.inf)
     if isinstance(beam, slice):
-        return t.min(axis=1)
+        return t.min(axis=0)
     out = np.full(len(alpha), np.inf)
     np.minimum.at(out, beam, t)
     return out
