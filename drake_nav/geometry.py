@@ -22,6 +22,9 @@ from scipy.spatial import cKDTree
 
 #: Above this many polygons, :meth:`ObstacleSet.min_boundary_distance` prunes by box.
 PRUNE_COUNT = 8
+#: How many selections of obstacles :meth:`ObstacleSet.min_boundary_distance` keeps
+#: (the memo starts over when full).
+SELECTION_MEMO = 64
 
 
 class ObstacleSet:
@@ -65,6 +68,7 @@ class ObstacleSet:
         self._split_components()
         self._scalar = None  # per-obstacle Python tuples, built on first use
         self._exact = None  # the same, for min_signed_distance
+        self._selections = None  # min_boundary_distance's memo, per indices
         #: Identifies the set by value (a copy has the same one), for caches.
         self.fingerprint = hash((self.centers.tobytes(), self.radii.tobytes(),
                                  self._a.tobytes(), self._valid.tobytes(),
@@ -148,7 +152,7 @@ class ObstacleSet:
         for name in ("_a", "_b", "_valid", "_ab", "_ab2"):
             setattr(sub, name, getattr(self, name)[poly])
         sub.boxes, sub._is_cylinder = self.boxes[indices], is_cyl
-        sub._scalar = sub._exact = None
+        sub._scalar = sub._exact = sub._selections = None
         sub.fingerprint = hash((self.fingerprint, indices.tobytes()))
         sub._rank = np.where(is_cyl, np.cumsum(is_cyl), np.cumsum(~is_cyl)) - 1
         sub._split_components()
@@ -269,53 +273,76 @@ class ObstacleSet:
         The signed distance's magnitude, without the inside test or closest points:
         the governor's prediction needs only this (see
         :mod:`drake_nav.governor.safety_margin`), on few points and obstacles, so it
-        works on x and y arrays separately. Padded polygon edges repeat the first
-        edge, so they do not change the minimum."""
+        works on x and y arrays separately, and on the valid edges only (the padded
+        ones repeat the first edge: they never changed the minimum). The selection's
+        arrays are kept per ``indices`` (a memo on this immutable set: the governor
+        and the mapper ask of the same few obstacles update after update)."""
         p = np.asarray(points, float).reshape(-1, 2)
-        if indices is None:
-            cyl, poly = slice(None), slice(None)
-        else:
-            indices = np.asarray(indices, int)
-            kind = self._is_cylinder[indices]
-            cyl, poly = self._rank[indices[kind]], self._rank[indices[~kind]]
+        cylinders, edges, rank, boxes = self._selection(indices)
+        # Arrays are (obstacles or edges, P), the points contiguous, and reduced over
+        # axis 0: numpy reduces along a short last axis an order of magnitude slower.
         best = np.full(len(p), np.inf)
-        cx, cy, cr = self.centers[cyl, 0], self.centers[cyl, 1], self.radii[cyl]
-        if cx.size:
-            d = np.abs(np.hypot(p[:, :1] - cx, p[:, 1:] - cy) - cr)
-            best = np.minimum(best, d.min(axis=1))
-        if self._ax[poly].size:
-            rank = np.arange(len(self._ax))[poly]
-            if len(rank) <= PRUNE_COUNT:
-                return np.minimum(best, np.sqrt(self._edge_gap2(p, rank)))
+        px, py = p[:, 0], p[:, 1]
+        if cylinders is not None:
+            cx, cy, cr = cylinders
+            d = np.abs(np.hypot(px - cx, py - cy) - cr)
+            best = np.minimum(best, d.min(axis=0))
+        if edges is not None:
+            if boxes is None:
+                return np.minimum(best, np.sqrt(_edge_gap2(px, py, edges)))
             # Many polygons (a detection split into small pieces): the exact distance
             # to each point's nearest box first, then only to the polygons whose box
             # comes nearer than that to some point (a box's distance bounds its
             # polygon's from below; the slack keeps rounding on the safe side).
-            boxes = self.boxes[np.flatnonzero(~self._is_cylinder)[rank]]
-            bx = np.maximum(np.maximum(boxes[:, 0] - p[:, :1], p[:, :1] - boxes[:, 2]), 0.0)
-            by = np.maximum(np.maximum(boxes[:, 1] - p[:, 1:], p[:, 1:] - boxes[:, 3]), 0.0)
+            bx = np.maximum(np.maximum(boxes[0] - px, px - boxes[2]), 0.0)
+            by = np.maximum(np.maximum(boxes[1] - py, py - boxes[3]), 0.0)
             bound = np.hypot(bx, by)
-            first = np.unique(bound.argmin(axis=1))
-            gap = np.sqrt(self._edge_gap2(p, rank[first]))
-            rest = np.flatnonzero((bound < gap[:, None] + 1e-9).any(axis=0))
+            first = np.unique(bound.argmin(axis=0))
+            gap = np.sqrt(_edge_gap2(px, py, self._edges(rank[first])))
+            rest = np.flatnonzero((bound < gap + 1e-9).any(axis=1))
             rest = rest[~np.isin(rest, first)]
             if rest.size:
-                gap = np.minimum(gap, np.sqrt(self._edge_gap2(p, rank[rest])))
+                gap = np.minimum(gap, np.sqrt(_edge_gap2(px, py, self._edges(rank[rest]))))
             best = np.minimum(best, gap)
         return best
 
-    def _edge_gap2(self, p, rank) -> np.ndarray:
-        """(P,) squared distance from each point to the nearest edge of the polygons
-        ``rank`` (positions in the polygon arrays)."""
-        ax, ay = self._ax[rank], self._ay[rank]
-        abx, aby, inv = self._abx[rank], self._aby[rank], self._inv_ab2[rank]
-        dx = p[:, 0, None, None] - ax
-        dy = p[:, 1, None, None] - ay
-        t = np.clip((dx * abx + dy * aby) * inv, 0.0, 1.0)
-        dx -= t * abx
-        dy -= t * aby
-        gap2 = dx * dx + dy * dy
-        return gap2.reshape(len(p), -1).min(axis=1)
+    def _selection(self, indices):
+        """(cylinders (x, y, r) as (C, 1) arrays or None, the polygons' valid edges
+        (:meth:`_edges`) or None, the polygons' ranks, their boxes as (4, K, 1) when
+        there are more than PRUNE_COUNT of them, else None) of the obstacles
+        ``indices`` (None: all), memoised per ``indices``."""
+        key = None if indices is None else np.asarray(indices, int).reshape(-1).tobytes()
+        if self._selections is None:
+            self._selections = {}
+        found = self._selections.get(key)
+        if found is not None:
+            return found
+        if indices is None:
+            indices = np.arange(len(self.obstacles))
+        indices = np.asarray(indices, int).reshape(-1)
+        kind = self._is_cylinder[indices]
+        cyl, rank = self._rank[indices[kind]], self._rank[indices[~kind]]
+        cylinders = edges = boxes = None
+        if cyl.size:
+            cylinders = (self.centers[cyl, 0][:, None], self.centers[cyl, 1][:, None],
+                         self.radii[cyl][:, None])
+        if rank.size:
+            if len(rank) <= PRUNE_COUNT:
+                edges = self._edges(rank)
+            else:
+                edges = ()
+                boxes = self.boxes[np.flatnonzero(~self._is_cylinder)[rank]].T[:, :, None]
+        if len(self._selections) >= SELECTION_MEMO:
+            self._selections.clear()
+        found = self._selections[key] = (cylinders, edges, rank, boxes)
+        return found
+
+    def _edges(self, rank):
+        """(a_x, a_y, ab_x, ab_y, 1/|ab|²), each (E, 1), of the valid edges of the
+        polygons ``rank`` (positions in the polygon arrays)."""
+        valid = self._valid[rank]
+        return tuple(a[rank][valid][:, None] for a in (
+            self._ax, self._ay, self._abx, self._aby, self._inv_ab2))
 
     def distance_and_normal_at(self, x: float, y: float, index: int):
         """(signed distance, n_x, n_y) of the point (x, y) to obstacle ``index``, n the
@@ -399,6 +426,20 @@ class ObstacleSet:
         if not self.obstacles:
             return np.full(len(np.asarray(points).reshape(-1, 2)), np.inf)
         return self.signed_distance(points).min(axis=1) - radius
+
+
+def _edge_gap2(px, py, edges) -> np.ndarray:
+    """(P,) squared distance from each point (``px``, ``py``: (P,)) to the nearest of
+    ``edges`` (:meth:`ObstacleSet._edges`), on (E, P) arrays."""
+    ax, ay, abx, aby, inv = edges
+    dx = px - ax
+    dy = py - ay
+    t = (dx * abx + dy * aby) * inv
+    np.minimum(np.maximum(t, 0.0, out=t), 1.0, out=t)  # np.clip's numbers, cheaper
+    dx -= t * abx
+    dy -= t * aby
+    gap2 = dx * dx + dy * dy
+    return gap2.min(axis=0)
 
 
 def _point_segment_distance(px, py, x0, y0, x1, y1) -> float:
