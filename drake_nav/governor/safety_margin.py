@@ -198,7 +198,12 @@ class SafetyMargin:
 
     def margins(self, q, q_v, obstacles: ObstacleSet, position_std: float = 0.0,
                 velocity=None) -> Margins:
-        return self.predict(q, q_v, obstacles, position_std, velocity).margins
+        """The margins of :meth:`predict` (the same numbers), without building its
+        :class:`Prediction` (the governor asks for the margins alone at every update)."""
+        xs, ys, max_v, max_w, radius, terminal = self._simulate(
+            q, q_v, self.boundary_band(position_std), velocity)
+        return self._margins(xs, ys, max(max_v, terminal[0]), max(max_w, terminal[1]),
+                             radius, q_v, obstacles, position_std)
 
     def lagged(self, velocity, command, steps: float = 1.0):
         """The base's (v, ω) after ``steps`` prediction steps of ``command`` from
