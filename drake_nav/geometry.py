@@ -69,6 +69,7 @@ class ObstacleSet:
         self._scalar = None  # per-obstacle Python tuples, built on first use
         self._exact = None  # the same, for min_signed_distance
         self._selections = None  # min_boundary_distance's memo, per indices
+        self._columns = None  # the boxes' columns, for near
         #: Identifies the set by value (a copy has the same one), for caches.
         self.fingerprint = hash((self.centers.tobytes(), self.radii.tobytes(),
                                  self._a.tobytes(), self._valid.tobytes(),
@@ -132,10 +133,18 @@ class ObstacleSet:
         """Indices of the obstacles whose box comes within ``margin`` (m) of the box
         [box_min, box_max]: every obstacle closer than ``margin`` to a point of the box
         is among them (a conservative prefilter, no exact distance)."""
-        lo = np.asarray(box_min, float) - margin
-        hi = np.asarray(box_max, float) + margin
-        b = self.boxes
-        inside = (b[:, 0] <= hi[0]) & (b[:, 2] >= lo[0]) & (b[:, 1] <= hi[1]) & (b[:, 3] >= lo[1])
+        # Scalar bounds and the boxes' contiguous columns: the same comparisons, with
+        # fewer numpy calls (the governor, the field, the LiDAR and the mapper ask it
+        # at every update).
+        lo_x, lo_y = float(box_min[0]) - margin, float(box_min[1]) - margin
+        hi_x, hi_y = float(box_max[0]) + margin, float(box_max[1]) + margin
+        if self._columns is None:
+            self._columns = tuple(np.ascontiguousarray(self.boxes[:, k]) for k in range(4))
+        x0, y0, x1, y1 = self._columns
+        inside = x0 <= hi_x
+        inside &= x1 >= lo_x
+        inside &= y0 <= hi_y
+        inside &= y1 >= lo_y
         return np.flatnonzero(inside)
 
     def subset(self, indices) -> "ObstacleSet":
@@ -152,7 +161,7 @@ class ObstacleSet:
         for name in ("_a", "_b", "_valid", "_ab", "_ab2"):
             setattr(sub, name, getattr(self, name)[poly])
         sub.boxes, sub._is_cylinder = self.boxes[indices], is_cyl
-        sub._scalar = sub._exact = sub._selections = None
+        sub._scalar = sub._exact = sub._selections = sub._columns = None
         sub.fingerprint = hash((self.fingerprint, indices.tobytes()))
         sub._rank = np.where(is_cyl, np.cumsum(is_cyl), np.cumsum(~is_cyl)) - 1
         sub._split_components()
