@@ -225,5 +225,5 @@ def scan_points(pose, angles_body, ranges) -> tuple[np.ndarray, np.ndarray]:
     r = np.asarray(ranges, float).reshape(-1)
     index = np.flatnonzero(np.isfinite(r))
     alpha = p[2] + np.asarray(angles_body, float).reshape(-1)[index]
-    points = p[:2] + r[index, None] * np.c_[np.cos(alpha), np.sin(alpha)]
+    points = p[:2] + r[index, None] * np.stack((np.cos(alpha), np.sin(alpha)), axis=1)
     return points, index
