@@ -241,32 +241,41 @@ class SafetyMargin:
         lag = self.lag > 0
         va, wa = velocity if (lag and velocity is not None) else (None, None)
         gain, dv_max, dw_max = self.lag_gain, self.dv_max, self.dw_max
+        # The loop runs ~60 000 times per simulated minute: local names, and the
+        # builtins abs/min/max as the same comparisons written out (the same numbers).
+        hypot, atan2, cos, sin = math.hypot, math.atan2, math.cos, math.sin
         for k in range(self.steps):
             dx, dy = xv - x, yv - y
-            rho = math.hypot(dx, dy)
+            rho = hypot(dx, dy)
             if rho < rho_stop:
                 # The terminal zone, a terminal set: ρ, |v| ≤ k1 ρ and |ω| = k2 |θ_v − θ|
                 # never grow again. Its motion is followed to the horizon's end (or to
                 # rest), so that the terminal disk is the final ρ, not the ρ of entry.
                 return self._terminal(xs, ys, max_v, max_w, x, y, th, xv, yv, tv,
                                       self.steps - k, rho_stop - band, va, wa)
-            psi = math.atan2(dy, dx)
+            psi = atan2(dy, dx)
             v, w = polar_law(rho, wrap_angle(psi - th), wrap_angle(psi - tv), k1, k2, k3)
-            if abs(v) > max_v:
-                max_v = abs(v)
-            if abs(w) > max_w:
-                max_w = abs(w)
+            magnitude = v if v >= 0.0 else -v
+            if magnitude > max_v:
+                max_v = magnitude
+            magnitude = w if w >= 0.0 else -w
+            if magnitude > max_w:
+                max_w = magnitude
             if rho < rho_stop + band:  # an estimate a little nearer is in the zone
                 max_w = max(max_w, k2 * abs(wrap_angle(tv - th)))
             if lag:  # the base's velocity follows the command with its lag
                 if va is None:
                     va, wa = v, w
-                va += min(dv_max, max(-dv_max, gain * (v - va)))
-                wa += min(dw_max, max(-dw_max, gain * (w - wa)))
+                # va += min(dv_max, max(-dv_max, gain (v − va))), and the same for ω
+                dv, dw = gain * (v - va), gain * (w - wa)
+                dv = dv if dv > -dv_max else -dv_max
+                dw = dw if dw > -dw_max else -dw_max
+                va += dv if dv < dv_max else dv_max
+                wa += dw if dw < dw_max else dw_max
                 v, w = va, wa
             heading = th + 0.5 * w * dt
-            x += v * dt * math.cos(heading)
-            y += v * dt * math.sin(heading)
+            x += v * dt * cos(heading)
+            y += v * dt * sin(heading)
             th += w * dt
             xs.append(x)
             ys.append(y)
