@@ -22,6 +22,9 @@ from scipy.spatial import cKDTree
 
 #: Above this many polygons, :meth:`ObstacleSet.min_boundary_distance` prunes by box.
 PRUNE_COUNT = 8
+#: How many selections of obstacles :meth:`ObstacleSet.min_boundary_distance` keeps
+#: (the memo starts over when full).
+SELECTION_MEMO = 64
 
 
 class ObstacleSet:
@@ -64,6 +67,9 @@ class ObstacleSet:
                               np.cumsum(~self._is_cylinder)) - 1
         self._split_components()
         self._scalar = None  # per-obstacle Python tuples, built on first use
+        self._exact = None  # the same, for min_signed_distance
+        self._selections = None  # min_boundary_distance's memo, per indices
+        self._columns = None  # the boxes' columns, for near
         #: Identifies the set by value (a copy has the same one), for caches.
         self.fingerprint = hash((self.centers.tobytes(), self.radii.tobytes(),
                                  self._a.tobytes(), self._valid.tobytes(),
@@ -127,10 +133,18 @@ class ObstacleSet:
         """Indices of the obstacles whose box comes within ``margin`` (m) of the box
         [box_min, box_max]: every obstacle closer than ``margin`` to a point of the box
         is among them (a conservative prefilter, no exact distance)."""
-        lo = np.asarray(box_min, float) - margin
-        hi = np.asarray(box_max, float) + margin
-        b = self.boxes
-        inside = (b[:, 0] <= hi[0]) & (b[:, 2] >= lo[0]) & (b[:, 1] <= hi[1]) & (b[:, 3] >= lo[1])
+        # Scalar bounds and the boxes' contiguous columns: the same comparisons, with
+        # fewer numpy calls (the governor, the field, the LiDAR and the mapper ask it
+        # at every update).
+        lo_x, lo_y = float(box_min[0]) - margin, float(box_min[1]) - margin
+        hi_x, hi_y = float(box_max[0]) + margin, float(box_max[1]) + margin
+        if self._columns is None:
+            self._columns = tuple(np.ascontiguousarray(self.boxes[:, k]) for k in range(4))
+        x0, y0, x1, y1 = self._columns
+        inside = x0 <= hi_x
+        inside &= x1 >= lo_x
+        inside &= y0 <= hi_y
+        inside &= y1 >= lo_y
         return np.flatnonzero(inside)
 
     def subset(self, indices) -> "ObstacleSet":
@@ -147,7 +161,7 @@ class ObstacleSet:
         for name in ("_a", "_b", "_valid", "_ab", "_ab2"):
             setattr(sub, name, getattr(self, name)[poly])
         sub.boxes, sub._is_cylinder = self.boxes[indices], is_cyl
-        sub._scalar = None
+        sub._scalar = sub._exact = sub._selections = sub._columns = None
         sub.fingerprint = hash((self.fingerprint, indices.tobytes()))
         sub._rank = np.where(is_cyl, np.cumsum(is_cyl), np.cumsum(~is_cyl)) - 1
         sub._split_components()
@@ -189,6 +203,78 @@ class ObstacleSet:
         closest = np.concatenate([c_cyl, c_poly], axis=1)[:, self._order]
         return distance, closest
 
+    def min_signed_distance(self, point, indices) -> float:
+        """The smallest signed distance (m) from one point [x, y] to the obstacles
+        ``indices`` (+inf for none): ``self.subset(indices).signed_distance([point]).min()``
+        with the same arithmetic (the same numbers: every operation is the array code's
+        own, element by element), in plain ``math`` on the few obstacles whose box holds
+        one point: the inside tests of the governor and the LiDAR, at every update."""
+        if self._exact is None:
+            self._exact = {}
+        x, y = float(point[0]), float(point[1])
+        best = math.inf
+        for index in np.asarray(indices, int).reshape(-1).tolist():
+            shape = self._exact.get(index)
+            if shape is None:
+                shape = self._exact[index] = self._exact_shape(index)
+            if isinstance(shape, tuple):  # a cylinder
+                cx, cy, r = shape
+                dx, dy = x - cx, y - cy
+                distance = math.sqrt(dx * dx + dy * dy) - r
+            else:
+                gap, crossings = math.inf, 0
+                for ax, ay, abx, aby, ab2, by in shape:
+                    t = ((x - ax) * abx + (y - ay) * aby) / ab2
+                    t = 0.0 if t < 0.0 else (1.0 if t > 1.0 else t)
+                    fx, fy = x - (ax + t * abx), y - (ay + t * aby)
+                    g = math.sqrt(fx * fx + fy * fy)
+                    if g < gap:
+                        gap = g
+                    if (ay > y) != (by > y) and x < ax + (y - ay) * abx / (by - ay):
+                        crossings += 1
+                distance = -gap if crossings % 2 == 1 else gap
+            if distance < best:
+                best = distance
+        return best
+
+    def strictly_inside(self, points, indices) -> np.ndarray:
+        """(P,) whether each point (P, 2) lies inside one of the obstacles ``indices``
+        by :meth:`signed_distance`'s own rule and arithmetic (a cylinder: distance to
+        its centre less its radius ≤ 0; a polygon: an odd crossing number), without
+        the distances. Unlike ``signed_distance(points).min(axis=1) <= 0`` it does
+        not count a point lying exactly on a polygon's boundary (distance 0, even
+        crossing number): callers ask it of points off every boundary."""
+        p = np.asarray(points, float).reshape(-1, 2)
+        indices = np.asarray(indices, int).reshape(-1)
+        kind = self._is_cylinder[indices]
+        inside = np.zeros(len(p), bool)
+        if kind.any():
+            cyl = self._rank[indices[kind]]
+            norm = np.linalg.norm(p[:, None, :] - self.centers[cyl][None], axis=2)
+            inside |= ((norm - self.radii[cyl]) <= 0.0).any(axis=1)
+        if not kind.all():
+            poly = self._rank[indices[~kind]]
+            a, ab, valid = self._a[poly], self._ab[poly], self._valid[poly]
+            ay, by = a[None, ..., 1], self._b[poly][None, ..., 1]
+            py, px = p[:, None, None, 1], p[:, None, None, 0]
+            straddle = (ay > py) != (by > py)
+            x_cross = a[None, ..., 0] + (py - ay) * ab[None, ..., 0] / np.where(
+                straddle, by - ay, 1.0)
+            crossings = np.sum(straddle & (px < x_cross) & valid, axis=2)
+            inside |= (crossings % 2 == 1).any(axis=1)
+        return inside
+
+    def _exact_shape(self, index: int):
+        """Obstacle ``index``'s numbers as the array code reads them: (x, y, r) of a
+        cylinder, (a_x, a_y, ab_x, ab_y, |ab|², b_y) of each valid edge of a polygon."""
+        k = int(self._rank[index])
+        if self._is_cylinder[index]:
+            return (float(self.centers[k, 0]), float(self.centers[k, 1]), float(self.radii[k]))
+        valid = self._valid[k]
+        return [tuple(map(float, edge)) for edge in zip(
+            self._a[k, valid, 0], self._a[k, valid, 1], self._ab[k, valid, 0],
+            self._ab[k, valid, 1], self._ab2[k][valid], self._b[k, valid, 1])]
+
     def min_boundary_distance(self, points, indices=None) -> np.ndarray:
         """(P,) unsigned distance from each point (P, 2) to the nearest boundary among
         the obstacles ``indices`` (default: all), +inf if there are none (m).
@@ -196,53 +282,76 @@ class ObstacleSet:
         The signed distance's magnitude, without the inside test or closest points:
         the governor's prediction needs only this (see
         :mod:`drake_nav.governor.safety_margin`), on few points and obstacles, so it
-        works on x and y arrays separately. Padded polygon edges repeat the first
-        edge, so they do not change the minimum."""
+        works on x and y arrays separately, and on the valid edges only (the padded
+        ones repeat the first edge: they never changed the minimum). The selection's
+        arrays are kept per ``indices`` (a memo on this immutable set: the governor
+        and the mapper ask of the same few obstacles update after update)."""
         p = np.asarray(points, float).reshape(-1, 2)
-        if indices is None:
-            cyl, poly = slice(None), slice(None)
-        else:
-            indices = np.asarray(indices, int)
-            kind = self._is_cylinder[indices]
-            cyl, poly = self._rank[indices[kind]], self._rank[indices[~kind]]
+        cylinders, edges, rank, boxes = self._selection(indices)
+        # Arrays are (obstacles or edges, P), the points contiguous, and reduced over
+        # axis 0: numpy reduces along a short last axis an order of magnitude slower.
         best = np.full(len(p), np.inf)
-        cx, cy, cr = self.centers[cyl, 0], self.centers[cyl, 1], self.radii[cyl]
-        if cx.size:
-            d = np.abs(np.hypot(p[:, :1] - cx, p[:, 1:] - cy) - cr)
-            best = np.minimum(best, d.min(axis=1))
-        if self._ax[poly].size:
-            rank = np.arange(len(self._ax))[poly]
-            if len(rank) <= PRUNE_COUNT:
-                return np.minimum(best, np.sqrt(self._edge_gap2(p, rank)))
+        px, py = p[:, 0], p[:, 1]
+        if cylinders is not None:
+            cx, cy, cr = cylinders
+            d = np.abs(np.hypot(px - cx, py - cy) - cr)
+            best = np.minimum(best, d.min(axis=0))
+        if edges is not None:
+            if boxes is None:
+                return np.minimum(best, np.sqrt(_edge_gap2(px, py, edges)))
             # Many polygons (a detection split into small pieces): the exact distance
             # to each point's nearest box first, then only to the polygons whose box
             # comes nearer than that to some point (a box's distance bounds its
             # polygon's from below; the slack keeps rounding on the safe side).
-            boxes = self.boxes[np.flatnonzero(~self._is_cylinder)[rank]]
-            bx = np.maximum(np.maximum(boxes[:, 0] - p[:, :1], p[:, :1] - boxes[:, 2]), 0.0)
-            by = np.maximum(np.maximum(boxes[:, 1] - p[:, 1:], p[:, 1:] - boxes[:, 3]), 0.0)
+            bx = np.maximum(np.maximum(boxes[0] - px, px - boxes[2]), 0.0)
+            by = np.maximum(np.maximum(boxes[1] - py, py - boxes[3]), 0.0)
             bound = np.hypot(bx, by)
-            first = np.unique(bound.argmin(axis=1))
-            gap = np.sqrt(self._edge_gap2(p, rank[first]))
-            rest = np.flatnonzero((bound < gap[:, None] + 1e-9).any(axis=0))
+            first = np.unique(bound.argmin(axis=0))
+            gap = np.sqrt(_edge_gap2(px, py, self._edges(rank[first])))
+            rest = np.flatnonzero((bound < gap + 1e-9).any(axis=1))
             rest = rest[~np.isin(rest, first)]
             if rest.size:
-                gap = np.minimum(gap, np.sqrt(self._edge_gap2(p, rank[rest])))
+                gap = np.minimum(gap, np.sqrt(_edge_gap2(px, py, self._edges(rank[rest]))))
             best = np.minimum(best, gap)
         return best
 
-    def _edge_gap2(self, p, rank) -> np.ndarray:
-        """(P,) squared distance from each point to the nearest edge of the polygons
-        ``rank`` (positions in the polygon arrays)."""
-        ax, ay = self._ax[rank], self._ay[rank]
-        abx, aby, inv = self._abx[rank], self._aby[rank], self._inv_ab2[rank]
-        dx = p[:, 0, None, None] - ax
-        dy = p[:, 1, None, None] - ay
-        t = np.clip((dx * abx + dy * aby) * inv, 0.0, 1.0)
-        dx -= t * abx
-        dy -= t * aby
-        gap2 = dx * dx + dy * dy
-        return gap2.reshape(len(p), -1).min(axis=1)
+    def _selection(self, indices):
+        """(cylinders (x, y, r) as (C, 1) arrays or None, the polygons' valid edges
+        (:meth:`_edges`) or None, the polygons' ranks, their boxes as (4, K, 1) when
+        there are more than PRUNE_COUNT of them, else None) of the obstacles
+        ``indices`` (None: all), memoised per ``indices``."""
+        key = None if indices is None else np.asarray(indices, int).reshape(-1).tobytes()
+        if self._selections is None:
+            self._selections = {}
+        found = self._selections.get(key)
+        if found is not None:
+            return found
+        if indices is None:
+            indices = np.arange(len(self.obstacles))
+        indices = np.asarray(indices, int).reshape(-1)
+        kind = self._is_cylinder[indices]
+        cyl, rank = self._rank[indices[kind]], self._rank[indices[~kind]]
+        cylinders = edges = boxes = None
+        if cyl.size:
+            cylinders = (self.centers[cyl, 0][:, None], self.centers[cyl, 1][:, None],
+                         self.radii[cyl][:, None])
+        if rank.size:
+            if len(rank) <= PRUNE_COUNT:
+                edges = self._edges(rank)
+            else:
+                edges = ()
+                boxes = self.boxes[np.flatnonzero(~self._is_cylinder)[rank]].T[:, :, None]
+        if len(self._selections) >= SELECTION_MEMO:
+            self._selections.clear()
+        found = self._selections[key] = (cylinders, edges, rank, boxes)
+        return found
+
+    def _edges(self, rank):
+        """(a_x, a_y, ab_x, ab_y, 1/|ab|²), each (E, 1), of the valid edges of the
+        polygons ``rank`` (positions in the polygon arrays)."""
+        valid = self._valid[rank]
+        return tuple(a[rank][valid][:, None] for a in (
+            self._ax, self._ay, self._abx, self._aby, self._inv_ab2))
 
     def distance_and_normal_at(self, x: float, y: float, index: int):
         """(signed distance, n_x, n_y) of the point (x, y) to obstacle ``index``, n the
@@ -326,6 +435,20 @@ class ObstacleSet:
         if not self.obstacles:
             return np.full(len(np.asarray(points).reshape(-1, 2)), np.inf)
         return self.signed_distance(points).min(axis=1) - radius
+
+
+def _edge_gap2(px, py, edges) -> np.ndarray:
+    """(P,) squared distance from each point (``px``, ``py``: (P,)) to the nearest of
+    ``edges`` (:meth:`ObstacleSet._edges`), on (E, P) arrays."""
+    ax, ay, abx, aby, inv = edges
+    dx = px - ax
+    dy = py - ay
+    t = (dx * abx + dy * aby) * inv
+    np.minimum(np.maximum(t, 0.0, out=t), 1.0, out=t)  # np.clip's numbers, cheaper
+    dx -= t * abx
+    dy -= t * aby
+    gap2 = dx * dx + dy * dy
+    return gap2.min(axis=0)
 
 
 def _point_segment_distance(px, py, x0, y0, x1, y1) -> float:

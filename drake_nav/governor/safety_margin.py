@@ -198,7 +198,12 @@ class SafetyMargin:
 
     def margins(self, q, q_v, obstacles: ObstacleSet, position_std: float = 0.0,
                 velocity=None) -> Margins:
-        return self.predict(q, q_v, obstacles, position_std, velocity).margins
+        """The margins of :meth:`predict` (the same numbers), without building its
+        :class:`Prediction` (the governor asks for the margins alone at every update)."""
+        xs, ys, max_v, max_w, radius, terminal = self._simulate(
+            q, q_v, self.boundary_band(position_std), velocity)
+        return self._margins(xs, ys, max(max_v, terminal[0]), max(max_w, terminal[1]),
+                             radius, q_v, obstacles, position_std)
 
     def own_margin(self, q, obstacles: ObstacleSet, position_std: float = 0.0) -> float:
         """The obstacle margin (m) of the robot's disk at the estimate ``q`` alone, as
@@ -251,32 +256,41 @@ class SafetyMargin:
         lag = self.lag > 0
         va, wa = velocity if (lag and velocity is not None) else (None, None)
         gain, dv_max, dw_max = self.lag_gain, self.dv_max, self.dw_max
+        # The loop runs ~60 000 times per simulated minute: local names, and the
+        # builtins abs/min/max as the same comparisons written out (the same numbers).
+        hypot, atan2, cos, sin = math.hypot, math.atan2, math.cos, math.sin
         for k in range(self.steps):
             dx, dy = xv - x, yv - y
-            rho = math.hypot(dx, dy)
+            rho = hypot(dx, dy)
             if rho < rho_stop:
                 # The terminal zone, a terminal set: ρ, |v| ≤ k1 ρ and |ω| = k2 |θ_v − θ|
                 # never grow again. Its motion is followed to the horizon's end (or to
                 # rest), so that the terminal disk is the final ρ, not the ρ of entry.
                 return self._terminal(xs, ys, max_v, max_w, x, y, th, xv, yv, tv,
                                       self.steps - k, rho_stop - band, va, wa)
-            psi = math.atan2(dy, dx)
+            psi = atan2(dy, dx)
             v, w = polar_law(rho, wrap_angle(psi - th), wrap_angle(psi - tv), k1, k2, k3)
-            if abs(v) > max_v:
-                max_v = abs(v)
-            if abs(w) > max_w:
-                max_w = abs(w)
+            magnitude = v if v >= 0.0 else -v
+            if magnitude > max_v:
+                max_v = magnitude
+            magnitude = w if w >= 0.0 else -w
+            if magnitude > max_w:
+                max_w = magnitude
             if rho < rho_stop + band:  # an estimate a little nearer is in the zone
                 max_w = max(max_w, k2 * abs(wrap_angle(tv - th)))
             if lag:  # the base's velocity follows the command with its lag
                 if va is None:
                     va, wa = v, w
-                va += min(dv_max, max(-dv_max, gain * (v - va)))
-                wa += min(dw_max, max(-dw_max, gain * (w - wa)))
+                # va += min(dv_max, max(-dv_max, gain (v − va))), and the same for ω
+                dv, dw = gain * (v - va), gain * (w - wa)
+                dv = dv if dv > -dv_max else -dv_max
+                dw = dw if dw > -dw_max else -dw_max
+                va += dv if dv < dv_max else dv_max
+                wa += dw if dw < dw_max else dw_max
                 v, w = va, wa
             heading = th + 0.5 * w * dt
-            x += v * dt * math.cos(heading)
-            y += v * dt * math.sin(heading)
+            x += v * dt * cos(heading)
+            y += v * dt * sin(heading)
             th += w * dt
             xs.append(x)
             ys.append(y)
@@ -349,8 +363,8 @@ class SafetyMargin:
             # inside an obstacle has no positive margin.
             inside = obstacles.containing_boxes(points[0])
             if len(inside):
-                own = obstacles.subset(inside).signed_distance(points[:1]).min()
-                obstacle_margin = min(obstacle_margin, float(own) - reach)
+                own = obstacles.min_signed_distance(points[0], inside)
+                obstacle_margin = min(obstacle_margin, own - reach)
         return Margins(min(cap, position_margin), min(cap, input_margin), obstacle_margin)
 
 
