@@ -156,7 +156,6 @@ class ReferenceGovernor:
                position_std: float = 0.0, time: float = 0.0) -> GovernorState:
         """One period: ``pose`` the estimate [x, y, θ], ``goal`` the local goal
         [x, y], ``position_std`` the estimate's position standard deviation (m)."""
-        p = self.params
         goal = (float(goal[0]), float(goal[1]))
         if goal != state.goal:  # a new goal: forget the directions and the stuck test
             state = dc.replace(state, latches=(), goal=goal, stuck=False,
