@@ -23,12 +23,19 @@ from __future__ import annotations
 
 import copy
 import dataclasses as dc
+import functools
 
 import numpy as np
 import shapely
 from scipy.sparse import csr_matrix
 
-from drake_nav.planning.free_space import PLUG_HALF_WIDTH, FreeSpace, _areas, ring_contacts
+from drake_nav.planning.free_space import (
+    PLUG_HALF_WIDTH,
+    FreeSpace,
+    _areas,
+    _ring_arrays,
+    ring_contacts,
+)
 from drake_nav.planning.inflation import inflate_obstacle, obstacle_label
 from drake_nav.planning.static_graph import StaticGraph, reflex_vertices, tangent_sides
 
@@ -220,8 +227,130 @@ def _tangent(d, to_prev, to_next, length, band):
 
 def _layer_space(space: FreeSpace, inflated: list, labels: list):
     """(F', the union of the inflated added obstacles and plugs), local frame."""
+    blocked = inflated[0] if len(inflated) == 1 else shapely.union_all(inflated) \
+        if inflated else shapely.Polygon()
+    fast = _local_layer_space(space, inflated, labels, blocked)
+    if fast is not None:
+        return fast
+    return _full_layer_space(space, inflated, labels, blocked)
+
+
+class _LayerSpace(FreeSpace):
+    """F' given by its rings (``shell`` and ``holes``: LinearRings, oriented as
+    :class:`FreeSpace` keeps them) and their vertex arrays; its region (a polygon) is
+    built from them on first use."""
+
+    def __init__(self, space: FreeSpace, inflated: list, labels: list, shell, holes,
+                 arrays):
+        self.origin, self.lo, self.hi = space.origin, space.lo, space.hi
+        self.radius, self.tau, self._origin = space.radius, space.tau, space._origin
+        self.inflated, self.labels = space.inflated + inflated, space.labels + labels
+        self.vertices, self.prev, self.next = arrays
+        self.component = np.zeros(len(self.vertices), int)
+        self._shell, self._holes = shell, holes
+
+    @functools.cached_property
+    def region(self) -> shapely.Geometry:
+        region = shapely.polygons(self._shell, holes=self._holes)
+        shapely.prepare(region)
+        return region
+
+    @functools.cached_property
+    def parts(self) -> list:
+        return [self.region]
+
+
+@dc.dataclass(eq=False)
+class _StaticRings:
+    """What :func:`_local_layer_space` needs of F (one polygon), kept on it: its rings
+    (exterior first), their vertex ranges in F's arrays, the holes as polygons in a
+    tree, the exterior as a prepared polygon and a frame about the workspace."""
+
+    rings: np.ndarray
+    begin: np.ndarray
+    end: np.ndarray
+    holes: np.ndarray
+    tree: shapely.STRtree
+    shell: shapely.Geometry
+    frame: shapely.Geometry
+
+    @classmethod
+    def of(cls, space: FreeSpace):
+        """The rings of ``space`` (cached on it), or None for F of several parts."""
+        found = space.__dict__.get("_layer_rings")
+        if found is None:
+            found = False
+            if shapely.get_type_id(space.region) == 3:
+                rings = shapely.get_rings(space.region)
+                sizes = shapely.get_num_coordinates(rings) - 1
+                end = np.cumsum(sizes)
+                holes = shapely.polygons(rings[1:])
+                shell = shapely.polygons(rings[0])
+                shapely.prepare(shell)
+                shapely.prepare(rings[0])
+                lo, hi = space.lo - 1.0, space.hi + 1.0
+                frame = shapely.linearrings([lo, (hi[0], lo[1]), hi, (lo[0], hi[1])])
+                if len(end) and end[-1] == len(space.vertices):
+                    found = cls(rings, end - sizes, end, holes, shapely.STRtree(holes), shell,
+                                frame)
+            space.__dict__["_layer_rings"] = found
+        return found or None
+
+
+def _local_layer_space(space: FreeSpace, inflated: list, labels: list, blocked):
+    """:func:`_layer_space` for F of one polygon, a detection that does not split it
+    and needs no plug, else None: only the rings of F that ``blocked`` meets are
+    recomputed (the difference of their polygon and ``blocked``); the others are F's."""
+    static = _StaticRings.of(space)
+    if static is None or shapely.get_type_id(blocked) != 3:
+        return None
+    touched = np.sort(static.tree.query(blocked, predicate="intersects")) + 1
+    outer = bool(shapely.intersects(static.rings[0], blocked))
+    if not outer and not static.shell.contains(blocked):
+        return None  # outside the workspace
+    local = shapely.polygons(static.rings[0] if outer else static.frame,
+                             holes=static.rings[touched])
+    piece = _areas(local.difference(blocked))
+    if shapely.get_type_id(piece) != 3:
+        return None  # F' of several parts
+    piece = shapely.orient_polygons(shapely.remove_repeated_points(piece))
+    new = shapely.get_rings(piece)
+    changed = np.zeros(len(static.rings), bool)
+    changed[touched] = True
+    changed[0] = outer
+    if not outer:
+        new = new[1:]  # the frame
+    kept = np.flatnonzero(~changed)
+    # F's vertex arrays without the changed rings, then the new rings'.
+    count = static.end[kept] - static.begin[kept]
+    at = np.repeat(static.begin[kept] - np.cumsum(count) + count, count) + np.arange(
+        count.sum())
+    vertices, prev, nxt, _ = _ring_arrays(new)
+    shift = np.full(len(space.vertices), -1)
+    shift[at] = np.arange(len(at))
+    offset = len(at)
+    arrays = (np.concatenate((space.vertices[at], vertices)),
+              np.concatenate((shift[space.prev[at]], prev + offset)),
+              np.concatenate((shift[space.next[at]], nxt + offset)))
     tau = space.tau
-    blocked = shapely.union_all(inflated) if inflated else shapely.Polygon()
+    grow = 10 * tau + PLUG_HALF_WIDTH * tau
+    window = shapely.bounds(blocked) + np.array([-1, -1, 1, 1]) * grow
+    if not (not blocked.interiors and space.region.contains_properly(shapely.box(*window))
+            and shapely.minimum_clearance(blocked) > tau):
+        if len(ring_contacts(*arrays, tau, window)):
+            return None  # plugs needed: the full construction
+    if outer:
+        shell, holes = new[0], np.concatenate((static.rings[kept], new[1:]))
+    else:
+        shell, holes = static.rings[0], np.concatenate((static.rings[kept[1:]], new))
+    layer = _LayerSpace(space, inflated, labels, shell, holes, arrays)
+    shapely.prepare(blocked)
+    return layer, blocked
+
+
+def _full_layer_space(space: FreeSpace, inflated: list, labels: list, blocked):
+    """:func:`_layer_space` in general: F' = F minus ``blocked`` and plugs."""
+    tau = space.tau
     region = _areas(space.region.difference(blocked))
     layer = FreeSpace(space.origin, space.lo, space.hi, space.radius, tau, region,
                       space.inflated + inflated, space.labels + labels)

@@ -356,28 +356,33 @@ def ring_contacts(vertices: np.ndarray, prv: np.ndarray, nxt: np.ndarray, tau: f
 def _point_segment_distance(p: np.ndarray, a: np.ndarray, b: np.ndarray) -> np.ndarray:
     """(P, E) distances from points p (P, 2) to segments a[k]–b[k] (E, 2), as GEOS
     computes them (projection clamped to the segment)."""
-    e = b - a
-    w = p[:, None, :] - a[None]
-    length2 = np.einsum("ij,ij->i", e, e)
-    with np.errstate(divide="ignore", invalid="ignore"):
-        t = np.clip(np.einsum("pej,ej->pe", w, e) / length2, 0.0, 1.0)
-    t = np.where(length2 > 0, t, 0.0)
-    return np.hypot(*np.moveaxis(w - t[..., None] * e, -1, 0))
+    ex, ey = b[:, 0] - a[:, 0], b[:, 1] - a[:, 1]
+    wx, wy = p[:, None, 0] - a[:, 0], p[:, None, 1] - a[:, 1]
+    length2 = ex * ex + ey * ey
+    positive = length2 > 0
+    t = np.clip((wx * ex + wy * ey) / np.where(positive, length2, 1.0), 0.0, 1.0)
+    t = np.where(positive, t, 0.0)
+    return np.hypot(wx - t * ex, wy - t * ey)
 
 
 def _ring_arrays(rings):
     """(vertices (V, 2), prev, next, ring index) of ``rings`` (shapely LinearRings, in
     order), without the closing vertices."""
-    coords, ring_of = shapely.get_coordinates(rings, return_index=True)
-    last = np.append(ring_of[1:] != ring_of[:-1], True) if len(ring_of) else \
-        ring_of.astype(bool)
-    vertices, ring_of = coords[~last], ring_of[~last]
-    sizes = np.bincount(ring_of, minlength=len(rings)).astype(int)
-    starts = np.concatenate([[0], np.cumsum(sizes)[:-1]]).astype(int)
-    local = np.arange(len(vertices)) - starts[ring_of]
-    nxt = starts[ring_of] + (local + 1) % sizes[ring_of]
-    prv = starts[ring_of] + (local - 1) % sizes[ring_of]
-    return vertices, prv, nxt, ring_of
+    rings = np.asarray(rings, dtype=object).reshape(-1)
+    closed = shapely.get_num_coordinates(rings)
+    coords = shapely.get_coordinates(rings)
+    sizes = np.maximum(closed - 1, 0)
+    keep = np.ones(len(coords), bool)
+    keep[np.cumsum(closed)[closed > 0] - 1] = False  # each ring's closing vertex
+    vertices = coords[keep]
+    ends = np.cumsum(sizes)
+    starts = ends - sizes
+    full = sizes > 0
+    nxt = np.arange(1, len(vertices) + 1)
+    nxt[ends[full] - 1] = starts[full]
+    prv = np.arange(-1, len(vertices) - 1)
+    prv[starts[full]] = ends[full] - 1
+    return vertices, prv, nxt, np.repeat(np.arange(len(rings)), sizes)
 
 
 def _finite_point(value, field: str) -> np.ndarray:
