@@ -130,8 +130,7 @@ class DynamicVeshpPlanner:
         x, y = float(p[0]), float(p[1])
         base = self.base
         if (base._query.admissible_fast(x, y) or shapely.intersects_xy(
-                base.free_space.region, x, y)) and shapely.intersects_xy(
-                    self.layer.outside, x, y):
+                base.free_space.region, x, y)) and self.layer.admits(x, y):
             return p
         return self.free_space.admitted(p, name, self.snap)
 

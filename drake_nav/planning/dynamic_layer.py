@@ -63,18 +63,11 @@ class DynamicLayer:
     def __post_init__(self):
         self.where = None  # static node -> clean layer node, or -1 (set by build)
         self._graph = None  # the graph with the source's row (on first use)
-        # The closed complement of ``blocked`` (in a box around the workspace): a
-        # segment known to lie in F lies in F' iff it lies in this (prepared, small).
-        lo, hi = self.space.lo - 1.0, self.space.hi + 1.0
-        parts = shapely.get_parts(self.blocked)
-        bounds = shapely.bounds(parts).reshape(-1, 4)
-        if (shapely.get_num_interior_rings(parts) == 0).all() and (
-                (bounds[:, :2] > lo) & (bounds[:, 2:] < hi)).all():  # disjoint holes in a box
-            shell = [lo, (hi[0], lo[1]), hi, (lo[0], hi[1])]
-            self.outside = shapely.polygons(shell, holes=shapely.get_exterior_ring(parts))
-        else:
-            self.outside = shapely.box(*lo, *hi).difference(self.blocked)
-        shapely.prepare(self.outside)
+        self._bounds = np.asarray(shapely.bounds(self.blocked), float)
+
+    def admits(self, x: float, y: float) -> bool:
+        """Whether the local point (x, y) is outside the interior of ``blocked``."""
+        return not shapely.contains_xy(self.blocked, x, y)
 
     @classmethod
     def build(cls, space: FreeSpace, graph: StaticGraph, obstacles, arc_step: float,
@@ -168,14 +161,30 @@ class DynamicLayer:
 
     def avoids_added(self, p: np.ndarray, q: np.ndarray) -> np.ndarray:
         """(K,) whether segments p[k]–q[k] (local) avoid the interior of ``blocked``:
-        for segments known to lie in F, whether they lie in F'."""
-        p, q = np.broadcast_arrays(np.atleast_2d(p), np.atleast_2d(q))
-        if not len(p):
-            return np.zeros(0, bool)
-        ok = shapely.covers(self.outside, shapely.linestrings(np.stack([p, q], axis=1)))
-        same = np.all(p == q, axis=1)  # zero length: a point
+        for segments known to lie in F, whether they lie in F'. (Those whose bounding
+        box misses blocked's do, and those that miss it; one that meets it avoids its
+        interior iff it only touches it: a segment whose boundary meets the interior of a
+        polygon meets it with its interior too.)"""
+        p, q = np.atleast_2d(p), np.atleast_2d(q)
+        if len(p) != len(q):
+            p, q = np.broadcast_arrays(p, q)
+        ok = np.ones(len(p), bool)
+        b = self._bounds
+        lo, hi = np.minimum(p, q), np.maximum(p, q)
+        test = np.flatnonzero((lo[:, 0] <= b[2]) & (hi[:, 0] >= b[0]) & (lo[:, 1] <= b[3])
+                              & (hi[:, 1] >= b[1]))
+        if not test.size:
+            return ok
+        p, q = p[test], q[test]
+        same = (p[:, 0] == q[:, 0]) & (p[:, 1] == q[:, 1])  # zero length: a point
         if same.any():
-            ok[same] = shapely.intersects_xy(self.outside, *p[same].T)
+            ok[test[same]] = ~shapely.contains_xy(self.blocked, p[same, 0], p[same, 1])
+            test, p, q = test[~same], p[~same], q[~same]
+        lines = shapely.linestrings(np.stack((p, q), axis=1))
+        hit = shapely.intersects(self.blocked, lines)  # prepared
+        if hit.any():
+            hit = np.flatnonzero(hit)
+            ok[test[hit]] = shapely.touches(self.blocked, lines[hit])
         return ok
 
     def _fresh_pairs(self, graph: StaticGraph):
