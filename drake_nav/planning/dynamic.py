@@ -109,20 +109,55 @@ class DynamicVeshpPlanner:
             if layer.avoids_added(points[:-1], points[1:]).all():
                 return assemble_path(origin, start_w, s, points[1:-1] + origin, g, goal_w,
                                      length)
-        n = len(layer.nodes)
         (s_nodes, s_d), (g_nodes, g_d) = self._point_edges(s, from_s, ds, g, to_g, dg)
+        if base.graph.dense:
+            chain, length = layer.search(s_nodes, s_d, g_nodes, g_d,
+                                         self._heuristic(g, to_g, dg, g_nodes, g_d))
+        else:
+            chain, length = self._dijkstra(s_nodes, s_d, g_nodes, g_d)
+        if chain is None:
+            raise NoPathError(no_path_reason(space, s, g), field="goal")
+        return assemble_path(origin, start_w, s, layer.nodes[chain] + origin, g, goal_w,
+                             length)
+
+    def _dijkstra(self, s_nodes, s_d, g_nodes, g_d):
+        """(layer node chain, length (m)) by scipy's Dijkstra from a source node joined
+        to ``s_nodes``, or (None, inf)."""
+        layer = self.layer
+        n = len(layer.nodes)
         distance, previous = dijkstra(layer.graph_with_source(s_nodes, s_d), directed=True,
                                       indices=n, return_predecessors=True)
         total = distance[g_nodes] + g_d if g_nodes.size else np.array([np.inf])
         best = int(np.argmin(total))
         if not np.isfinite(total[best]):
-            raise NoPathError(no_path_reason(space, s, g), field="goal")
+            return None, np.inf
         previous = previous.tolist()
         chain = [int(g_nodes[best])]
         while previous[chain[-1]] != n:
             chain.append(previous[chain[-1]])
-        return assemble_path(origin, start_w, s, layer.nodes[chain[::-1]] + origin, g, goal_w,
-                             float(total[best]))
+        return chain[::-1], float(total[best])
+
+    def _heuristic(self, g, to_g, dg, g_nodes, g_d) -> list:
+        """A lower bound (m) of the length from each layer node to g in F' (for A*).
+        A path v → ... → j → g of the layer's graph lies in F; if j is a static node it
+        sees g in F with its line tangent at j (a static candidate of g), and the path
+        is at least D[v, j] + |j − g| for a static v (D: the static all-pairs
+        distances); else at least |v − j| + |j − g|. A fresh v: |v − g|."""
+        layer = self.layer
+        nodes = layer.nodes
+        bound = np.hypot(nodes[:, 0] - g[0], nodes[:, 1] - g[1])
+        mine = np.flatnonzero(layer.static >= 0)
+        if to_g.size:
+            via = (self.base.graph.distances[layer.static[mine]][:, to_g] + dg).min(axis=1)
+        else:
+            via = np.full(len(mine), np.inf)
+        fresh = g_nodes[layer.static[g_nodes] < 0]
+        if fresh.size:
+            around = nodes[mine, None, :] - nodes[fresh][None]
+            d = g_d[layer.static[g_nodes] < 0]
+            via = np.minimum(via, (np.hypot(around[..., 0], around[..., 1]) + d).min(axis=1))
+        bound[mine] = via
+        return bound.tolist()
 
     def _admitted(self, p: np.ndarray, name: str) -> np.ndarray:
         """``free_space.admitted``: p itself if it lies in F (the static planner's

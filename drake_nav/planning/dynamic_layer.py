@@ -24,6 +24,8 @@ from __future__ import annotations
 import copy
 import dataclasses as dc
 import functools
+import heapq
+import math
 
 import numpy as np
 import shapely
@@ -143,6 +145,61 @@ class DynamicLayer:
         graph.data = self._graph.data.copy()
         np.minimum.at(graph.data, self._graph.indptr[n] + targets, lengths)
         return graph
+
+    @functools.cached_property
+    def adjacency(self) -> tuple[list, list, list]:
+        """(indptr, indices, weights) of the layer's graph, both directions of each
+        edge, as Python lists (for :meth:`search`)."""
+        n = len(self.nodes)
+        rows = np.concatenate((self.edges[:, 0], self.edges[:, 1]))
+        order = np.argsort(rows, kind="stable")
+        indptr = np.zeros(n + 1, int)
+        np.cumsum(np.bincount(rows, minlength=n), out=indptr[1:])
+        cols = np.concatenate((self.edges[:, 1], self.edges[:, 0]))[order]
+        data = np.concatenate((self.weights, self.weights))[order]
+        return indptr.tolist(), cols.tolist(), data.tolist()
+
+    def search(self, sources, source_lengths, targets, target_lengths, bound: list):
+        """(node chain, length (m)) of the shortest path s → sources[i] (at
+        source_lengths[i]) → ... → targets[j] → g (target_lengths[j]) in the layer's
+        graph, or (None, inf): A* with ``bound`` (per node, a lower bound of its
+        length to g: it need not be consistent, nodes reached shorter are reopened)."""
+        indptr, indices, weights = self.adjacency
+        inf = math.inf
+        dist = [inf] * len(bound)
+        previous = [-1] * len(bound)
+        for v, d in zip(sources.tolist(), source_lengths.tolist()):
+            if d < dist[v]:
+                dist[v] = d
+        cost = {}
+        for v, d in zip(targets.tolist(), target_lengths.tolist()):
+            if d < cost.get(v, inf):
+                cost[v] = d
+        heap = [(d + bound[v], d, v) for v, d in enumerate(dist) if d < inf]
+        heapq.heapify(heap)
+        best, last = inf, -1
+        while heap:
+            f, d, v = heapq.heappop(heap)
+            if f >= best:  # no path left can be shorter (the bounds are lower bounds)
+                break
+            if d > dist[v]:  # reached shorter since
+                continue
+            c = cost.get(v)
+            if c is not None and d + c < best:
+                best, last = d + c, v
+            for k in range(indptr[v], indptr[v + 1]):
+                u = indices[k]
+                nd = d + weights[k]
+                if nd < dist[u]:
+                    dist[u] = nd
+                    previous[u] = v
+                    heapq.heappush(heap, (nd + bound[u], nd, u))
+        if last < 0:
+            return None, inf
+        chain = [last]
+        while previous[chain[-1]] >= 0:
+            chain.append(previous[chain[-1]])
+        return chain[::-1], best
 
     def near_added(self, p: np.ndarray, q: np.ndarray) -> np.ndarray:
         """(K,) whether the bounding box of segment p[k]–q[k] meets a window."""
