@@ -39,7 +39,7 @@ from drake_nav.planning.free_space import (
     ring_contacts,
 )
 from drake_nav.planning.inflation import inflate_obstacle, obstacle_label
-from drake_nav.planning.static_graph import StaticGraph, reflex_vertices, tangent_sides
+from drake_nav.planning.static_graph import StaticGraph, reflex_vertices
 
 MARGIN = 100.0  # in units of τ: how near an added obstacle a static node stops being clean
 
@@ -92,10 +92,7 @@ class DynamicLayer:
         nxt = new_space.vertices[new_space.next[vi]]
         static = _match(graph.nodes, nodes, graph)
         near = np.zeros(len(nodes), bool)
-        maybe = np.flatnonzero(np.any(
-            (nodes[:, None, 0] >= windows[:, 0]) & (nodes[:, None, 0] <= windows[:, 2])
-            & (nodes[:, None, 1] >= windows[:, 1]) & (nodes[:, None, 1] <= windows[:, 3]),
-            axis=1))
+        maybe = np.flatnonzero(_in_windows(nodes, nodes, windows))
         near[maybe] = shapely.dwithin(blocked, shapely.points(nodes[maybe]), margin)
         clean = (static >= 0) & ~near
         layer = cls(new_space, nodes, prev, nxt, static, clean, np.zeros((0, 2), int),
@@ -203,10 +200,7 @@ class DynamicLayer:
 
     def near_added(self, p: np.ndarray, q: np.ndarray) -> np.ndarray:
         """(K,) whether the bounding box of segment p[k]–q[k] meets a window."""
-        lo, hi = np.minimum(p, q), np.maximum(p, q)
-        w = self.windows
-        return np.any((lo[:, None, 0] <= w[:, 2]) & (hi[:, None, 0] >= w[:, 0])
-                      & (lo[:, None, 1] <= w[:, 3]) & (hi[:, None, 1] >= w[:, 1]), axis=1)
+        return _in_windows(np.minimum(p, q), np.maximum(p, q), self.windows)
 
     def _static_pairs(self, graph: StaticGraph):
         """(i, j, test): the static edges between clean nodes (layer indices), and the
@@ -254,41 +248,54 @@ class DynamicLayer:
             none = np.zeros(0, int)
             return np.zeros((0, 2), int), none, none, np.zeros(0, bool)
         band = graph.visibility.band
-        nodes = self.nodes
+        nodes, n = self.nodes, len(self.nodes)
         z = nodes[:, 0] + 1j * nodes[:, 1]
-        around = np.stack((self.prev[:, 0] + 1j * self.prev[:, 1] - z,
-                           self.next[:, 0] + 1j * self.next[:, 1] - z), axis=1)
-        # Tangent at the fresh end, (F, N) at once (cross(a, b) = Im(conj(a) b)).
-        d = z[None, :] - z[fresh, None]
-        r = np.abs(d)
-        ok = _tangent(d, around[fresh, 0, None], around[fresh, 1, None], r, band)
-        ok[np.arange(len(fresh)), fresh] = False
-        ok &= self.clean[None, :] | (fresh[:, None] < np.arange(len(z))[None, :])
-        k, b = np.nonzero(ok)  # each fresh–fresh pair once
+        to_prev = self.prev[:, 0] + 1j * self.prev[:, 1]
+        to_next = self.next[:, 0] + 1j * self.next[:, 1]
+        ring = (to_prev, to_next)  # the neighbours themselves (for the sides)
+        to_prev, to_next = to_prev - z, to_next - z
+        # Tangent at both ends, (F, N) at once (cross(a, b) = Im(conj(a) b); at the
+        # other end the line's direction is reversed, which flips both signs).
+        d = np.conj(z[None, :] - z[fresh, None])
+        limit = band * np.abs(d)
+        ok = _tangent_pair(d * to_prev[fresh, None], d * to_next[fresh, None], limit)
+        ok &= _tangent_pair(d * to_prev, d * to_next, limit)
+        ok &= self.clean | (fresh[:, None] < np.arange(n))  # each fresh–fresh pair once
+        k, b = np.nonzero(ok)
         a = fresh[k]
-        keep = _tangent(-d[k, b], around[b, 0], around[b, 1], r[k, b], band)
-        a, b = a[keep], b[keep]
         # Ring neighbours in F' (a detection's own sides): an edge of F', in it.
-        side = np.all(self.next[a] == nodes[b], axis=1) | np.all(self.prev[a] == nodes[b],
-                                                                  axis=1)
+        side = (ring[1][a] == z[b]) | (ring[0][a] == z[b])
         sides = np.stack((a[side], b[side]), axis=1)
-        a, b = a[~side], b[~side]
+        other = ~side
+        a, b = a[other], b[other]
         # F' ⊂ F: a pair the static visibility polygon of one end rules out is hidden.
         static_b, static_a = self.static[b], self.static[a]
-        end, other = np.where(static_b >= 0, static_b, static_a), np.where(static_b >= 0, a, b)
-        has = end >= 0
+        has_b = static_b >= 0
+        end = np.where(has_b, static_b, static_a)
+        has = np.flatnonzero(end >= 0)
         status = np.zeros(len(a), np.int8)
-        status[has] = graph.visibility.classify(nodes[other[has]], end[has])
-        a, b, status = a[status >= 0], b[status >= 0], status[status >= 0]
+        status[has] = graph.visibility.classify(nodes[np.where(has_b, a, b)[has]], end[has])
+        keep = status >= 0
         # Seen in F for sure (+1): F' only adds the added obstacles; else: exactly.
-        return sides, a, b, status > 0
+        return sides, a[keep], b[keep], status[keep] > 0
 
 
-def _tangent(d, to_prev, to_next, length, band):
-    """:func:`~drake_nav.planning.static_graph.tangent_at` with 2-D vectors as complex
-    numbers: direction ``d`` of the line, the node's neighbours relative to it."""
-    return tangent_sides((np.conj(d) * to_prev).imag, (np.conj(d) * to_next).imag,
-                         length, band)
+def _tangent_pair(to_prev, to_next, limit):
+    """:func:`~drake_nav.planning.static_graph.tangent_sides` of the cross products
+    Im(``to_prev``), Im(``to_next``) (complex products, see :meth:`_fresh_pairs`)."""
+    side_p, side_n = to_prev.imag, to_next.imag
+    return ~((side_p * side_n < 0) & (np.minimum(np.abs(side_p), np.abs(side_n)) > limit))
+
+
+def _in_windows(lo: np.ndarray, hi: np.ndarray, windows: np.ndarray) -> np.ndarray:
+    """(K,) whether the boxes lo[k]..hi[k] ((K, 2) each) meet one of ``windows``
+    ((P, 4) xmin, ymin, xmax, ymax)."""
+    if len(windows) == 1:
+        w = windows[0]
+        return (lo[:, 0] <= w[2]) & (hi[:, 0] >= w[0]) & (lo[:, 1] <= w[3]) & (hi[:, 1] >= w[1])
+    return np.any((lo[:, None, 0] <= windows[:, 2]) & (hi[:, None, 0] >= windows[:, 0])
+                  & (lo[:, None, 1] <= windows[:, 3]) & (hi[:, None, 1] >= windows[:, 1]),
+                  axis=1)
 
 
 def _layer_space(space: FreeSpace, inflated: list, labels: list):
