@@ -10,9 +10,10 @@ obstacles ∪ added ones, inflated the same way, without rebuilding the static g
 2. the segment, if it lies in F';
 3. the static answer, if every segment of it lies in F': F' ⊂ F, so no path in F' is
    shorter (static distances are lower bounds: the static path is then optimal);
-4. else Dijkstra (scipy) on the layer's graph plus the start's and the goal's edges:
-   the static query's candidates that are clean nodes, kept if their segment lies
-   in F', and the fresh nodes tested directly.
+4. else a search of the layer's graph plus the start's and the goal's edges (the
+   static query's candidates that are clean nodes, kept if their segment lies in F',
+   and the fresh nodes tested directly): A* in Python with the distance to the goal
+   as the bound on a layer of up to ``ASTAR_MAX_NODES`` nodes, else scipy's Dijkstra.
 
 :func:`path_blocked` tells when a path needs this (the trigger for a replan).
 """
@@ -30,6 +31,11 @@ from drake_nav.planning.errors import NoPathError
 from drake_nav.planning.inflation import DEFAULT_ARC_STEP, inflate_obstacle
 from drake_nav.planning.path import Path
 from drake_nav.planning.static_graph import tangent_at
+
+#: Layers up to this many nodes are searched with A* in Python (its fixed cost is
+#: lower than scipy's Dijkstra's on a CSR copy: 46 vs 107 µs on construction_site's
+#: ~100 nodes); larger ones with scipy (about even at 550 nodes, then faster).
+ASTAR_MAX_NODES = 300
 
 
 class DynamicVeshpPlanner:
@@ -110,9 +116,8 @@ class DynamicVeshpPlanner:
                 return assemble_path(origin, start_w, s, points[1:-1] + origin, g, goal_w,
                                      length)
         (s_nodes, s_d), (g_nodes, g_d) = self._point_edges(s, from_s, ds, g, to_g, dg)
-        if base.graph.dense:
-            chain, length = layer.search(s_nodes, s_d, g_nodes, g_d,
-                                         self._heuristic(g, to_g, dg, g_nodes, g_d))
+        if len(layer.nodes) <= ASTAR_MAX_NODES:
+            chain, length = layer.search(s_nodes, s_d, g_nodes, g_d, self._heuristic(g))
         else:
             chain, length = self._dijkstra(s_nodes, s_d, g_nodes, g_d)
         if chain is None:
@@ -137,27 +142,14 @@ class DynamicVeshpPlanner:
             chain.append(previous[chain[-1]])
         return chain[::-1], float(total[best])
 
-    def _heuristic(self, g, to_g, dg, g_nodes, g_d) -> list:
-        """A lower bound (m) of the length from each layer node to g in F' (for A*).
-        A path v → ... → j → g of the layer's graph lies in F; if j is a static node it
-        sees g in F with its line tangent at j (a static candidate of g), and the path
-        is at least D[v, j] + |j − g| for a static v (D: the static all-pairs
-        distances); else at least |v − j| + |j − g|. A fresh v: |v − g|."""
-        layer = self.layer
-        nodes = layer.nodes
-        bound = np.hypot(nodes[:, 0] - g[0], nodes[:, 1] - g[1])
-        mine = np.flatnonzero(layer.static >= 0)
-        if to_g.size:
-            via = (self.base.graph.distances[layer.static[mine]][:, to_g] + dg).min(axis=1)
-        else:
-            via = np.full(len(mine), np.inf)
-        fresh = g_nodes[layer.static[g_nodes] < 0]
-        if fresh.size:
-            around = nodes[mine, None, :] - nodes[fresh][None]
-            d = g_d[layer.static[g_nodes] < 0]
-            via = np.minimum(via, (np.hypot(around[..., 0], around[..., 1]) + d).min(axis=1))
-        bound[mine] = via
-        return bound.tolist()
+    def _heuristic(self, g) -> list:
+        """A lower bound (m) of the length from each layer node to g in F' (for A*):
+        the distance |v − g|. (Not the static all-pairs distances: those are the
+        bitangent graph's between nodes, and a path of the layer between two static
+        nodes, bent at fresh nodes, can be shorter, as can a segment not tangent at its
+        ends.)"""
+        nodes = self.layer.nodes
+        return np.hypot(nodes[:, 0] - g[0], nodes[:, 1] - g[1]).tolist()
 
     def _admitted(self, p: np.ndarray, name: str) -> np.ndarray:
         """``free_space.admitted``: p itself if it lies in F (the static planner's

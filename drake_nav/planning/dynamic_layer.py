@@ -217,17 +217,16 @@ class DynamicLayer:
         interior iff it only touches it: a segment whose boundary meets the interior of a
         polygon meets it with its interior too.)"""
         p, q = np.atleast_2d(p), np.atleast_2d(q)
-        if len(p) != len(q):
+        if p.shape != q.shape:
             p, q = np.broadcast_arrays(p, q)
         ok = np.ones(len(p), bool)
         b = self._bounds
-        lo, hi = np.minimum(p, q), np.maximum(p, q)
-        test = np.flatnonzero((lo[:, 0] <= b[2]) & (hi[:, 0] >= b[0]) & (lo[:, 1] <= b[3])
-                              & (hi[:, 1] >= b[1]))
+        test = np.flatnonzero((np.minimum(p, q) <= b[2:]).all(axis=1)
+                              & (np.maximum(p, q) >= b[:2]).all(axis=1))
         if not test.size:
             return ok
         p, q = p[test], q[test]
-        same = (p[:, 0] == q[:, 0]) & (p[:, 1] == q[:, 1])  # zero length: a point
+        same = (p == q).all(axis=1)  # zero length: a point
         if same.any():
             ok[test[same]] = ~shapely.contains_xy(self.blocked, p[same, 0], p[same, 1])
             test, p, q = test[~same], p[~same], q[~same]
