@@ -36,6 +36,7 @@ from drake_nav.planning.static_graph import tangent_at
 #: lower than scipy's Dijkstra's on a CSR copy: 46 vs 107 µs on construction_site's
 #: ~100 nodes); larger ones with scipy (about even at 550 nodes, then faster).
 ASTAR_MAX_NODES = 300
+_FOR_G = np.array([False, True, False, True])  # the batches of _point_edges that are g's
 
 
 class DynamicVeshpPlanner:
@@ -167,34 +168,27 @@ class DynamicVeshpPlanner:
         static query's), if their segment avoids the added obstacles, and the fresh
         nodes tangent to it, if their segment lies in F'. (Both points at once.)"""
         layer = self.layer
-        fresh = np.flatnonzero(~layer.clean)
+        fresh, at_fresh, prev_fresh, next_fresh = layer.fresh_twice
         mine_s, mine_g = layer.where[from_s], layer.where[to_g]
         keep_s, keep_g = mine_s >= 0, mine_g >= 0
         mine_s, mine_g = mine_s[keep_s], mine_g[keep_g]
-        ns, ng = len(mine_s), len(mine_g)
         # One batch: [static of s, static of g, fresh for s, fresh for g].
-        f = len(fresh)
-        ends = np.concatenate((mine_s, mine_g, fresh, fresh))
-        x = np.empty((len(ends), 2))
-        x[:ns], x[ns:ns + ng] = s, g
-        x[ns + ng:ns + ng + f], x[ns + ng + f:] = s, g
+        m, counts = len(mine_s) + len(mine_g), (len(mine_s), len(mine_g)) + (len(fresh) // 2,) * 2
+        ends = np.concatenate((mine_s, mine_g, fresh))
+        x = np.repeat(np.stack((s, g, s, g)), counts, axis=0)
         at = layer.nodes[ends]
-        tangent = tangent_at(at[ns + ng:], layer.prev[ends[ns + ng:]],
-                             layer.next[ends[ns + ng:]], x[ns + ng:],
+        tangent = tangent_at(at_fresh, prev_fresh, next_fresh, x[m:],
                              self.base.graph.visibility.band)
         # In F: the static candidates (the static query's); the fresh ones if F's exact
         # test says so. A segment of F lies in F' iff it avoids the added obstacles.
-        fresh_tangent = ns + ng + np.flatnonzero(tangent)
+        fresh_tangent = m + np.flatnonzero(tangent)
         fresh_tangent = fresh_tangent[self.base.free_space.segments_admissible(
             x[fresh_tangent], at[fresh_tangent])]
-        tested = np.concatenate((np.arange(ns + ng), fresh_tangent))
+        tested = np.concatenate((np.arange(m), fresh_tangent))
         good = tested[layer.avoids_added(x[tested], at[tested])]
-        length = np.empty(len(ends))
-        length[:ns], length[ns:ns + ng] = ds[keep_s], dg[keep_g]
-        far = good[good >= ns + ng]
-        length[far] = np.hypot(*(at[far] - x[far]).T)
-        to_s = good[(good < ns) | ((good >= ns + ng) & (good < ns + ng + f))]
-        to_g = good[((good >= ns) & (good < ns + ng)) | (good >= ns + ng + f)]
+        length = np.concatenate((ds[keep_s], dg[keep_g], np.hypot(*(at_fresh - x[m:]).T)))
+        for_g = np.repeat(_FOR_G, counts)[good]
+        to_s, to_g = good[~for_g], good[for_g]
         return (ends[to_s], length[to_s]), (ends[to_g], length[to_g])
 
 

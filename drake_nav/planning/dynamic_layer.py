@@ -144,6 +144,14 @@ class DynamicLayer:
         return graph
 
     @functools.cached_property
+    def fresh_twice(self) -> tuple:
+        """(indices, nodes, ring neighbours prev and next) of the fresh nodes, twice
+        over (for a query's start and goal at once)."""
+        fresh = np.flatnonzero(~self.clean)
+        fresh = np.concatenate((fresh, fresh))
+        return fresh, self.nodes[fresh], self.prev[fresh], self.next[fresh]
+
+    @functools.cached_property
     def adjacency(self) -> tuple[list, list, list]:
         """(indptr, indices, weights) of the layer's graph, both directions of each
         edge, as Python lists (for :meth:`search`)."""

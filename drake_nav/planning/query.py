@@ -60,7 +60,7 @@ class QueryTables:
         band = self.band
         a1, b1, a2, b2 = self._span(s) + self._span(g)
         k1 = b1 - a1
-        span = np.r_[a1:b1, a2:b2]
+        span = np.concatenate((np.arange(a1, b1), np.arange(a2, b2)))
         idx = self.node[span]  # the candidates' nodes
         x = np.full(len(idx), g)
         x[:k1] = s
@@ -81,8 +81,8 @@ class QueryTables:
             ok[m] = inside & ~near
             if unsure.any():
                 u = m[unsure]
-                p = np.c_[x[u].real, x[u].imag]
-                q = np.c_[self.z[idx[u]].real, self.z[idx[u]].imag]
+                p = x[u].view(float).reshape(-1, 2)  # [real, imag] pairs
+                q = self.z[idx[u]].view(float).reshape(-1, 2)
                 ok[u] = self.space.segments_admissible(p, q)
         keep = np.flatnonzero(ok)
         split = int(np.searchsorted(keep, k1))
