@@ -368,21 +368,16 @@ def _point_segment_distance(p: np.ndarray, a: np.ndarray, b: np.ndarray) -> np.n
 def _ring_arrays(rings):
     """(vertices (V, 2), prev, next, ring index) of ``rings`` (shapely LinearRings, in
     order), without the closing vertices."""
-    rings = np.asarray(rings, dtype=object).reshape(-1)
-    closed = shapely.get_num_coordinates(rings)
-    coords = shapely.get_coordinates(rings)
-    sizes = np.maximum(closed - 1, 0)
-    keep = np.ones(len(coords), bool)
-    keep[np.cumsum(closed)[closed > 0] - 1] = False  # each ring's closing vertex
-    vertices = coords[keep]
-    ends = np.cumsum(sizes)
-    starts = ends - sizes
-    full = sizes > 0
-    nxt = np.arange(1, len(vertices) + 1)
-    nxt[ends[full] - 1] = starts[full]
-    prv = np.arange(-1, len(vertices) - 1)
-    prv[starts[full]] = ends[full] - 1
-    return vertices, prv, nxt, np.repeat(np.arange(len(rings)), sizes)
+    coords, ring_of = shapely.get_coordinates(rings, return_index=True)
+    last = np.append(ring_of[1:] != ring_of[:-1], True) if len(ring_of) else \
+        ring_of.astype(bool)
+    vertices, ring_of = coords[~last], ring_of[~last]
+    sizes = np.bincount(ring_of, minlength=len(rings)).astype(int)
+    starts = np.concatenate([[0], np.cumsum(sizes)[:-1]]).astype(int)
+    local = np.arange(len(vertices)) - starts[ring_of]
+    nxt = starts[ring_of] + (local + 1) % sizes[ring_of]
+    prv = starts[ring_of] + (local - 1) % sizes[ring_of]
+    return vertices, prv, nxt, ring_of
 
 
 def _finite_point(value, field: str) -> np.ndarray:
