@@ -5,7 +5,8 @@ rebuilding it (docs/replanning.md), all in the static map's local frame (m):
 
 1. the added obstacles are inflated like the modelled ones; the new free space is
    F' = F minus their union, with plugs where its boundary now comes within τ of
-   itself (looked for only near the added obstacles: elsewhere F' is F);
+   itself (looked for only near the added obstacles: elsewhere F' is F); usually
+   only the rings of F that they meet are recomputed (:func:`_local_layer_space`);
 2. its nodes are the reflex vertices of F'. Those that are static nodes farther than
    ``MARGIN`` τ from every added obstacle are *clean*: their ring neighbours, hence
    their bitangents, are unchanged. The others (static nodes now on an added
@@ -101,7 +102,7 @@ class DynamicLayer:
         layer.where[static[clean]] = np.flatnonzero(clean)
         # The static pairs near an added obstacle and the fresh pairs F sees (for sure,
         # or by F's exact test): a segment of F lies in F' iff it avoids the added
-        # obstacles, one test against their complement for all of them.
+        # obstacles' interior, one test (avoids_added) for all of them.
         i, j, test = layer._static_pairs(graph)
         sides, fa, fb, sure = layer._fresh_pairs(graph)
         nodes = layer.nodes
