@@ -92,10 +92,10 @@ class DynamicLayer:
         prev = new_space.vertices[new_space.prev[vi]]
         nxt = new_space.vertices[new_space.next[vi]]
         static = _match(graph.nodes, nodes, graph)
-        near = np.zeros(len(nodes), bool)
-        maybe = np.flatnonzero(_in_windows(nodes, nodes, windows))
-        near[maybe] = shapely.dwithin(blocked, shapely.points(nodes[maybe]), margin)
-        clean = (static >= 0) & ~near
+        clean = static >= 0  # and not near an added obstacle (only static ones matter)
+        maybe = np.flatnonzero(clean & _in_windows(nodes, nodes, windows))
+        if maybe.size:
+            clean[maybe] = ~shapely.dwithin(blocked, shapely.points(nodes[maybe]), margin)
         layer = cls(new_space, nodes, prev, nxt, static, clean, np.zeros((0, 2), int),
                     np.zeros(0), blocked, windows)
         layer.where = np.full(len(graph.nodes), -1)
