@@ -10,9 +10,10 @@ obstacles ∪ added ones, inflated the same way, without rebuilding the static g
 2. the segment, if it lies in F';
 3. the static answer, if every segment of it lies in F': F' ⊂ F, so no path in F' is
    shorter (static distances are lower bounds: the static path is then optimal);
-4. else Dijkstra (scipy) on the layer's graph plus the start's and the goal's edges:
-   the static query's candidates that are clean nodes, kept if their segment lies
-   in F', and the fresh nodes tested directly.
+4. else a search of the layer's graph plus the start's and the goal's edges (the
+   static query's candidates that are clean nodes, kept if their segment lies in F',
+   and the fresh nodes tested directly): A* in Python with the distance to the goal
+   as the bound on a layer of up to ``ASTAR_MAX_NODES`` nodes, else scipy's Dijkstra.
 
 :func:`path_blocked` tells when a path needs this (the trigger for a replan).
 """
@@ -30,6 +31,12 @@ from drake_nav.planning.errors import NoPathError
 from drake_nav.planning.inflation import DEFAULT_ARC_STEP, inflate_obstacle
 from drake_nav.planning.path import Path
 from drake_nav.planning.static_graph import tangent_at
+
+#: Layers up to this many nodes are searched with A* in Python (its fixed cost is
+#: lower than scipy's Dijkstra's on a CSR copy: 46 vs 107 µs on construction_site's
+#: ~100 nodes); larger ones with scipy (about even at 550 nodes, then faster).
+ASTAR_MAX_NODES = 300
+_FOR_G = np.array([False, True, False, True])  # the batches of _point_edges that are g's
 
 
 class DynamicVeshpPlanner:
@@ -109,20 +116,41 @@ class DynamicVeshpPlanner:
             if layer.avoids_added(points[:-1], points[1:]).all():
                 return assemble_path(origin, start_w, s, points[1:-1] + origin, g, goal_w,
                                      length)
-        n = len(layer.nodes)
         (s_nodes, s_d), (g_nodes, g_d) = self._point_edges(s, from_s, ds, g, to_g, dg)
+        if len(layer.nodes) <= ASTAR_MAX_NODES:
+            chain, length = layer.search(s_nodes, s_d, g_nodes, g_d, self._heuristic(g))
+        else:
+            chain, length = self._dijkstra(s_nodes, s_d, g_nodes, g_d)
+        if chain is None:
+            raise NoPathError(no_path_reason(space, s, g), field="goal")
+        return assemble_path(origin, start_w, s, layer.nodes[chain] + origin, g, goal_w,
+                             length)
+
+    def _dijkstra(self, s_nodes, s_d, g_nodes, g_d):
+        """(layer node chain, length (m)) by scipy's Dijkstra from a source node joined
+        to ``s_nodes``, or (None, inf)."""
+        layer = self.layer
+        n = len(layer.nodes)
         distance, previous = dijkstra(layer.graph_with_source(s_nodes, s_d), directed=True,
                                       indices=n, return_predecessors=True)
         total = distance[g_nodes] + g_d if g_nodes.size else np.array([np.inf])
         best = int(np.argmin(total))
         if not np.isfinite(total[best]):
-            raise NoPathError(no_path_reason(space, s, g), field="goal")
+            return None, np.inf
         previous = previous.tolist()
         chain = [int(g_nodes[best])]
         while previous[chain[-1]] != n:
             chain.append(previous[chain[-1]])
-        return assemble_path(origin, start_w, s, layer.nodes[chain[::-1]] + origin, g, goal_w,
-                             float(total[best]))
+        return chain[::-1], float(total[best])
+
+    def _heuristic(self, g) -> list:
+        """A lower bound (m) of the length from each layer node to g in F' (for A*):
+        the distance |v − g|. (Not the static all-pairs distances: those are the
+        bitangent graph's between nodes, and a path of the layer between two static
+        nodes, bent at fresh nodes, can be shorter, as can a segment not tangent at its
+        ends.)"""
+        nodes = self.layer.nodes
+        return np.hypot(nodes[:, 0] - g[0], nodes[:, 1] - g[1]).tolist()
 
     def _admitted(self, p: np.ndarray, name: str) -> np.ndarray:
         """``free_space.admitted``: p itself if it lies in F (the static planner's
@@ -130,8 +158,7 @@ class DynamicVeshpPlanner:
         x, y = float(p[0]), float(p[1])
         base = self.base
         if (base._query.admissible_fast(x, y) or shapely.intersects_xy(
-                base.free_space.region, x, y)) and shapely.intersects_xy(
-                    self.layer.outside, x, y):
+                base.free_space.region, x, y)) and self.layer.admits(x, y):
             return p
         return self.free_space.admitted(p, name, self.snap)
 
@@ -141,34 +168,27 @@ class DynamicVeshpPlanner:
         static query's), if their segment avoids the added obstacles, and the fresh
         nodes tangent to it, if their segment lies in F'. (Both points at once.)"""
         layer = self.layer
-        fresh = np.flatnonzero(~layer.clean)
+        fresh, at_fresh, prev_fresh, next_fresh = layer.fresh_twice
         mine_s, mine_g = layer.where[from_s], layer.where[to_g]
         keep_s, keep_g = mine_s >= 0, mine_g >= 0
         mine_s, mine_g = mine_s[keep_s], mine_g[keep_g]
-        ns, ng = len(mine_s), len(mine_g)
         # One batch: [static of s, static of g, fresh for s, fresh for g].
-        f = len(fresh)
-        ends = np.concatenate((mine_s, mine_g, fresh, fresh))
-        x = np.empty((len(ends), 2))
-        x[:ns], x[ns:ns + ng] = s, g
-        x[ns + ng:ns + ng + f], x[ns + ng + f:] = s, g
+        m, counts = len(mine_s) + len(mine_g), (len(mine_s), len(mine_g)) + (len(fresh) // 2,) * 2
+        ends = np.concatenate((mine_s, mine_g, fresh))
+        x = np.repeat(np.stack((s, g, s, g)), counts, axis=0)
         at = layer.nodes[ends]
-        tangent = tangent_at(at[ns + ng:], layer.prev[ends[ns + ng:]],
-                             layer.next[ends[ns + ng:]], x[ns + ng:],
+        tangent = tangent_at(at_fresh, prev_fresh, next_fresh, x[m:],
                              self.base.graph.visibility.band)
         # In F: the static candidates (the static query's); the fresh ones if F's exact
         # test says so. A segment of F lies in F' iff it avoids the added obstacles.
-        fresh_tangent = ns + ng + np.flatnonzero(tangent)
+        fresh_tangent = m + np.flatnonzero(tangent)
         fresh_tangent = fresh_tangent[self.base.free_space.segments_admissible(
             x[fresh_tangent], at[fresh_tangent])]
-        tested = np.concatenate((np.arange(ns + ng), fresh_tangent))
+        tested = np.concatenate((np.arange(m), fresh_tangent))
         good = tested[layer.avoids_added(x[tested], at[tested])]
-        length = np.empty(len(ends))
-        length[:ns], length[ns:ns + ng] = ds[keep_s], dg[keep_g]
-        far = good[good >= ns + ng]
-        length[far] = np.hypot(*(at[far] - x[far]).T)
-        to_s = good[(good < ns) | ((good >= ns + ng) & (good < ns + ng + f))]
-        to_g = good[((good >= ns) & (good < ns + ng)) | (good >= ns + ng + f)]
+        length = np.concatenate((ds[keep_s], dg[keep_g], np.hypot(*(at_fresh - x[m:]).T)))
+        for_g = np.repeat(_FOR_G, counts)[good]
+        to_s, to_g = good[~for_g], good[for_g]
         return (ends[to_s], length[to_s]), (ends[to_g], length[to_g])
 
 

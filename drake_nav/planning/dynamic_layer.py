@@ -5,7 +5,8 @@ rebuilding it (docs/replanning.md), all in the static map's local frame (m):
 
 1. the added obstacles are inflated like the modelled ones; the new free space is
    F' = F minus their union, with plugs where its boundary now comes within τ of
-   itself (looked for only near the added obstacles: elsewhere F' is F);
+   itself (looked for only near the added obstacles: elsewhere F' is F); usually
+   only the rings of F that they meet are recomputed (:func:`_local_layer_space`);
 2. its nodes are the reflex vertices of F'. Those that are static nodes farther than
    ``MARGIN`` τ from every added obstacle are *clean*: their ring neighbours, hence
    their bitangents, are unchanged. The others (static nodes now on an added
@@ -23,14 +24,23 @@ from __future__ import annotations
 
 import copy
 import dataclasses as dc
+import functools
+import heapq
+import math
 
 import numpy as np
 import shapely
 from scipy.sparse import csr_matrix
 
-from drake_nav.planning.free_space import PLUG_HALF_WIDTH, FreeSpace, _areas, ring_contacts
+from drake_nav.planning.free_space import (
+    PLUG_HALF_WIDTH,
+    FreeSpace,
+    _areas,
+    _ring_arrays,
+    ring_contacts,
+)
 from drake_nav.planning.inflation import inflate_obstacle, obstacle_label
-from drake_nav.planning.static_graph import StaticGraph, reflex_vertices, tangent_sides
+from drake_nav.planning.static_graph import StaticGraph, reflex_vertices
 
 MARGIN = 100.0  # in units of τ: how near an added obstacle a static node stops being clean
 
@@ -56,18 +66,11 @@ class DynamicLayer:
     def __post_init__(self):
         self.where = None  # static node -> clean layer node, or -1 (set by build)
         self._graph = None  # the graph with the source's row (on first use)
-        # The closed complement of ``blocked`` (in a box around the workspace): a
-        # segment known to lie in F lies in F' iff it lies in this (prepared, small).
-        lo, hi = self.space.lo - 1.0, self.space.hi + 1.0
-        parts = shapely.get_parts(self.blocked)
-        bounds = shapely.bounds(parts).reshape(-1, 4)
-        if (shapely.get_num_interior_rings(parts) == 0).all() and (
-                (bounds[:, :2] > lo) & (bounds[:, 2:] < hi)).all():  # disjoint holes in a box
-            shell = [lo, (hi[0], lo[1]), hi, (lo[0], hi[1])]
-            self.outside = shapely.polygons(shell, holes=shapely.get_exterior_ring(parts))
-        else:
-            self.outside = shapely.box(*lo, *hi).difference(self.blocked)
-        shapely.prepare(self.outside)
+        self._bounds = np.asarray(shapely.bounds(self.blocked), float)
+
+    def admits(self, x: float, y: float) -> bool:
+        """Whether the local point (x, y) is outside the interior of ``blocked``."""
+        return not shapely.contains_xy(self.blocked, x, y)
 
     @classmethod
     def build(cls, space: FreeSpace, graph: StaticGraph, obstacles, arc_step: float,
@@ -89,20 +92,17 @@ class DynamicLayer:
         prev = new_space.vertices[new_space.prev[vi]]
         nxt = new_space.vertices[new_space.next[vi]]
         static = _match(graph.nodes, nodes, graph)
-        near = np.zeros(len(nodes), bool)
-        maybe = np.flatnonzero(np.any(
-            (nodes[:, None, 0] >= windows[:, 0]) & (nodes[:, None, 0] <= windows[:, 2])
-            & (nodes[:, None, 1] >= windows[:, 1]) & (nodes[:, None, 1] <= windows[:, 3]),
-            axis=1))
-        near[maybe] = shapely.dwithin(blocked, shapely.points(nodes[maybe]), margin)
-        clean = (static >= 0) & ~near
+        clean = static >= 0  # and not near an added obstacle (only static ones matter)
+        maybe = np.flatnonzero(clean & _in_windows(nodes, nodes, windows))
+        if maybe.size:
+            clean[maybe] = ~shapely.dwithin(blocked, shapely.points(nodes[maybe]), margin)
         layer = cls(new_space, nodes, prev, nxt, static, clean, np.zeros((0, 2), int),
                     np.zeros(0), blocked, windows)
         layer.where = np.full(len(graph.nodes), -1)
         layer.where[static[clean]] = np.flatnonzero(clean)
         # The static pairs near an added obstacle and the fresh pairs F sees (for sure,
         # or by F's exact test): a segment of F lies in F' iff it avoids the added
-        # obstacles, one test against their complement for all of them.
+        # obstacles' interior, one test (avoids_added) for all of them.
         i, j, test = layer._static_pairs(graph)
         sides, fa, fb, sure = layer._fresh_pairs(graph)
         nodes = layer.nodes
@@ -144,12 +144,72 @@ class DynamicLayer:
         np.minimum.at(graph.data, self._graph.indptr[n] + targets, lengths)
         return graph
 
+    @functools.cached_property
+    def fresh_twice(self) -> tuple:
+        """(indices, nodes, ring neighbours prev and next) of the fresh nodes, twice
+        over (for a query's start and goal at once)."""
+        fresh = np.flatnonzero(~self.clean)
+        fresh = np.concatenate((fresh, fresh))
+        return fresh, self.nodes[fresh], self.prev[fresh], self.next[fresh]
+
+    @functools.cached_property
+    def adjacency(self) -> tuple[list, list, list]:
+        """(indptr, indices, weights) of the layer's graph, both directions of each
+        edge, as Python lists (for :meth:`search`)."""
+        n = len(self.nodes)
+        rows = np.concatenate((self.edges[:, 0], self.edges[:, 1]))
+        order = np.argsort(rows, kind="stable")
+        indptr = np.zeros(n + 1, int)
+        np.cumsum(np.bincount(rows, minlength=n), out=indptr[1:])
+        cols = np.concatenate((self.edges[:, 1], self.edges[:, 0]))[order]
+        data = np.concatenate((self.weights, self.weights))[order]
+        return indptr.tolist(), cols.tolist(), data.tolist()
+
+    def search(self, sources, source_lengths, targets, target_lengths, bound: list):
+        """(node chain, length (m)) of the shortest path s → sources[i] (at
+        source_lengths[i]) → ... → targets[j] → g (target_lengths[j]) in the layer's
+        graph, or (None, inf): A* with ``bound`` (per node, a lower bound of its
+        length to g: it need not be consistent, nodes reached shorter are reopened)."""
+        indptr, indices, weights = self.adjacency
+        inf = math.inf
+        dist = [inf] * len(bound)
+        previous = [-1] * len(bound)
+        for v, d in zip(sources.tolist(), source_lengths.tolist()):
+            if d < dist[v]:
+                dist[v] = d
+        cost = {}
+        for v, d in zip(targets.tolist(), target_lengths.tolist()):
+            if d < cost.get(v, inf):
+                cost[v] = d
+        heap = [(d + bound[v], d, v) for v, d in enumerate(dist) if d < inf]
+        heapq.heapify(heap)
+        best, last = inf, -1
+        while heap:
+            f, d, v = heapq.heappop(heap)
+            if f >= best:  # no path left can be shorter (the bounds are lower bounds)
+                break
+            if d > dist[v]:  # reached shorter since
+                continue
+            c = cost.get(v)
+            if c is not None and d + c < best:
+                best, last = d + c, v
+            for k in range(indptr[v], indptr[v + 1]):
+                u = indices[k]
+                nd = d + weights[k]
+                if nd < dist[u]:
+                    dist[u] = nd
+                    previous[u] = v
+                    heapq.heappush(heap, (nd + bound[u], nd, u))
+        if last < 0:
+            return None, inf
+        chain = [last]
+        while previous[chain[-1]] >= 0:
+            chain.append(previous[chain[-1]])
+        return chain[::-1], best
+
     def near_added(self, p: np.ndarray, q: np.ndarray) -> np.ndarray:
         """(K,) whether the bounding box of segment p[k]–q[k] meets a window."""
-        lo, hi = np.minimum(p, q), np.maximum(p, q)
-        w = self.windows
-        return np.any((lo[:, None, 0] <= w[:, 2]) & (hi[:, None, 0] >= w[:, 0])
-                      & (lo[:, None, 1] <= w[:, 3]) & (hi[:, None, 1] >= w[:, 1]), axis=1)
+        return _in_windows(np.minimum(p, q), np.maximum(p, q), self.windows)
 
     def _static_pairs(self, graph: StaticGraph):
         """(i, j, test): the static edges between clean nodes (layer indices), and the
@@ -161,14 +221,29 @@ class DynamicLayer:
 
     def avoids_added(self, p: np.ndarray, q: np.ndarray) -> np.ndarray:
         """(K,) whether segments p[k]–q[k] (local) avoid the interior of ``blocked``:
-        for segments known to lie in F, whether they lie in F'."""
-        p, q = np.broadcast_arrays(np.atleast_2d(p), np.atleast_2d(q))
-        if not len(p):
-            return np.zeros(0, bool)
-        ok = shapely.covers(self.outside, shapely.linestrings(np.stack([p, q], axis=1)))
-        same = np.all(p == q, axis=1)  # zero length: a point
+        for segments known to lie in F, whether they lie in F'. (Those whose bounding
+        box misses blocked's do, and those that miss it; one that meets it avoids its
+        interior iff it only touches it: a segment whose boundary meets the interior of a
+        polygon meets it with its interior too.)"""
+        p, q = np.atleast_2d(p), np.atleast_2d(q)
+        if p.shape != q.shape:
+            p, q = np.broadcast_arrays(p, q)
+        ok = np.ones(len(p), bool)
+        b = self._bounds
+        test = np.flatnonzero((np.minimum(p, q) <= b[2:]).all(axis=1)
+                              & (np.maximum(p, q) >= b[:2]).all(axis=1))
+        if not test.size:
+            return ok
+        p, q = p[test], q[test]
+        same = (p == q).all(axis=1)  # zero length: a point
         if same.any():
-            ok[same] = shapely.intersects_xy(self.outside, *p[same].T)
+            ok[test[same]] = ~shapely.contains_xy(self.blocked, p[same, 0], p[same, 1])
+            test, p, q = test[~same], p[~same], q[~same]
+        lines = shapely.linestrings(np.stack((p, q), axis=1))
+        hit = shapely.intersects(self.blocked, lines)  # prepared
+        if hit.any():
+            hit = np.flatnonzero(hit)
+            ok[test[hit]] = shapely.touches(self.blocked, lines[hit])
         return ok
 
     def _fresh_pairs(self, graph: StaticGraph):
@@ -181,47 +256,182 @@ class DynamicLayer:
             none = np.zeros(0, int)
             return np.zeros((0, 2), int), none, none, np.zeros(0, bool)
         band = graph.visibility.band
-        nodes = self.nodes
+        nodes, n = self.nodes, len(self.nodes)
         z = nodes[:, 0] + 1j * nodes[:, 1]
-        around = np.stack((self.prev[:, 0] + 1j * self.prev[:, 1] - z,
-                           self.next[:, 0] + 1j * self.next[:, 1] - z), axis=1)
-        # Tangent at the fresh end, (F, N) at once (cross(a, b) = Im(conj(a) b)).
-        d = z[None, :] - z[fresh, None]
-        r = np.abs(d)
-        ok = _tangent(d, around[fresh, 0, None], around[fresh, 1, None], r, band)
-        ok[np.arange(len(fresh)), fresh] = False
-        ok &= self.clean[None, :] | (fresh[:, None] < np.arange(len(z))[None, :])
-        k, b = np.nonzero(ok)  # each fresh–fresh pair once
+        to_prev = self.prev[:, 0] + 1j * self.prev[:, 1]
+        to_next = self.next[:, 0] + 1j * self.next[:, 1]
+        ring = (to_prev, to_next)  # the neighbours themselves (for the sides)
+        to_prev, to_next = to_prev - z, to_next - z
+        # Tangent at both ends, (F, N) at once (cross(a, b) = Im(conj(a) b); at the
+        # other end the line's direction is reversed, which flips both signs).
+        d = np.conj(z[None, :] - z[fresh, None])
+        limit = band * np.abs(d)
+        ok = _tangent_pair(d * to_prev[fresh, None], d * to_next[fresh, None], limit)
+        ok &= _tangent_pair(d * to_prev, d * to_next, limit)
+        ok &= self.clean | (fresh[:, None] < np.arange(n))  # each fresh–fresh pair once
+        k, b = np.nonzero(ok)
         a = fresh[k]
-        keep = _tangent(-d[k, b], around[b, 0], around[b, 1], r[k, b], band)
-        a, b = a[keep], b[keep]
         # Ring neighbours in F' (a detection's own sides): an edge of F', in it.
-        side = np.all(self.next[a] == nodes[b], axis=1) | np.all(self.prev[a] == nodes[b],
-                                                                  axis=1)
+        side = (ring[1][a] == z[b]) | (ring[0][a] == z[b])
         sides = np.stack((a[side], b[side]), axis=1)
-        a, b = a[~side], b[~side]
+        other = ~side
+        a, b = a[other], b[other]
         # F' ⊂ F: a pair the static visibility polygon of one end rules out is hidden.
         static_b, static_a = self.static[b], self.static[a]
-        end, other = np.where(static_b >= 0, static_b, static_a), np.where(static_b >= 0, a, b)
-        has = end >= 0
+        has_b = static_b >= 0
+        end = np.where(has_b, static_b, static_a)
+        has = np.flatnonzero(end >= 0)
         status = np.zeros(len(a), np.int8)
-        status[has] = graph.visibility.classify(nodes[other[has]], end[has])
-        a, b, status = a[status >= 0], b[status >= 0], status[status >= 0]
+        status[has] = graph.visibility.classify(nodes[np.where(has_b, a, b)[has]], end[has])
+        keep = status >= 0
         # Seen in F for sure (+1): F' only adds the added obstacles; else: exactly.
-        return sides, a, b, status > 0
+        return sides, a[keep], b[keep], status[keep] > 0
 
 
-def _tangent(d, to_prev, to_next, length, band):
-    """:func:`~drake_nav.planning.static_graph.tangent_at` with 2-D vectors as complex
-    numbers: direction ``d`` of the line, the node's neighbours relative to it."""
-    return tangent_sides((np.conj(d) * to_prev).imag, (np.conj(d) * to_next).imag,
-                         length, band)
+def _tangent_pair(to_prev, to_next, limit):
+    """:func:`~drake_nav.planning.static_graph.tangent_sides` of the cross products
+    Im(``to_prev``), Im(``to_next``) (complex products, see :meth:`_fresh_pairs`)."""
+    side_p, side_n = to_prev.imag, to_next.imag
+    return ~((side_p * side_n < 0) & (np.minimum(np.abs(side_p), np.abs(side_n)) > limit))
+
+
+def _in_windows(lo: np.ndarray, hi: np.ndarray, windows: np.ndarray) -> np.ndarray:
+    """(K,) whether the boxes lo[k]..hi[k] ((K, 2) each) meet one of ``windows``
+    ((P, 4) xmin, ymin, xmax, ymax)."""
+    if len(windows) == 1:
+        w = windows[0]
+        return (lo[:, 0] <= w[2]) & (hi[:, 0] >= w[0]) & (lo[:, 1] <= w[3]) & (hi[:, 1] >= w[1])
+    return np.any((lo[:, None, 0] <= windows[:, 2]) & (hi[:, None, 0] >= windows[:, 0])
+                  & (lo[:, None, 1] <= windows[:, 3]) & (hi[:, None, 1] >= windows[:, 1]),
+                  axis=1)
 
 
 def _layer_space(space: FreeSpace, inflated: list, labels: list):
     """(F', the union of the inflated added obstacles and plugs), local frame."""
+    blocked = inflated[0] if len(inflated) == 1 else shapely.union_all(inflated) \
+        if inflated else shapely.Polygon()
+    fast = _local_layer_space(space, inflated, labels, blocked)
+    if fast is not None:
+        return fast
+    return _full_layer_space(space, inflated, labels, blocked)
+
+
+class _LayerSpace(FreeSpace):
+    """F' given by its rings (``shell`` and ``holes``: LinearRings, oriented as
+    :class:`FreeSpace` keeps them) and their vertex arrays; its region (a polygon) is
+    built from them on first use."""
+
+    def __init__(self, space: FreeSpace, inflated: list, labels: list, shell, holes,
+                 arrays):
+        self.origin, self.lo, self.hi = space.origin, space.lo, space.hi
+        self.radius, self.tau, self._origin = space.radius, space.tau, space._origin
+        self.inflated, self.labels = space.inflated + inflated, space.labels + labels
+        self.vertices, self.prev, self.next = arrays
+        self.component = np.zeros(len(self.vertices), int)
+        self._shell, self._holes = shell, holes
+
+    @functools.cached_property
+    def region(self) -> shapely.Geometry:
+        region = shapely.polygons(self._shell, holes=self._holes)
+        shapely.prepare(region)
+        return region
+
+    @functools.cached_property
+    def parts(self) -> list:
+        return [self.region]
+
+
+@dc.dataclass(eq=False)
+class _StaticRings:
+    """What :func:`_local_layer_space` needs of F (one polygon), kept on it: its rings
+    (exterior first), their vertex ranges in F's arrays, the holes as polygons in a
+    tree, the exterior as a prepared polygon and a frame about the workspace."""
+
+    rings: np.ndarray
+    begin: np.ndarray
+    end: np.ndarray
+    holes: np.ndarray
+    tree: shapely.STRtree
+    shell: shapely.Geometry
+    frame: shapely.Geometry
+
+    @classmethod
+    def of(cls, space: FreeSpace):
+        """The rings of ``space`` (cached on it), or None for F of several parts."""
+        found = space.__dict__.get("_layer_rings")
+        if found is None:
+            found = False
+            if shapely.get_type_id(space.region) == 3:
+                rings = shapely.get_rings(space.region)
+                sizes = shapely.get_num_coordinates(rings) - 1
+                end = np.cumsum(sizes)
+                holes = shapely.polygons(rings[1:])
+                shell = shapely.polygons(rings[0])
+                shapely.prepare(shell)
+                shapely.prepare(rings[0])
+                lo, hi = space.lo - 1.0, space.hi + 1.0
+                frame = shapely.linearrings([lo, (hi[0], lo[1]), hi, (lo[0], hi[1])])
+                if len(end) and end[-1] == len(space.vertices):
+                    found = cls(rings, end - sizes, end, holes, shapely.STRtree(holes), shell,
+                                frame)
+            space.__dict__["_layer_rings"] = found
+        return found or None
+
+
+def _local_layer_space(space: FreeSpace, inflated: list, labels: list, blocked):
+    """:func:`_layer_space` for F of one polygon, a detection that does not split it
+    and needs no plug, else None: only the rings of F that ``blocked`` meets are
+    recomputed (the difference of their polygon and ``blocked``); the others are F's."""
+    static = _StaticRings.of(space)
+    if static is None or shapely.get_type_id(blocked) != 3:
+        return None
+    touched = np.sort(static.tree.query(blocked, predicate="intersects")) + 1
+    outer = bool(shapely.intersects(static.rings[0], blocked))
+    if not outer and not static.shell.contains(blocked):
+        return None  # outside the workspace
+    local = shapely.polygons(static.rings[0] if outer else static.frame,
+                             holes=static.rings[touched])
+    piece = _areas(local.difference(blocked))
+    if shapely.get_type_id(piece) != 3:
+        return None  # F' of several parts
+    piece = shapely.orient_polygons(shapely.remove_repeated_points(piece))
+    new = shapely.get_rings(piece)
+    changed = np.zeros(len(static.rings), bool)
+    changed[touched] = True
+    changed[0] = outer
+    if not outer:
+        new = new[1:]  # the frame
+    kept = np.flatnonzero(~changed)
+    # F's vertex arrays without the changed rings, then the new rings'.
+    count = static.end[kept] - static.begin[kept]
+    at = np.repeat(static.begin[kept] - np.cumsum(count) + count, count) + np.arange(
+        count.sum())
+    vertices, prev, nxt, _ = _ring_arrays(new)
+    shift = np.full(len(space.vertices), -1)
+    shift[at] = np.arange(len(at))
+    offset = len(at)
+    arrays = (np.concatenate((space.vertices[at], vertices)),
+              np.concatenate((shift[space.prev[at]], prev + offset)),
+              np.concatenate((shift[space.next[at]], nxt + offset)))
     tau = space.tau
-    blocked = shapely.union_all(inflated) if inflated else shapely.Polygon()
+    grow = 10 * tau + PLUG_HALF_WIDTH * tau
+    window = shapely.bounds(blocked) + np.array([-1, -1, 1, 1]) * grow
+    if not (not blocked.interiors and space.region.contains_properly(shapely.box(*window))
+            and shapely.minimum_clearance(blocked) > tau):
+        if len(ring_contacts(*arrays, tau, window)):
+            return None  # plugs needed: the full construction
+    if outer:
+        shell, holes = new[0], np.concatenate((static.rings[kept], new[1:]))
+    else:
+        shell, holes = static.rings[0], np.concatenate((static.rings[kept[1:]], new))
+    layer = _LayerSpace(space, inflated, labels, shell, holes, arrays)
+    shapely.prepare(blocked)
+    return layer, blocked
+
+
+def _full_layer_space(space: FreeSpace, inflated: list, labels: list, blocked):
+    """:func:`_layer_space` in general: F' = F minus ``blocked`` and plugs."""
+    tau = space.tau
     region = _areas(space.region.difference(blocked))
     layer = FreeSpace(space.origin, space.lo, space.hi, space.radius, tau, region,
                       space.inflated + inflated, space.labels + labels)

@@ -356,13 +356,13 @@ def ring_contacts(vertices: np.ndarray, prv: np.ndarray, nxt: np.ndarray, tau: f
 def _point_segment_distance(p: np.ndarray, a: np.ndarray, b: np.ndarray) -> np.ndarray:
     """(P, E) distances from points p (P, 2) to segments a[k]–b[k] (E, 2), as GEOS
     computes them (projection clamped to the segment)."""
-    e = b - a
-    w = p[:, None, :] - a[None]
-    length2 = np.einsum("ij,ij->i", e, e)
-    with np.errstate(divide="ignore", invalid="ignore"):
-        t = np.clip(np.einsum("pej,ej->pe", w, e) / length2, 0.0, 1.0)
-    t = np.where(length2 > 0, t, 0.0)
-    return np.hypot(*np.moveaxis(w - t[..., None] * e, -1, 0))
+    ex, ey = b[:, 0] - a[:, 0], b[:, 1] - a[:, 1]
+    wx, wy = p[:, None, 0] - a[:, 0], p[:, None, 1] - a[:, 1]
+    length2 = ex * ex + ey * ey
+    positive = length2 > 0
+    t = np.clip((wx * ex + wy * ey) / np.where(positive, length2, 1.0), 0.0, 1.0)
+    t = np.where(positive, t, 0.0)
+    return np.hypot(wx - t * ex, wy - t * ey)
 
 
 def _ring_arrays(rings):
