@@ -165,12 +165,14 @@ def stabilizer_gains(scenario: Scenario) -> StabilizerGains:
 def selector_settings(scenario: Scenario, controller: str, planner: str = "veshp") -> dict:
     """The waypoint selector's ``tolerance`` (m) and ``pass_plane`` for a controller:
     the scenario's goal tolerance for ``pd``; for ``erg`` at most
-    :data:`ERG_WAYPOINT_TOLERANCE`, with the bisector-plane rule; for ``nmpc`` at least
+    :data:`ERG_WAYPOINT_TOLERANCE`, with the bisector-plane rule, a new path's waypoints
+    within the stabilizer's terminal zone ρ_stop of its start skipped; for ``nmpc`` at least
     :data:`NMPC_WAYPOINT_TOLERANCE`, with the rule behind a planner (a waypoint its
     guidance round an unplanned obstacle holds it off is passed abreast, as for erg)."""
     tolerance = scenario.goal_tolerance
     if controller == "erg":
-        return {"tolerance": min(tolerance, ERG_WAYPOINT_TOLERANCE), "pass_plane": True}
+        return {"tolerance": min(tolerance, ERG_WAYPOINT_TOLERANCE), "pass_plane": True,
+                "skip_radius": stabilizer_gains(scenario).rho_stop}
     if controller == "nmpc":
         return {"tolerance": max(tolerance, NMPC_WAYPOINT_TOLERANCE),
                 "pass_plane": planner != "direct"}

@@ -99,8 +99,8 @@ def test_straight_line_planner():
     assert path == Path([[0, 0], [3, 4]])
 
 
-def _selector(path, tracked):
-    selector = WaypointSelector(tolerance=0.1)
+def _selector(path, tracked, **settings):
+    selector = WaypointSelector(tolerance=0.1, **settings)
     context = selector.CreateDefaultContext()
     selector.GetInputPort("path").FixValue(context, AbstractValue.Make(path))
     selector.GetInputPort("tracked_pose").FixValue(context, tracked)
@@ -139,6 +139,16 @@ def test_waypoint_selector_resets_on_a_new_path():
     _step(simulator)
     np.testing.assert_allclose(selector.GetOutputPort("local_goal").Eval(context),
                                [4, 3, math.pi / 2])
+
+
+@pytest.mark.parametrize("skip_radius, expected", [(0.0, [4.01, 0.0]), (0.02, [4.01, 3.0]),
+                                                   (5.0, [0.0, 3.0])])
+def test_a_new_paths_waypoints_within_the_skip_radius_of_its_start_are_passed(
+        skip_radius, expected):
+    # A replanned path that starts with a 1 cm hop (out of a grown detection).
+    path = Path([[4, 0], [4.01, 0], [4.01, 3], [0, 3]])
+    selector, context, _ = _selector(path, [4.0, 0.0, 0.0], skip_radius=skip_radius)
+    np.testing.assert_allclose(selector.GetOutputPort("local_goal").Eval(context)[:2], expected)
 
 
 def test_waypoint_selector_with_a_single_point_keeps_the_tracked_heading():

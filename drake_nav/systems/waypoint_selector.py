@@ -21,17 +21,25 @@ class WaypointSelector(LeafSystem):
     crossed in the direction of travel): a reference held off a waypoint (by an
     unmodelled obstacle on it) goes on along the path as soon as it is abreast of it,
     without turning back to it. The last waypoint is the goal and is held. A new path
-    resets it to the path's first waypoint after the start.
+    resets it to the path's first waypoint after the start that is farther than
+    ``skip_radius`` (m) from the start (else its last): for a governed robot the
+    stabilizer's terminal-zone radius ρ_stop, the finest step the robot can be steered
+    by. A path replanned from q_v where a detection grew into the planner's clearance
+    starts with a hop of a centimetre or so out of it, often sideways; a set-point that
+    close beside the robot asks for a turn rate the prediction refuses, and q_v could
+    never reach it (docs/design.md, "Recovery").
 
     Output ``local_goal`` [x, y, θ]: the waypoint, and the heading θ of the path
     segment that arrives at it (rad, world frame; the tracked heading if the path has
     no segment of non-zero length).
     """
 
-    def __init__(self, tolerance: float, period: float = 1 / 40, *, pass_plane: bool = False):
+    def __init__(self, tolerance: float, period: float = 1 / 40, *, pass_plane: bool = False,
+                 skip_radius: float = 0.0):
         super().__init__()
         self.tolerance = float(tolerance)
         self.pass_plane = bool(pass_plane)
+        self.skip_radius = float(skip_radius)
         self._path_port = self.DeclareAbstractInputPort(
             "path", AbstractValue.Make(Path(np.zeros((1, 2))))
         )
@@ -51,8 +59,7 @@ class WaypointSelector(LeafSystem):
         path, index = context.get_abstract_state(self._state).get_value()
         new_path = self._path_port.Eval(context)
         if new_path != path:
-            index = min(1, len(new_path.waypoints) - 1)
-            path = new_path
+            path, index = new_path, self._first(new_path.waypoints)
         elif index < len(path.waypoints) - 1 and self._reached(
                 path.waypoints, index, self.get_input_port(1).Eval(context)[:2]):
             index += 1
@@ -60,6 +67,12 @@ class WaypointSelector(LeafSystem):
             return EventStatus.DidNothing()
         state.get_mutable_abstract_state(self._state).set_value((path, index))
         return EventStatus.Succeeded()
+
+    def _first(self, waypoints) -> int:
+        """The index of a new path's first waypoint after the start farther than
+        ``skip_radius`` from it (the last if none is)."""
+        far = np.hypot(*(waypoints[1:] - waypoints[0]).T) > self.skip_radius
+        return 1 + int(np.argmax(far)) if far.any() else len(waypoints) - 1
 
     def _reached(self, waypoints, index, tracked) -> bool:
         """Whether the tracked position has reached waypoint ``index`` (an
