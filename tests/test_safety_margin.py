@@ -166,3 +166,60 @@ def test_near_the_terminal_zones_boundary_both_laws_omega_count():
     assert perfect.max_abs_omega < 0.1
     assert noisy.max_abs_omega > 0.9 * polar_omega
     assert noisy.margins.input < 0 < perfect.margins.input
+
+
+def _compare_compiled_and_python(safety, rng, count, near):
+    """The compiled prediction (Numba) against the Python loop, the reference: every
+    output within 1e-12 (and counts how many are bit-identical)."""
+    identical = 0
+    for _ in range(count):
+        q = np.array([rng.uniform(-5, 5), rng.uniform(-5, 5), rng.uniform(-math.pi, math.pi)])
+        if near:  # within a few terminal radii: enters (or starts in) the zone
+            reach = rng.choice([0.5, 2.0, 6.0]) * safety.gains.rho_stop
+            q_v = q + [rng.uniform(-reach, reach), rng.uniform(-reach, reach),
+                       rng.uniform(-1.0, 1.0)]
+        else:
+            q_v = q + [rng.uniform(-3, 3), rng.uniform(-3, 3), rng.uniform(-4.0, 4.0)]
+        velocity = [None, (rng.uniform(-1, 1), rng.uniform(-2, 2)), (0.0, 0.0)][
+            rng.integers(3)]
+        band = safety.boundary_band(rng.choice([0.0, 0.005, 0.05]))
+        fast = safety._predicted(q, q_v, band, velocity, compiled=True)
+        slow = safety._predicted(q, q_v, band, velocity, compiled=False)
+        assert fast[0].shape == slow[0].shape
+        np.testing.assert_allclose(fast[0], slow[0], rtol=0, atol=1e-12)
+        flat_fast = np.array([*fast[1:4], *fast[4], *fast[5]])
+        flat_slow = np.array([*slow[1:4], *slow[4], *slow[5]])
+        np.testing.assert_allclose(flat_fast, flat_slow, rtol=0, atol=1e-12)
+        identical += bool(np.array_equal(fast[0], slow[0])
+                          and np.array_equal(flat_fast, flat_slow))
+    return identical
+
+
+@pytest.mark.parametrize("lag", [0.0, 0.1])
+def test_the_compiled_prediction_is_the_python_loop(lag):
+    """The Numba kernel (drake_nav.governor.prediction_kernel) gives the Python loop's
+    numbers, lagged and not, in and out of the terminal zone, and the margins and
+    prediction built on it too."""
+    pytest.importorskip("numba")
+    rng = np.random.default_rng(14 + int(lag * 10))
+    params = GovernorParameters(velocity_lag=lag, horizon=2.0 if lag else 4.0)
+    safety = SafetyMargin(HUSKY, (-10, -10), (10, 10), params,
+                          StabilizerGains(k1=1.5, k3=1.0, rho_stop=0.05))
+    count = 400
+    identical = (_compare_compiled_and_python(safety, rng, count, near=False)
+                 + _compare_compiled_and_python(safety, rng, count, near=True))
+    # Bit for bit, as designed (the kernel's hypot and remainder are CPython's).
+    assert identical == 2 * count
+    pillar = Obstacle(cylinder=Cylinder([1.0, 0.5], 0.4))
+    obstacles = ObstacleSet([pillar])
+    q, q_v = [0.0, 0.0, 0.2], [2.0, 1.0, 1.0]
+    compiled = safety.predict(q, q_v, obstacles, 0.01, (0.3, 0.1))
+    original = SafetyMargin._predicted
+    try:
+        SafetyMargin._predicted = lambda self, *a: original(self, *a, compiled=False)
+        reference = safety.predict(q, q_v, obstacles, 0.01, (0.3, 0.1))
+    finally:
+        SafetyMargin._predicted = original
+    assert compiled.margins == reference.margins
+    np.testing.assert_array_equal(compiled.positions, reference.positions)
+    assert compiled.terminal_inputs == reference.terminal_inputs

@@ -100,6 +100,7 @@ import numpy as np
 from drake_nav.errors import InputError
 from drake_nav.geometry import ObstacleSet
 from drake_nav.governor.parameters import GovernorParameters
+from drake_nav.governor.prediction_kernel import predict_loop
 from drake_nav.control import StabilizerGains, polar_law, terminal_law, wrap_angle
 
 #: In the terminal zone the robot counts as at rest once its translation along its
@@ -185,25 +186,25 @@ class SafetyMargin:
         """The prediction from the pose estimate ``q`` with ``q_v`` held (both
         [x, y, θ], world frame). ``velocity``: the base's current (v, ω) for a lagged
         prediction (``velocity_lag`` > 0; None: at the first command)."""
-        xs, ys, max_v, max_w, radius, terminal = self._simulate(
+        points, max_v, max_w, radius, terminal, extremes = self._predicted(
             q, q_v, self.boundary_band(position_std), velocity)
-        margins = self._margins(xs, ys, max(max_v, terminal[0]), max(max_w, terminal[1]),
-                                radius, q_v, obstacles, position_std)
+        margins = self._margins(points, max(max_v, terminal[0]), max(max_w, terminal[1]),
+                                radius, q_v, obstacles, position_std, extremes)
         p = self.params
         hard = (max(max_v, terminal[0]) > self.v_max
                 or max(max_w, terminal[1]) > self.omega_max
                 or margins.position + self.tightening <= 0.0
                 or margins.obstacle + p.obstacle_margin <= 0.0)
-        return Prediction(np.c_[xs, ys], max_v, max_w, radius, margins, hard, terminal)
+        return Prediction(points[:-1].copy(), max_v, max_w, radius, margins, hard, terminal)
 
     def margins(self, q, q_v, obstacles: ObstacleSet, position_std: float = 0.0,
                 velocity=None) -> Margins:
         """The margins of :meth:`predict` (the same numbers), without building its
         :class:`Prediction` (the governor asks for the margins alone at every update)."""
-        xs, ys, max_v, max_w, radius, terminal = self._simulate(
+        points, max_v, max_w, radius, terminal, extremes = self._predicted(
             q, q_v, self.boundary_band(position_std), velocity)
-        return self._margins(xs, ys, max(max_v, terminal[0]), max(max_w, terminal[1]),
-                             radius, q_v, obstacles, position_std)
+        return self._margins(points, max(max_v, terminal[0]), max(max_w, terminal[1]),
+                             radius, q_v, obstacles, position_std, extremes)
 
     def own_margin(self, q, obstacles: ObstacleSet, position_std: float = 0.0) -> float:
         """The obstacle margin (m) of the robot's disk at the estimate ``q`` alone, as
@@ -239,6 +240,33 @@ class SafetyMargin:
         g = self.gains
         band = self.params.std_factor * position_std + g.k1 * g.rho_stop * self.params.step
         return min(0.5 * g.rho_stop, band)
+
+    def _predicted(self, q, q_v, band=0.0, velocity=None, compiled=None):
+        """:meth:`_simulate`'s prediction as (``points``, max |v|, max |ω|, R_T, the
+        terminal bounds, (x_min, x_max, y_min, y_max) of the positions): ``points``
+        (K + 1, 2) holds the K predicted positions and, last, p_v. With Numba (or
+        ``compiled=True``) the compiled loop (:mod:`~drake_nav.governor.prediction_kernel`:
+        the same numbers); without it (or ``compiled=False``) :meth:`_simulate`."""
+        if compiled is None:
+            compiled = predict_loop is not None
+        xv, yv = float(q_v[0]), float(q_v[1])
+        if not compiled:
+            xs, ys, max_v, max_w, radius, terminal = self._simulate(q, q_v, band, velocity)
+            points = np.empty((len(xs) + 1, 2))
+            points[:-1, 0], points[:-1, 1], points[-1] = xs, ys, (xv, yv)
+            return points, max_v, max_w, radius, terminal, (min(xs), max(xs), min(ys), max(ys))
+        buffer = np.empty((self.steps + 2, 2))
+        has_velocity = self.lag > 0 and velocity is not None
+        va, wa = (float(velocity[0]), float(velocity[1])) if has_velocity else (0.0, 0.0)
+        g = self.gains
+        n, max_v, max_w, radius, bound_v, bound_w, x_lo, x_hi, y_lo, y_hi = predict_loop(
+            float(q[0]), float(q[1]), float(q[2]), xv, yv, float(q_v[2]), self.steps,
+            g.k1, g.k2, g.k3, g.rho_stop, band, self.params.step, self.lag, va, wa,
+            has_velocity, self.lag_gain, self.dv_max, self.dw_max, self.omega_bound,
+            REST_DISTANCE, REST_ANGLE, buffer)
+        points = buffer[:n + 1]
+        points[n, 0], points[n, 1] = xv, yv
+        return points, max_v, max_w, radius, (bound_v, bound_w), (x_lo, x_hi, y_lo, y_hi)
 
     def _simulate(self, q, q_v, band=0.0, velocity=None):
         """Explicit steps of the closed loop in scalar ``math`` (numpy is slow on
@@ -337,7 +365,8 @@ class SafetyMargin:
             rho += self.lag * abs(va)
         return xs, ys, max_v, max_w, rho, (k1 * rho, k2 * abs(wrap_angle(tv - th)))
 
-    def _margins(self, xs, ys, max_v, max_w, radius, q_v, obstacles, std) -> Margins:
+    def _margins(self, points, max_v, max_w, radius, q_v, obstacles, std,
+                 extremes) -> Margins:
         p = self.params
         extra = p.std_factor * std + p.model_margin
         cap = p.margin_cap
@@ -345,17 +374,17 @@ class SafetyMargin:
         # Inputs, along the prediction and after it.
         input_margin = min(self.v_limit - max_v, self.omega_limit - max_w)
         # Position: the prediction's extremes and the terminal disk.
-        x_lo, x_hi = min(min(xs), xv - radius), max(max(xs), xv + radius)
-        y_lo, y_hi = min(min(ys), yv - radius), max(max(ys), yv + radius)
+        x_min, x_max, y_min, y_max = extremes
+        x_lo, x_hi = min(x_min, xv - radius), max(x_max, xv + radius)
+        y_lo, y_hi = min(y_min, yv - radius), max(y_max, yv + radius)
         position_margin = min(x_lo - self.lower[0], self.upper[0] - x_hi,
                               y_lo - self.lower[1], self.upper[1] - y_hi) - extra
-        # Obstacles: every predicted point, and the terminal disk around p_v.
+        # Obstacles: every predicted point, and the terminal disk around p_v (the last
+        # of ``points``).
         reach = self.radius + p.obstacle_margin + extra
         near = obstacles.near([x_lo, y_lo], [x_hi, y_hi], reach + cap) if len(obstacles) else []
         obstacle_margin = cap
         if len(near):
-            points = np.empty((len(xs) + 1, 2))
-            points[:-1, 0], points[:-1, 1], points[-1] = xs, ys, (xv, yv)
             distance = obstacles.min_boundary_distance(points, near)
             distance[-1] -= radius
             obstacle_margin = min(cap, float(distance.min()) - reach)
