@@ -7,7 +7,9 @@ import numpy as np
 import pytest
 from scipy.stats import chi2
 
+from drake_nav.control import wrap_angle
 from drake_nav.estimation.ekf import (
+    MEASUREMENT_VARIANCE_FLOOR,
     Outcome,
     ProcessNoise,
     correct,
@@ -181,3 +183,78 @@ def test_position_std_is_the_largest_xy_standard_deviation():
     A = np.array([[0.04, 0.01, 0.002], [0.01, 0.02, 0.0], [0.002, 0.0, 0.5]])
     assert position_std(A) == pytest.approx(math.sqrt(np.linalg.eigvalsh(A[:2, :2]).max()))
     assert position_std(np.diag([0.09, 0.01, 9.0])) == pytest.approx(0.3)
+
+
+def _numpy_predict(q, P, u, dt, noise=ProcessNoise()):
+    """The matrix form of ``predict`` (the code before its scalar version)."""
+    if dt <= 0.0:
+        return np.asarray(q, float), np.asarray(P, float)
+    q_next, F = unicycle_step(q, u, dt)
+    P_next = F @ P @ F.T + noise.covariance(q[2], dt)
+    return q_next, 0.5 * (P_next + P_next.T)
+
+
+def _numpy_correct(q, P, z, R, threshold):
+    """The matrix form of ``correct`` (the code before its scalar version)."""
+    z = np.asarray(z, float)[:3]
+    R = np.asarray(R, float).reshape(3, 3)
+    if not (np.all(np.isfinite(z)) and np.all(np.isfinite(R))):
+        return q, P, Outcome.INVALID
+    R = 0.5 * (R + R.T) + np.diag(MEASUREMENT_VARIANCE_FLOOR)
+    nu = innovation(q, z)
+    S = P + R
+    try:
+        L = np.linalg.cholesky(S)
+    except np.linalg.LinAlgError:
+        return q, P, Outcome.INVALID
+    whitened = np.linalg.solve(L, nu)
+    if not float(whitened @ whitened) <= threshold:
+        return q, P, Outcome.GATED
+    K = np.linalg.solve(S, P).T
+    q_next = q + K @ nu
+    q_next[2] = wrap_angle(q_next[2])
+    A = np.eye(3) - K
+    P_next = A @ P @ A.T + K @ R @ K.T
+    return q_next, 0.5 * (P_next + P_next.T), Outcome.ACCEPTED
+
+
+def _random_covariance(rng, scale):
+    root = rng.normal(size=(3, 3)) * scale
+    P = root @ root.T + np.diag(rng.uniform(0.1, 1.0, 3)) * scale ** 2
+    return 0.5 * (P + P.T)
+
+
+def test_the_scalar_predict_and_correct_are_the_matrix_forms():
+    """predict and correct in scalar arithmetic give the matrix forms' numbers to
+    1e-12 (rounding), and the same outcomes, over random filters, velocities,
+    measurements and covariances (gated and accepted ones)."""
+    rng = np.random.default_rng(2024)
+    threshold = gate_threshold()
+    outcomes = {outcome: 0 for outcome in Outcome}
+    for _ in range(3000):
+        scale = 10.0 ** rng.uniform(-3, 0)
+        q = np.array([*rng.uniform(-20, 20, 2), rng.uniform(-math.pi, math.pi)])
+        P = _random_covariance(rng, scale)
+        u = [rng.uniform(-1, 1), rng.choice([0.0, 1e-7, rng.uniform(-2, 2)])]
+        dt = rng.choice([0.0, 0.025, rng.uniform(0, 1)])
+        q1, P1 = predict(q, P, u, dt)
+        q2, P2 = _numpy_predict(q, P, u, dt)
+        np.testing.assert_allclose(q1, q2, rtol=0, atol=1e-12)
+        np.testing.assert_allclose(P1, P2, rtol=0, atol=1e-12)
+        assert np.array_equal(P1, P1.T)
+        R = _random_covariance(rng, 10.0 ** rng.uniform(-3, -1)) * rng.choice([0.0, 1.0])
+        z = q2 + rng.normal(size=3) * np.sqrt(np.diag(P2 + R)) * rng.choice([0.5, 3.0])
+        z[2] += rng.choice([0.0, 2 * math.pi])  # an unwrapped yaw too
+        q3, P3, outcome = correct(q2, P2, z, R, threshold)
+        q4, P4, expected = _numpy_correct(q2, P2, z, R, threshold)
+        assert outcome == expected
+        outcomes[outcome] += 1
+        np.testing.assert_allclose(q3, q4, rtol=0, atol=1e-12)
+        np.testing.assert_allclose(P3, P4, rtol=0, atol=1e-12)
+    assert outcomes[Outcome.ACCEPTED] > 1000 and outcomes[Outcome.GATED] > 100
+    # Not finite, or not positive definite: INVALID in both.
+    P = np.eye(3) * 1e-4
+    for R in (np.full((3, 3), np.nan), -np.eye(3), np.diag([1.0, -0.5, 1.0]),
+              np.diag([1.0, 1.0, -0.5])):
+        assert correct(q, P, q, R, threshold)[2] == Outcome.INVALID
+        assert _numpy_correct(q, P, q, R, threshold)[2] == Outcome.INVALID

@@ -107,12 +107,40 @@ def unicycle_step(q: np.ndarray, u, dt: float) -> tuple[np.ndarray, np.ndarray]:
 
 
 def predict(q, P, u, dt: float, noise: ProcessNoise = ProcessNoise()):
-    """(q, P) propagated over ``dt`` ≥ 0 s with the applied velocities u = [v, ω]."""
+    """(q, P) propagated over ``dt`` ≥ 0 s with the applied velocities u = [v, ω].
+
+    Scalar arithmetic (numpy's per-call cost dominates on 3×3 arrays): the step of
+    :func:`unicycle_step` and F P Fᵀ + Q written out for F's structure (the products
+    with F's zeros and ones dropped), the same numbers as the matrix products up to
+    their rounding (``tests/test_ekf_core.py``)."""
     if dt <= 0.0:
         return np.asarray(q, float), np.asarray(P, float)
-    q_next, F = unicycle_step(q, u, dt)
-    P_next = F @ P @ F.T + noise.covariance(q[2], dt)
-    return q_next, 0.5 * (P_next + P_next.T)
+    v, omega = float(u[0]), float(u[1])
+    x, y, theta = float(q[0]), float(q[1]), float(q[2])
+    half = 0.5 * omega * dt
+    sinc = math.sin(half) / half if abs(half) > 1e-6 else 1.0 - half * half / 6.0
+    chord = v * dt * sinc
+    mid = theta + half
+    dx, dy = chord * math.cos(mid), chord * math.sin(mid)
+    q_next = np.array([x + dx, y + dy, wrap_angle(theta + 2.0 * half)])
+    p00, p01, p02, p10, p11, p12, p20, p21, p22 = np.asarray(P, float).ravel().tolist()
+    # M = F P with F = [[1, 0, −dy], [0, 1, dx], [0, 0, 1]]; N = M Fᵀ.
+    a, b = -dy, dx
+    m00, m01, m02 = p00 + a * p20, p01 + a * p21, p02 + a * p22
+    m10, m11, m12 = p10 + b * p20, p11 + b * p21, p12 + b * p22
+    n00, n01, n02 = m00 + a * m02, m01 + b * m02, m02
+    n10, n11, n12 = m10 + a * m12, m11 + b * m12, m12
+    n20, n21, n22 = p20 + a * p22, p21 + b * p22, p22
+    # + Q (ProcessNoise.covariance's elements), then the symmetric part.
+    c, s = math.cos(theta), math.sin(theta)
+    qv, qw, qp = noise.velocity ** 2, noise.yaw_rate ** 2, noise.position ** 2
+    n00 += dt * (qv * c * c + qp)
+    n01 += dt * (qv * c * s)
+    n10 += dt * (qv * c * s)
+    n11 += dt * (qv * s * s + qp)
+    n22 += dt * qw
+    o01, o02, o12 = 0.5 * (n01 + n10), 0.5 * (n02 + n20), 0.5 * (n12 + n21)
+    return q_next, np.array([[n00, o01, o02], [o01, n11, o12], [o02, o12, n22]])
 
 
 def innovation(q, z) -> np.ndarray:
@@ -125,27 +153,80 @@ def innovation(q, z) -> np.ndarray:
 def correct(q, P, z, R, threshold: float):
     """(q, P, outcome) after the measurement z = [x, y, θ] with covariance R (3×3):
     unchanged unless the outcome is ``Outcome.ACCEPTED``. ``threshold`` is the gate on
-    the squared Mahalanobis distance (:func:`gate_threshold`)."""
-    z = np.asarray(z, float)[:3]
-    R = np.asarray(R, float).reshape(3, 3)
-    if not (np.all(np.isfinite(z)) and np.all(np.isfinite(R))):
+    the squared Mahalanobis distance (:func:`gate_threshold`).
+
+    Scalar arithmetic for the 3×3 algebra (numpy's per-call cost dominates): S's
+    Cholesky factor L (S not positive definite, or not finite, when a pivot is not
+    > 0, as LAPACK's test), d² = |L⁻¹ν|², K = P S⁻¹ by the two triangular solves, the
+    Joseph form written out; the same numbers as numpy's up to rounding
+    (``tests/test_ekf_core.py``)."""
+    zs = np.asarray(z, float)[:3].tolist()
+    r = np.asarray(R, float).reshape(9).tolist()
+    if not all(map(math.isfinite, zs)) or not all(map(math.isfinite, r)):
         return q, P, Outcome.INVALID
-    R = 0.5 * (R + R.T) + np.diag(MEASUREMENT_VARIANCE_FLOOR)
-    nu = innovation(q, z)
-    S = P + R
-    try:
-        L = np.linalg.cholesky(S)
-    except np.linalg.LinAlgError:
+    floor = MEASUREMENT_VARIANCE_FLOOR.tolist()
+    # R ← ½(R + Rᵀ) + diag(floor).
+    r00, r11, r22 = r[0] + floor[0], r[4] + floor[1], r[8] + floor[2]
+    r01, r02, r12 = 0.5 * (r[1] + r[3]), 0.5 * (r[2] + r[6]), 0.5 * (r[5] + r[7])
+    qs = np.asarray(q, float).tolist()
+    nu0, nu1 = zs[0] - qs[0], zs[1] - qs[1]
+    nu2 = wrap_angle(zs[2] - qs[2])
+    p = np.asarray(P, float).reshape(9).tolist()
+    p00, p01, p02, p11, p12, p22 = p[0], p[1], p[2], p[4], p[5], p[8]
+    s00, s01, s02, s11, s12, s22 = p00 + r00, p01 + r01, p02 + r02, p11 + r11, p12 + r12, \
+        p22 + r22
+    # S = L Lᵀ (the lower triangle).
+    if not s00 > 0.0:
         return q, P, Outcome.INVALID
-    whitened = np.linalg.solve(L, nu)
-    if not float(whitened @ whitened) <= threshold:  # also rejects NaN
+    l00 = math.sqrt(s00)
+    l10, l20 = s01 / l00, s02 / l00
+    d = s11 - l10 * l10
+    if not d > 0.0:
+        return q, P, Outcome.INVALID
+    l11 = math.sqrt(d)
+    l21 = (s12 - l20 * l10) / l11
+    d = s22 - l20 * l20 - l21 * l21
+    if not d > 0.0:
+        return q, P, Outcome.INVALID
+    l22 = math.sqrt(d)
+    w0 = nu0 / l00
+    w1 = (nu1 - l10 * w0) / l11
+    w2 = (nu2 - l20 * w0 - l21 * w1) / l22
+    if not w0 * w0 + w1 * w1 + w2 * w2 <= threshold:  # also rejects NaN
         return q, P, Outcome.GATED
-    K = np.linalg.solve(S, P).T  # P S⁻¹ (P and S symmetric)
-    q_next = q + K @ nu
-    q_next[2] = wrap_angle(q_next[2])
-    A = np.eye(3) - K
-    P_next = A @ P @ A.T + K @ R @ K.T
-    return q_next, 0.5 * (P_next + P_next.T), Outcome.ACCEPTED
+    # K = P S⁻¹: row i of K solves S k = P's row i (P and S symmetric).
+    rows = []
+    for b0, b1, b2 in ((p00, p01, p02), (p01, p11, p12), (p02, p12, p22)):
+        y0 = b0 / l00
+        y1 = (b1 - l10 * y0) / l11
+        y2 = (b2 - l20 * y0 - l21 * y1) / l22
+        x2 = y2 / l22
+        x1 = (y1 - l21 * x2) / l11
+        x0 = (y0 - l10 * x1 - l20 * x2) / l00
+        rows.append((x0, x1, x2))
+    (k00, k01, k02), (k10, k11, k12), (k20, k21, k22) = rows
+    q_next = np.array([qs[0] + (k00 * nu0 + k01 * nu1 + k02 * nu2),
+                       qs[1] + (k10 * nu0 + k11 * nu1 + k12 * nu2),
+                       wrap_angle(qs[2] + (k20 * nu0 + k21 * nu1 + k22 * nu2))])
+    # P ← A P Aᵀ + K R Kᵀ with A = I − K.
+    a = ((1.0 - k00, -k01, -k02), (-k10, 1.0 - k11, -k12), (-k20, -k21, 1.0 - k22))
+    pm = ((p00, p01, p02), (p01, p11, p12), (p02, p12, p22))
+    rm = ((r00, r01, r02), (r01, r11, r12), (r02, r12, r22))
+    joseph = [[0.0] * 3 for _ in range(3)]
+    for i in range(3):
+        ai, ki = a[i], rows[i]
+        ap = [ai[0] * pm[0][j] + ai[1] * pm[1][j] + ai[2] * pm[2][j] for j in range(3)]
+        kr = [ki[0] * rm[0][j] + ki[1] * rm[1][j] + ki[2] * rm[2][j] for j in range(3)]
+        for j in range(i, 3):
+            aj, kj = a[j], rows[j]
+            joseph[i][j] = (ap[0] * aj[0] + ap[1] * aj[1] + ap[2] * aj[2]) + (
+                kr[0] * kj[0] + kr[1] * kj[1] + kr[2] * kj[2])
+    # The symmetric part: the lower triangle would be the same products in another
+    # order; the upper one is used for both.
+    j00, j01, j02, j11, j12, j22 = (joseph[0][0], joseph[0][1], joseph[0][2],
+                                    joseph[1][1], joseph[1][2], joseph[2][2])
+    return q_next, np.array([[j00, j01, j02], [j01, j11, j12], [j02, j12, j22]]), \
+        Outcome.ACCEPTED
 
 
 def position_std(P) -> float:
