@@ -231,3 +231,15 @@ if numba is not None:
     predict_loop = numba.njit(cache=True)(_loop)
 else:
     predict_loop = None
+
+
+def load():
+    """Loads (or, the first time on a machine, compiles) the kernel now rather than at
+    its first prediction: ~0.15 s from the cache, ~1 s compiling. The governor calls it
+    when it is built, so that a simulation's loop does not pay it."""
+    if predict_loop is not None and not predict_loop.signatures:
+        import numpy as np
+
+        predict_loop(0.0, 0.0, 0.0, 1.0, 1.0, 0.0, 1, 1.0, 1.0, 1.0, 0.1, 0.0, 0.1, 0.0,
+                     0.0, 0.0, False, 1.0, math.inf, math.inf, 1.0, 1e-3, 1e-2,
+                     np.empty((3, 2)))

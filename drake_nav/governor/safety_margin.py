@@ -100,6 +100,7 @@ import numpy as np
 from drake_nav.errors import InputError
 from drake_nav.geometry import ObstacleSet
 from drake_nav.governor.parameters import GovernorParameters
+from drake_nav.governor import prediction_kernel
 from drake_nav.governor.prediction_kernel import predict_loop
 from drake_nav.control import StabilizerGains, polar_law, terminal_law, wrap_angle
 
@@ -180,6 +181,7 @@ class SafetyMargin:
         # |ω| ≤ omega_bound · R_T after the horizon: outside the terminal zone and in it.
         self.omega_bound = max(math.hypot(gains.k1 + gains.k2, gains.k1 * math.sqrt(gains.k3)),
                                gains.k2 * (1.0 + 1.0 / math.sqrt(gains.k3)))
+        prediction_kernel.load()  # the compiled prediction, if any, ready now
 
     def predict(self, q, q_v, obstacles: ObstacleSet, position_std: float = 0.0,
                 velocity=None) -> Prediction:
