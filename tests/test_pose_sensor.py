@@ -6,6 +6,7 @@ import numpy as np
 import pytest
 from pydrake.systems.analysis import Simulator
 
+from drake_nav.control import wrap_angle
 from drake_nav.errors import InputError
 from drake_nav.estimation import PoseSensor
 from drake_nav.estimation.pose_sensor import NO_MEASUREMENT
@@ -93,3 +94,19 @@ def test_covariance_port_and_no_feedthrough():
 def test_bad_seed_is_an_input_error(seed):
     with pytest.raises(InputError, match="seed"):
         PoseSensor(SensorConfig(), seed)
+
+
+def test_a_perfect_sensor_gives_what_its_draws_would():
+    """No noise and every sample delivered: the sample is built without a generator,
+    and is the same as the one the seeded draws give (the pose, θ wrapped)."""
+    from drake_nav.estimation.pose_sensor import draw_pose_sample
+
+    config = SensorConfig()
+    rng = np.random.default_rng(5)
+    for k in range(200):
+        pose = [*rng.uniform(-10, 10, 2), rng.uniform(-10, 10)]
+        draws = np.random.default_rng((7, k))
+        expected = np.asarray(pose) + draws.standard_normal(3) * [0.0, 0.0, 0.0]
+        assert not draws.random() >= config.arrival_probability
+        expected[2] = wrap_angle(expected[2])
+        np.testing.assert_array_equal(draw_pose_sample(config, 7, k, pose), expected)

@@ -35,7 +35,17 @@ def draw_pose_sample(config: SensorConfig, seed: int, k: int, pose) -> np.ndarra
     a camera reports it; None if the sample is lost (probability 1 −
     ``arrival_probability``). Draws from ``numpy.random.default_rng((seed, k))``: the
     same (seed, k) always gives the same sample. Shared by the simulated
-    :class:`PoseSensor` and the fake Husky's pose publisher."""
+    :class:`PoseSensor` and the fake Husky's pose publisher.
+
+    A perfect sensor (no noise, every sample delivered) draws nothing: whatever the
+    draws, its sample is the pose (θ wrapped), so the generator, the costliest part of
+    a sample, is not built (the same numbers; only a coordinate that is exactly −0.0
+    may come out +0.0)."""
+    if (config.noise_xy_m == 0.0 and config.noise_theta_rad == 0.0
+            and config.arrival_probability >= 1.0):
+        z = np.asarray(pose, dtype=float) + 0.0
+        z[2] = wrap_angle(z[2])
+        return z
     rng = np.random.default_rng((seed, k))
     noise = rng.standard_normal(3) * [config.noise_xy_m, config.noise_xy_m,
                                       config.noise_theta_rad]
