@@ -19,6 +19,8 @@ import numpy as np
 import shapely
 from scipy.spatial import cKDTree
 
+from drake_nav import kernels
+
 
 #: Above this many polygons, :meth:`ObstacleSet.min_boundary_distance` prunes by box.
 PRUNE_COUNT = 8
@@ -287,7 +289,12 @@ class ObstacleSet:
         arrays are kept per ``indices`` (a memo on this immutable set: the governor
         and the mapper ask of the same few obstacles update after update)."""
         p = np.asarray(points, float).reshape(-1, 2)
-        cylinders, edges, rank, boxes = self._selection(indices)
+        cylinders, edges, rank, boxes, flat = self._selection(indices)
+        if flat is not None and kernels.boundary_distance is not None:
+            # The same arithmetic compiled (drake_nav.kernels), without the arrays.
+            best = np.full(len(p), np.inf)
+            kernels.boundary_distance(p[:, 0], p[:, 1], *flat, best)
+            return best
         # Arrays are (obstacles or edges, P), the points contiguous, and reduced over
         # axis 0: numpy reduces along a short last axis an order of magnitude slower.
         best = np.full(len(p), np.inf)
@@ -318,7 +325,8 @@ class ObstacleSet:
     def _selection(self, indices):
         """(cylinders (x, y, r) as (C, 1) arrays or None, the polygons' valid edges
         (:meth:`_edges`) or None, the polygons' ranks, their boxes as (4, K, 1) when
-        there are more than PRUNE_COUNT of them, else None) of the obstacles
+        there are more than PRUNE_COUNT of them, else None, and without boxes the
+        eight arrays of the cylinders and the edges flat, else None) of the obstacles
         ``indices`` (None: all), memoised per ``indices``."""
         key = None if indices is None else np.asarray(indices, int).reshape(-1).tobytes()
         if self._selections is None:
@@ -343,7 +351,13 @@ class ObstacleSet:
                 boxes = self.boxes[np.flatnonzero(~self._is_cylinder)[rank]].T[:, :, None]
         if len(self._selections) >= SELECTION_MEMO:
             self._selections.clear()
-        found = self._selections[key] = (cylinders, edges, rank, boxes)
+        # Without the boxes' pruning: the arrays flat (1-D), for the compiled loop.
+        flat = None
+        if boxes is None:
+            empty = np.empty(0)
+            flat = tuple(np.ascontiguousarray(a.reshape(-1)) for a in (
+                *(cylinders or (empty,) * 3), *(edges or (empty,) * 5)))
+        found = self._selections[key] = (cylinders, edges, rank, boxes, flat)
         return found
 
     def _edges(self, rank):

@@ -124,3 +124,29 @@ def test_strictly_inside_is_the_signed_distance_sign_off_the_boundaries():
                              replace=False)
         expected = obstacles.subset(indices).signed_distance(points).min(axis=1) <= 0.0
         assert np.array_equal(obstacles.strictly_inside(points, indices), expected)
+
+
+def test_the_compiled_boundary_distance_is_the_numpy_one(monkeypatch):
+    """min_boundary_distance with Numba (drake_nav.kernels) gives numpy's numbers bit
+    for bit: random sets of cylinders and polygons, every selection size up to the
+    boxes' pruning, points near and far (and a NaN point: NaN in both)."""
+    pytest.importorskip("numba")
+    from drake_nav import kernels
+
+    compiled = kernels.boundary_distance
+    rng = np.random.default_rng(11)
+    checked = 0
+    for trial in range(60):
+        world = ObstacleSet(_random_obstacles(rng, count=int(rng.integers(1, 14))))
+        points = rng.uniform(-10, 10, (int(rng.integers(1, 45)), 2))
+        if trial % 10 == 0:
+            points[0] = np.nan
+        for indices in (None, rng.choice(len(world), int(rng.integers(1, len(world) + 1)),
+                                         replace=False)):
+            monkeypatch.setattr(kernels, "boundary_distance", compiled)
+            fast = world.min_boundary_distance(points, indices)
+            monkeypatch.setattr(kernels, "boundary_distance", None)
+            slow = world.min_boundary_distance(points, indices)
+            np.testing.assert_array_equal(fast, slow)
+            checked += 1
+    assert checked == 120

@@ -180,3 +180,35 @@ def test_a_world_cast_from_again_gives_the_same_ranges():
             np.testing.assert_array_equal(cast_rays(pose, angles, world, range_max),
                                           cast_rays(pose, angles, ObstacleSet(obstacles),
                                                     range_max))
+
+
+def test_the_compiled_ray_casting_is_the_numpy_one(monkeypatch):
+    """cast_rays with Numba (drake_nav.kernels) gives numpy's ranges bit for bit:
+    random worlds of cylinders and polygons, poses inside and outside, every beam."""
+    pytest.importorskip("numba")
+    from drake_nav import kernels
+
+    compiled = {name: getattr(kernels, name) for name in ("edge_ranges", "cylinder_ranges")}
+    rng = np.random.default_rng(12)
+    angles = LidarConfig().angles()
+    hits = 0
+    for _ in range(80):
+        world = []
+        for _ in range(int(rng.integers(1, 12))):
+            center = rng.uniform(-6, 6, 2)
+            if rng.random() < 0.4:
+                world.append(Obstacle(cylinder=Cylinder(center.tolist(), rng.uniform(0.1, 1.5))))
+            else:
+                world.append(Obstacle(polygon=_star(center, rng.uniform(0.3, 2.0, 6),
+                                                    rng.uniform(0, 6))))
+        world = ObstacleSet(world)
+        pose = [*rng.uniform(-7, 7, 2), rng.uniform(-4, 4)]
+        for name, kernel in compiled.items():
+            monkeypatch.setattr(kernels, name, kernel)
+        fast = cast_rays(pose, angles, world, 8.0, 0.1)
+        for name in compiled:
+            monkeypatch.setattr(kernels, name, None)
+        slow = cast_rays(pose, angles, world, 8.0, 0.1)
+        np.testing.assert_array_equal(fast, slow)
+        hits += int(np.isfinite(fast).sum())
+    assert hits > 5000

@@ -97,6 +97,7 @@ import math
 
 import numpy as np
 
+from drake_nav import kernels
 from drake_nav.errors import InputError
 from drake_nav.geometry import ObstacleSet
 from drake_nav.governor.parameters import GovernorParameters
@@ -181,7 +182,8 @@ class SafetyMargin:
         # |ω| ≤ omega_bound · R_T after the horizon: outside the terminal zone and in it.
         self.omega_bound = max(math.hypot(gains.k1 + gains.k2, gains.k1 * math.sqrt(gains.k3)),
                                gains.k2 * (1.0 + 1.0 / math.sqrt(gains.k3)))
-        prediction_kernel.load()  # the compiled prediction, if any, ready now
+        prediction_kernel.load()  # the compiled loops, if any, ready now
+        kernels.load()
 
     def predict(self, q, q_v, obstacles: ObstacleSet, position_std: float = 0.0,
                 velocity=None) -> Prediction:

@@ -19,6 +19,7 @@ import weakref
 
 import numpy as np
 
+from drake_nav import kernels
 from drake_nav.errors import InputError
 from drake_nav.geometry import ObstacleSet
 
@@ -127,7 +128,10 @@ def cast_rays(pose, angles_body, obstacles, range_max: float,
     first = np.full(alpha.shape, np.inf)
     if s.radii.size:
         first = np.minimum(first, _cylinder_ranges(p, alpha, dx, dy, s.centers, s.radii))
-    if s._a.size:
+    if s._a.size and kernels.edge_ranges is not None:
+        # The same arithmetic compiled (drake_nav.kernels), without the (E, B) arrays.
+        kernels.edge_ranges(p[0], p[1], dx, dy, ax, ay, ex, ey, first)
+    elif s._a.size:
         # Edges a + u e, u in [0, 1]; ray p + t d: t = (w × e)/(d × e), u = (w × d)/(d × e).
         # (E, B) arrays, the beams contiguous: numpy reduces over the edges (axis 0)
         # an order of magnitude faster than along a short last axis.
@@ -140,6 +144,7 @@ def cast_rays(pose, angles_body, obstacles, range_max: float,
         eps = 1e-12
         hit = (den != 0.0) & (u >= -eps) & (u <= 1.0 + eps) & (t >= 0.0)
         first = np.minimum(first, np.where(hit, t, np.inf).min(axis=0))
+    if s._a.size:
         # A ray from inside (or on) a polygon returns 0 (only a polygon whose box
         # holds the origin can).
         boxes = s.containing_boxes(p[:2])
@@ -183,6 +188,11 @@ def _cylinder_ranges(p, alpha, dx, dy, centers, radii) -> np.ndarray:
     q = ox * ox + oy * oy - radii ** 2
     if np.any(q <= 0.0):
         return np.zeros(len(alpha))  # the origin is inside (or on) a cylinder
+    if len(alpha) * len(radii) <= DENSE_PAIRS and kernels.cylinder_ranges is not None:
+        # The same arithmetic compiled (drake_nav.kernels), without the (N, B) arrays.
+        first = np.full(len(alpha), np.inf)
+        kernels.cylinder_ranges(dx, dy, ox, oy, q, first)
+        return first
     if len(alpha) * len(radii) <= DENSE_PAIRS:
         # (N, B) arrays, reduced over the cylinders (axis 0: see cast_rays).
         beam, cyl = slice(None), slice(None)

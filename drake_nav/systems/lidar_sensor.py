@@ -5,6 +5,7 @@ from __future__ import annotations
 import numpy as np
 from pydrake.systems.framework import BasicVector, EventStatus, LeafSystem
 
+from drake_nav import kernels
 from drake_nav.geometry import ObstacleSet
 from drake_nav.options import check_seed
 from drake_nav.perception.lidar import LidarConfig, cast_rays
@@ -53,6 +54,7 @@ class LidarSensor(LeafSystem):
             list(obstacles))
         self._angles = config.angles()
         self._angles.flags.writeable = False
+        kernels.load()  # the compiled ray casting, if any, ready now
         self.DeclareVectorInputPort("pose", 3)
         self._scan = self.DeclareDiscreteState(BasicVector(np.full(len(self._angles), np.inf)))
         self._time = self.DeclareDiscreteState(BasicVector([-np.inf]))

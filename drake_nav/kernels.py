@@ -1,0 +1,122 @@
+"""Loops compiled with Numba (when it is installed) for the per-scan and per-update
+geometry: the laser's ray casting (:func:`drake_nav.perception.lidar.cast_rays`) and
+the governor's distances to the obstacles' boundaries
+(:meth:`drake_nav.geometry.ObstacleSet.min_boundary_distance`).
+
+The numpy code stays where it is, the reference and the fallback without Numba; each
+kernel here is its elementwise arithmetic in the same order (the same IEEE operations
+on the same operands: no fused multiply-adds, Numba's default, no reassociation),
+followed by the same minimum, so it gives the same numbers bit for bit (tests in
+``tests/test_lidar.py`` and ``tests/test_geometry.py``). Only the arrays numpy would
+build are not built. The trigonometric functions stay numpy's (its cos and sin may
+differ from the C library's in the last bit), computed by the callers.
+
+``cache=True``: compiled once per machine (about a second each), loaded from
+``__pycache__`` afterwards; :func:`load` loads them up front.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+try:
+    import numba
+except ImportError:  # the numpy code is used instead
+    numba = None
+
+#: The edge parameter's tolerance of :func:`~drake_nav.perception.lidar.cast_rays`.
+EDGE_EPS = 1e-12
+
+
+def _edge_ranges(px, py, dx, dy, ax, ay, ex, ey, first):
+    """``first`` (B,) lowered to each ray's first hit on the edges a + u e (u ∈ [0, 1]
+    within EDGE_EPS): the ray p + t d, t = (w × e)/(d × e), u = (w × d)/(d × e) with
+    w = a − p, as ``cast_rays`` computes them on its (E, B) arrays."""
+    upper = 1.0 + EDGE_EPS
+    for e in range(ax.shape[0]):
+        wx = ax[e] - px
+        wy = ay[e] - py
+        exe = ex[e]
+        eye = ey[e]
+        for b in range(dx.shape[0]):
+            den = dx[b] * eye - dy[b] * exe
+            if den != 0.0:
+                t = (wx * eye - wy * exe) / den
+                u = (wx * dy[b] - wy * dx[b]) / den
+                if u >= -EDGE_EPS and u <= upper and t >= 0.0 and t < first[b]:
+                    first[b] = t
+
+
+def _cylinder_ranges(dx, dy, ox, oy, q, first):
+    """``first`` (B,) lowered to each ray's first contact with the cylinders (origin
+    outside all of them): b = d·(p − c), disc = b² − q, t = −b − √max(disc, 0), as
+    ``_cylinder_ranges``'s dense (N, B) arrays."""
+    for n in range(ox.shape[0]):
+        oxn = ox[n]
+        oyn = oy[n]
+        qn = q[n]
+        for k in range(dx.shape[0]):
+            b = dx[k] * oxn + dy[k] * oyn
+            disc = b * b - qn
+            # np.maximum(disc, 0.0): disc itself when disc >= 0 or NaN
+            root = -b - math.sqrt(disc if (disc >= 0.0 or disc != disc) else 0.0)
+            if disc >= 0.0 and root >= 0.0 and root < first[k]:
+                first[k] = root
+
+
+def _boundary_distance(px, py, cx, cy, cr, ax, ay, abx, aby, inv, best):
+    """``best`` (P,) lowered to each point's unsigned distance to the cylinders'
+    circles (|hypot(p − c) − r|) and, as the squared gap's square root, to the edges
+    a + t ab (t = clip((p − a)·ab / |ab|², 0, 1)): ``min_boundary_distance``'s
+    arithmetic without its arrays."""
+    for i in range(px.shape[0]):
+        x = px[i]
+        y = py[i]
+        low = best[i]
+        # Minima as numpy's (a NaN wins), the clip as np.maximum / np.minimum.
+        for n in range(cx.shape[0]):
+            d = abs(np.hypot(x - cx[n], y - cy[n]) - cr[n])
+            if d < low or d != d:
+                low = d
+        if ax.shape[0]:
+            gap2 = math.inf
+            for e in range(ax.shape[0]):
+                dx = x - ax[e]
+                dy = y - ay[e]
+                t = (dx * abx[e] + dy * aby[e]) * inv[e]
+                t = t if not t < 0.0 else 0.0
+                t = t if not t > 1.0 else 1.0
+                dx -= t * abx[e]
+                dy -= t * aby[e]
+                g = dx * dx + dy * dy
+                if g < gap2 or g != g:
+                    gap2 = g
+            gap = math.sqrt(gap2)
+            if gap < low or gap != gap:
+                low = gap
+        best[i] = low
+
+
+if numba is not None:
+    edge_ranges = numba.njit(cache=True)(_edge_ranges)
+    cylinder_ranges = numba.njit(cache=True)(_cylinder_ranges)
+    boundary_distance = numba.njit(cache=True)(_boundary_distance)
+else:
+    edge_ranges = cylinder_ranges = boundary_distance = None
+
+
+def load():
+    """Loads (or compiles, the first time on a machine) the kernels now rather than at
+    their first call: a simulation's loop then does not pay it."""
+    if numba is None or edge_ranges.signatures:
+        return
+    one, out = np.zeros(1), np.full(1, np.inf)
+    edge_ranges(0.0, 0.0, one + 1.0, one, one + 1.0, one - 1.0, one, one + 2.0, out)
+    cylinder_ranges(one + 1.0, one, one - 2.0, one, one + 3.0, out)
+    # min_boundary_distance passes its points' columns: strided, or for one point
+    # contiguous (two compiled versions).
+    for points in (np.zeros((1, 2)), np.zeros((2, 2))):
+        boundary_distance(points[:, 0], points[:, 1], one + 3.0, one, one + 1.0, one + 1.0,
+                          one, one, one + 1.0, one + 1.0, np.full(len(points), np.inf))
