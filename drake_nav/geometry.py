@@ -143,6 +143,8 @@ class ObstacleSet:
         if self._columns is None:
             self._columns = tuple(np.ascontiguousarray(self.boxes[:, k]) for k in range(4))
         x0, y0, x1, y1 = self._columns
+        if kernels.boxes_near is not None:  # the same comparisons compiled
+            return kernels.boxes_near(x0, y0, x1, y1, lo_x, lo_y, hi_x, hi_y)
         inside = x0 <= hi_x
         inside &= x1 >= lo_x
         inside &= y0 <= hi_y
@@ -440,6 +442,10 @@ class ObstacleSet:
     def containing_boxes(self, point) -> np.ndarray:
         """Indices of the obstacles whose bounding box contains ``point`` [x, y]."""
         x, y = float(point[0]), float(point[1])
+        if kernels.boxes_near is not None:  # the same comparisons compiled (near's)
+            if self._columns is None:
+                self._columns = tuple(np.ascontiguousarray(self.boxes[:, k]) for k in range(4))
+            return kernels.boxes_near(*self._columns, x, y, x, y)
         b = self.boxes
         return np.flatnonzero((b[:, 0] <= x) & (x <= b[:, 2]) & (b[:, 1] <= y) & (y <= b[:, 3]))
 

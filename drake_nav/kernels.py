@@ -1,7 +1,8 @@
 """Loops compiled with Numba (when it is installed) for the per-scan and per-update
-geometry: the laser's ray casting (:func:`drake_nav.perception.lidar.cast_rays`) and
-the governor's distances to the obstacles' boundaries
-(:meth:`drake_nav.geometry.ObstacleSet.min_boundary_distance`).
+geometry: the laser's ray casting (:func:`drake_nav.perception.lidar.cast_rays`), the
+governor's distances to the obstacles' boundaries
+(:meth:`drake_nav.geometry.ObstacleSet.min_boundary_distance`) and the boxes' prefilter
+(:meth:`~drake_nav.geometry.ObstacleSet.near`, ``containing_boxes``).
 
 The numpy code stays where it is, the reference and the fallback without Numba; each
 kernel here is its elementwise arithmetic in the same order (the same IEEE operations
@@ -99,12 +100,29 @@ def _boundary_distance(px, py, cx, cy, cr, ax, ay, abx, aby, inv, best):
         best[i] = low
 
 
+def _boxes_near(x0, y0, x1, y1, lo_x, lo_y, hi_x, hi_y):
+    """The indices of the boxes [x0, x1] × [y0, y1] that meet [lo_x, hi_x] × [lo_y,
+    hi_y]: ``ObstacleSet.near``'s four comparisons and ``np.flatnonzero``."""
+    count = 0
+    for i in range(x0.shape[0]):
+        if x0[i] <= hi_x and x1[i] >= lo_x and y0[i] <= hi_y and y1[i] >= lo_y:
+            count += 1
+    out = np.empty(count, np.int64)
+    count = 0
+    for i in range(x0.shape[0]):
+        if x0[i] <= hi_x and x1[i] >= lo_x and y0[i] <= hi_y and y1[i] >= lo_y:
+            out[count] = i
+            count += 1
+    return out
+
+
 if numba is not None:
+    boxes_near = numba.njit(cache=True)(_boxes_near)
     edge_ranges = numba.njit(cache=True)(_edge_ranges)
     cylinder_ranges = numba.njit(cache=True)(_cylinder_ranges)
     boundary_distance = numba.njit(cache=True)(_boundary_distance)
 else:
-    edge_ranges = cylinder_ranges = boundary_distance = None
+    edge_ranges = cylinder_ranges = boundary_distance = boxes_near = None
 
 
 def load():
@@ -113,6 +131,7 @@ def load():
     if numba is None or edge_ranges.signatures:
         return
     one, out = np.zeros(1), np.full(1, np.inf)
+    boxes_near(one, one, one, one, 0.0, 0.0, 0.0, 0.0)
     edge_ranges(0.0, 0.0, one + 1.0, one, one + 1.0, one - 1.0, one, one + 2.0, out)
     cylinder_ranges(one + 1.0, one, one - 2.0, one, one + 3.0, out)
     # min_boundary_distance passes its points' columns: strided, or for one point

@@ -150,3 +150,26 @@ def test_the_compiled_boundary_distance_is_the_numpy_one(monkeypatch):
             np.testing.assert_array_equal(fast, slow)
             checked += 1
     assert checked == 120
+
+
+def test_the_compiled_box_prefilter_is_numpys(monkeypatch):
+    """near and containing_boxes with Numba give numpy's indices (and dtype)."""
+    pytest.importorskip("numba")
+    from drake_nav import kernels
+
+    compiled = kernels.boxes_near
+    rng = np.random.default_rng(13)
+    for trial in range(100):
+        world = ObstacleSet(_random_obstacles(rng, count=int(rng.integers(0, 14))))
+        lo = rng.uniform(-10, 10, 2)
+        if len(world) and trial % 2:  # on a box's corner: the comparisons' equality
+            lo = world.boxes[rng.integers(len(world)), [[0, 1], [2, 3], [0, 3]][trial % 3]]
+        hi = lo + rng.uniform(0, 4, 2) * (trial % 3 > 0)
+        margin = rng.choice([0.0, 0.5, 3.0])
+        answers = []
+        for kernel in (compiled, None):
+            monkeypatch.setattr(kernels, "boxes_near", kernel)
+            answers.append((world.near(lo, hi, margin), world.containing_boxes(lo)))
+        for fast, slow in zip(*answers):
+            assert fast.dtype == slow.dtype
+            np.testing.assert_array_equal(fast, slow)
