@@ -1,5 +1,6 @@
 """The differential-drive robot as a kinematic unicycle (paper eq. 7)."""
 
+import math
 
 import numpy as np
 from pydrake.autodiffutils import AutoDiffXd
@@ -51,6 +52,11 @@ def UnicyclePlant_(T):
             theta = context.get_continuous_state_vector().GetAtIndex(2)
             v, omega = self._command.Eval(context)
             v, omega = _clip(v, self._limits[0]), _clip(omega, self._limits[1])
+            if T is float:  # Python floats and math (numpy scalars cost more)
+                v, omega = float(v), float(omega)
+                derivatives.get_mutable_vector().SetFromVector(
+                    [v * math.cos(theta), v * math.sin(theta), omega])
+                return
             derivatives.get_mutable_vector().SetFromVector(
                 np.array([v * np.cos(theta), v * np.sin(theta), omega])
             )
