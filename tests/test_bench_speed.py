@@ -22,3 +22,20 @@ def test_summary_pairs_nmpc_on_the_sites_both_reached():
     assert erg["montecarlo_median_time_ratio"] == 1.65
     assert erg["paired_sites"] == 1 and erg["vs_nmpc"] == 1.3
     assert erg["violations"] == 1 and nmpc["not_reached"] == 1
+
+
+def test_perception_reaches_the_simulation(monkeypatch):
+    import drake_nav.simulation as simulation
+    from drake_nav.bench.speed import run_one
+
+    seen = {}
+    real = simulation.simulate
+
+    def spy(scenario, method, **keywords):
+        seen.update(keywords)
+        return real(scenario, method, **keywords)
+
+    monkeypatch.setattr(simulation, "simulate", spy)
+    row = run_one(3, "veshp+erg", "fast", "kinematic", time_limit=1.0, perception="lidar")
+    assert seen["perception"] == "lidar" and row["perception"] == "lidar"
+    assert row["outcome"] == "timeout" and row["violations"] == 0

@@ -4,8 +4,9 @@ Runs ``construction_site`` and ``--sites`` random construction sites of the Mont
 campaign (:func:`~drake_nav.sitegen.random_construction_site`, seeds ``--seed`` …;
 sparse noisy poses) with ``veshp+erg`` under each profile of ``--profiles`` and with
 ``veshp+nmpc``, on both plants (``kinematic`` and ``realistic``), side by side in one
-run. The governor knows every obstacle from t = 0 (``perception="oracle"``, as in the
-paper). A row per run: ``outcome``, ``time_s``, ``t_bound_s`` (the time-optimal
+run. By default the governor knows every obstacle from t = 0 (``--perception oracle``,
+as in the paper); ``--perception lidar`` runs the default stack, which senses the
+unmodelled obstacles and replans round them (and so does NMPC's planner). A row per run: ``outcome``, ``time_s``, ``t_bound_s`` (the time-optimal
 bound along the executed planned path, :mod:`drake_nav.time_bound`), ``time_ratio``,
 ``collisions``, ``violations`` (logged samples that break a constraint),
 ``update_ms_median`` (the controller's per-step wall time) and ``wall_time_s``.
@@ -38,6 +39,9 @@ def add_arguments(parser) -> None:
     parser.add_argument("--plants", default=",".join(PLANTS),
                         help="comma-separated plants (kinematic, realistic)")
     parser.add_argument("--no-nmpc", action="store_true", help="skip veshp+nmpc")
+    parser.add_argument("--perception", default="oracle", choices=("oracle", "lidar"),
+                        help="oracle (default): every obstacle known from t = 0, as in the "
+                             "paper; lidar: the default stack, sensing and replanning")
     parser.add_argument("--time-limit", type=argument(check_seconds), default=None,
                         help="simulated seconds per run (default: each scenario's); a run "
                              "still under way then is a timeout")
@@ -59,17 +63,19 @@ def run(args) -> dict:
     sites = ["construction_site", *(args.seed + k for k in range(args.sites))]
     controllers = [(ERG, p) for p in profiles] + ([] if args.no_nmpc else [(NMPC, None)])
     campaign.check_options(args)
+    identity = {} if args.perception == "oracle" else {"perception": args.perception}
     runs = [campaign.Run({"site": str(site), "method": method, "profile": profile,
-                          "plant": plant},
+                          "plant": plant, **identity},
                          {"site": site, "method": method, "profile": profile, "plant": plant,
-                          "time_limit": args.time_limit})
+                          "time_limit": args.time_limit, "perception": args.perception})
             for site in sites for plant in plants for method, profile in controllers]
     rows = campaign.ok_rows(campaign.run_campaign(run_one, runs, args, "speed"))
-    return {"rows": rows, "summary": summarize(rows), "sites": len(sites)}
+    return {"perception": args.perception, "rows": rows, "summary": summarize(rows),
+            "sites": len(sites)}
 
 
 def run_one(site, method: str, profile: str | None, plant: str,
-            time_limit: float | None = None) -> dict:
+            time_limit: float | None = None, perception: str = "oracle") -> dict:
     """One run: a row of the JSON. ``site`` is a scenario name or a random site's seed."""
     from drake_nav.scenario import load_scenario
     from drake_nav.simulation import simulate
@@ -77,12 +83,12 @@ def run_one(site, method: str, profile: str | None, plant: str,
 
     scenario = load_scenario(site) if isinstance(site, str) else random_construction_site(site)
     result = simulate(scenario, method, plant=plant, seed=0 if isinstance(site, str) else site,
-                      perception="oracle", profile=profile, time_limit=time_limit)
+                      perception=perception, profile=profile, time_limit=time_limit)
     s = result.summary
     log = result.controller_log
     return {
         "site": site if isinstance(site, str) else f"montecarlo:{site}",
-        "method": method, "profile": profile, "plant": plant,
+        "method": method, "profile": profile, "plant": plant, "perception": perception,
         "outcome": s["outcome"], "time_s": round(s["time_s"], 3),
         "t_bound_s": round(s["t_bound_s"], 3),
         "time_ratio": None if s["time_ratio"] is None else round(s["time_ratio"], 4),
