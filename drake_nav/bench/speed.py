@@ -6,8 +6,9 @@ sparse noisy poses) with ``veshp+erg`` under each profile of ``--profiles`` and 
 ``veshp+nmpc``, on both plants (``kinematic`` and ``realistic``), side by side in one
 run. By default the governor knows every obstacle from t = 0 (``--perception oracle``,
 as in the paper); ``--perception lidar`` runs the default stack, which senses the
-unmodelled obstacles and replans round them (and so does NMPC's planner). A row per run: ``outcome``, ``time_s``, ``t_bound_s`` (the time-optimal
-bound along the executed planned path, :mod:`drake_nav.time_bound`), ``time_ratio``,
+unmodelled obstacles and replans round them (and so does NMPC's planner). A row per
+run: ``perception``, ``outcome``, ``time_s``, ``t_bound_s`` (the time-optimal bound
+along the executed planned path, :mod:`drake_nav.time_bound`), ``time_ratio``,
 ``collisions``, ``violations`` (logged samples that break a constraint),
 ``update_ms_median`` (the controller's per-step wall time) and ``wall_time_s``.
 ``summary``: per method, profile and plant, the number of runs, failures, collisions
