@@ -68,6 +68,7 @@ keeps the robot where it is, safe.
 from __future__ import annotations
 
 import dataclasses as dc
+import functools
 import math
 
 
@@ -165,7 +166,9 @@ class ReferenceGovernor:
         if terms is not state.field_terms:
             state = dc.replace(state, field_terms=terms)
         x_v, y_v, theta_v = state.q_v
-        own = self.safety.own_margin(pose, obstacles, position_std)
+        # The margin of the robot's disk at the estimate, needed only where a
+        # prediction's Δ_T is 0 (:meth:`_dsm`): measured once, when first asked for.
+        own = functools.cache(lambda: self.safety.own_margin(pose, obstacles, position_std))
         if (state.resting and (x_v, y_v) != goal
                 and math.hypot(pose[0] - x_v, pose[1] - y_v) < self.gains.rho_stop):
             # The robot is in the terminal zone, whatever p_v within ρ_stop: leave from
@@ -221,19 +224,22 @@ class ReferenceGovernor:
                              goal, anchor, stuck, loop_anchor, step_scale, braked,
                              q_v[:2] == state.q_v[:2], closest, velocity, terms)
 
-    def _dsm(self, margins: Margins, own: float) -> float:
+    def _dsm(self, margins: Margins, own) -> float:
         """Δ_T of a prediction. Where the map puts the robot itself within its obstacle
-        margin (``own`` ≤ 0, the margin of its disk at the estimate: a detection grew
+        margin (``own()`` ≤ 0, the margin of its disk at the estimate: a detection grew
         into it, or the estimate jumped), no prediction has a positive obstacle
         margin, since it starts there. A prediction that never comes closer to an
-        obstacle than the robot is now (its obstacle margin is ``own``, that of its
+        obstacle than the robot is now (its obstacle margin is ``own()``, that of its
         first point) then has the Δ_T of its position and input margins: the robot
         may move, but only away from or along what it is too close to, until it is
         clear again (docs/design.md, "Recovery"). Not when the estimate's centre is
-        inside an obstacle (``own`` = −inf): the robot then stays stopped."""
+        inside an obstacle (``own()`` = −inf): the robot then stays stopped."""
         p = self.params
         dsm = margins.dsm(p)
-        if dsm > 0.0 or not -math.inf < own <= 0.0 or margins.obstacle < own - 1e-12:
+        if dsm > 0.0:
+            return dsm
+        own = own()
+        if not -math.inf < own <= 0.0 or margins.obstacle < own - 1e-12:
             return dsm
         return max(0.0, min(p.kappa_p * margins.position, p.kappa_u * margins.input))
 

@@ -214,16 +214,22 @@ class SafetyMargin:
         """The obstacle margin (m) of the robot's disk at the estimate ``q`` alone, as
         the prediction's first point counts it (at most ``margin_cap``); ``-inf`` when
         the estimate's centre is inside an obstacle."""
-        p = self.params
-        reach = self.radius + p.obstacle_margin + p.std_factor * position_std + p.model_margin
+        cap = self.params.margin_cap
+        reach = self._reach(position_std)
         point = np.array([[float(q[0]), float(q[1])]])
-        near = obstacles.near(point[0], point[0], reach + p.margin_cap) if len(obstacles) else []
+        near = obstacles.near(point[0], point[0], reach + cap) if len(obstacles) else []
         if not len(near):
-            return p.margin_cap
+            return cap
         inside = obstacles.containing_boxes(point[0])
-        if len(inside) and obstacles.subset(inside).signed_distance(point).min() <= 0.0:
+        if len(inside) and obstacles.min_signed_distance(point[0], inside) <= 0.0:
             return -math.inf
-        return min(p.margin_cap, float(obstacles.min_boundary_distance(point, near)[0]) - reach)
+        return min(cap, float(obstacles.min_boundary_distance(point, near)[0]) - reach)
+
+    def _reach(self, std: float) -> float:
+        """How far (m) a predicted centre must keep from an obstacle's boundary for a
+        zero obstacle margin: the radius, δ, ``std_factor`` σ and the model margin."""
+        p = self.params
+        return self.radius + p.obstacle_margin + (p.std_factor * std + p.model_margin)
 
     def lagged(self, velocity, command, steps: float = 1.0):
         """The base's (v, ω) after ``steps`` prediction steps of ``command`` from
@@ -385,7 +391,7 @@ class SafetyMargin:
                               y_lo - self.lower[1], self.upper[1] - y_hi) - extra
         # Obstacles: every predicted point, and the terminal disk around p_v (the last
         # of ``points``).
-        reach = self.radius + p.obstacle_margin + extra
+        reach = self._reach(std)
         near = obstacles.near([x_lo, y_lo], [x_hi, y_hi], reach + cap) if len(obstacles) else []
         obstacle_margin = cap
         if len(near):
