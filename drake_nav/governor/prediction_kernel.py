@@ -2,7 +2,7 @@
 
 :meth:`SafetyMargin._simulate <drake_nav.governor.safety_margin.SafetyMargin._simulate>`
 (with its ``_terminal``) is the reference: pure-Python scalar ``math`` code, used when
-Numba is missing. :func:`predict_loop` is the same loop, statement for statement, in
+Numba is missing. :func:`predict_loop` is the same loop, operation for operation, in
 nopython mode, and gives the same numbers bit for bit (``tests/test_safety_margin.py``
 compares the two over many random states, references and velocities). Two of the
 Python code's functions are not libm's in Numba, so they are written out here:
@@ -133,16 +133,9 @@ def _loop(x, y, th, xv, yv, tv, steps, k1, k2, k3, rho_stop, band, dt, lag, va, 
             if not has_va:
                 va, wa = v, w
                 has_va = True
-            dv, dw = gain * (v - va), gain * (w - wa)
-            dv = dv if dv > -dv_max else -dv_max
-            dw = dw if dw > -dw_max else -dw_max
-            va += dv if dv < dv_max else dv_max
-            wa += dw if dw < dw_max else dw_max
+            va, wa = _follow(va, v, gain, dv_max), _follow(wa, w, gain, dw_max)
             v, w = va, wa
-        heading = th + 0.5 * w * dt
-        x += v * dt * math.cos(heading)
-        y += v * dt * math.sin(heading)
-        th += w * dt
+        x, y, th = _advance(x, y, th, v, w, dt)
         points[n, 0] = x
         points[n, 1] = y
         n += 1
@@ -170,17 +163,9 @@ def _loop(x, y, th, xv, yv, tv, steps, k1, k2, k3, rho_stop, band, dt, lag, va, 
                 if not has_va:
                     va, wa = v, w
                     has_va = True
-                step = gain * (v - va)
-                step = step if step > -dv_max else -dv_max
-                va += step if step < dv_max else dv_max
-                step = gain * (w - wa)
-                step = step if step > -dw_max else -dw_max
-                wa += step if step < dw_max else dw_max
+                va, wa = _follow(va, v, gain, dv_max), _follow(wa, w, gain, dw_max)
                 v, w = va, wa
-            heading = th + 0.5 * w * dt
-            x += v * dt * math.cos(heading)
-            y += v * dt * math.sin(heading)
-            th += w * dt
+            x, y, th = _advance(x, y, th, v, w, dt)
             points[n, 0] = x
             points[n, 1] = y
             n += 1
@@ -212,6 +197,21 @@ def _loop(x, y, th, xv, yv, tv, steps, k1, k2, k3, rho_stop, band, dt, lag, va, 
     return n, max_v, max_w, radius, bound_v, bound_w, x_lo, x_hi, y_lo, y_hi
 
 
+def _follow_py(current, command, gain, limit):
+    """One prediction step of the lagged base: ``current`` moves by the fraction
+    ``gain`` of its difference to ``command``, at most by ``limit``."""
+    step = gain * (command - current)
+    step = step if step > -limit else -limit
+    return current + (step if step < limit else limit)
+
+
+def _advance_py(x, y, th, v, w, dt):
+    """The pose after one step of ``dt`` at (v, ω), translated along the step's
+    mid-point heading."""
+    heading = th + 0.5 * w * dt
+    return x + v * dt * math.cos(heading), y + v * dt * math.sin(heading), th + w * dt
+
+
 def _polar_law_py(rho, alpha, beta, k1, k2, k3):
     cos_alpha = math.cos(alpha)
     sinc_alpha = math.sin(alpha) / alpha if abs(alpha) > 1e-8 else 1.0 - alpha * alpha / 6.0
@@ -228,6 +228,8 @@ if numba is not None:
 
     hypot = numba.njit(cache=True)(hypot)
     _polar_law = numba.njit(cache=True)(_polar_law_py)
+    _follow = numba.njit(cache=True)(_follow_py)
+    _advance = numba.njit(cache=True)(_advance_py)
     predict_loop = numba.njit(cache=True)(_loop)
 else:
     predict_loop = None
