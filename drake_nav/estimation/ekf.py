@@ -94,16 +94,21 @@ def gate_threshold(probability: float = DEFAULT_GATE_PROBABILITY) -> float:
 def unicycle_step(q: np.ndarray, u, dt: float) -> tuple[np.ndarray, np.ndarray]:
     """(q⁺, F): the pose after ``dt`` s at constant u = [v, ω] (exact arc; θ wrapped),
     and the Jacobian ∂q⁺/∂q."""
-    v, omega = float(u[0]), float(u[1])
     x, y, theta = q
+    q_next, dx, dy = _arc(x, y, theta, float(u[0]), float(u[1]), dt)
+    jacobian = np.array([[1.0, 0.0, -dy], [0.0, 1.0, dx], [0.0, 0.0, 1.0]])
+    return q_next, jacobian
+
+
+def _arc(x, y, theta, v, omega, dt):
+    """(q⁺, dx, dy): the pose after ``dt`` s along the arc of constant (v, ω) from
+    [x, y, θ] (θ wrapped), and its translation (m), which F's last column holds."""
     half = 0.5 * omega * dt
     sinc = math.sin(half) / half if abs(half) > 1e-6 else 1.0 - half * half / 6.0
     chord = v * dt * sinc
     mid = theta + half
     dx, dy = chord * math.cos(mid), chord * math.sin(mid)
-    q_next = np.array([x + dx, y + dy, wrap_angle(theta + 2.0 * half)])
-    jacobian = np.array([[1.0, 0.0, -dy], [0.0, 1.0, dx], [0.0, 0.0, 1.0]])
-    return q_next, jacobian
+    return np.array([x + dx, y + dy, wrap_angle(theta + 2.0 * half)]), dx, dy
 
 
 def predict(q, P, u, dt: float, noise: ProcessNoise = ProcessNoise()):
@@ -115,14 +120,8 @@ def predict(q, P, u, dt: float, noise: ProcessNoise = ProcessNoise()):
     their rounding (``tests/test_ekf_core.py``)."""
     if dt <= 0.0:
         return np.asarray(q, float), np.asarray(P, float)
-    v, omega = float(u[0]), float(u[1])
-    x, y, theta = float(q[0]), float(q[1]), float(q[2])
-    half = 0.5 * omega * dt
-    sinc = math.sin(half) / half if abs(half) > 1e-6 else 1.0 - half * half / 6.0
-    chord = v * dt * sinc
-    mid = theta + half
-    dx, dy = chord * math.cos(mid), chord * math.sin(mid)
-    q_next = np.array([x + dx, y + dy, wrap_angle(theta + 2.0 * half)])
+    theta = float(q[2])
+    q_next, dx, dy = _arc(float(q[0]), float(q[1]), theta, float(u[0]), float(u[1]), dt)
     p00, p01, p02, p10, p11, p12, p20, p21, p22 = np.asarray(P, float).ravel().tolist()
     # M = F P with F = [[1, 0, −dy], [0, 1, dx], [0, 0, 1]]; N = M Fᵀ.
     a, b = -dy, dx
