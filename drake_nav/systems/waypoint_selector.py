@@ -27,7 +27,7 @@ class WaypointSelector(LeafSystem):
     by. A path replanned from q_v where a detection grew into the planner's clearance
     starts with a hop of a centimetre or so out of it, often sideways; a set-point that
     close beside the robot asks for a turn rate the prediction refuses, and q_v could
-    never reach it (docs/design.md, "Recovery").
+    never reach it (docs/design.md, "Waypoint selector").
 
     Output ``local_goal`` [x, y, θ]: the waypoint, and the heading θ of the path
     segment that arrives at it (rad, world frame; the tracked heading if the path has
