@@ -130,3 +130,34 @@ def test_no_constraint_is_violated_on_noisy_estimates(seed):
         positions.extend(step_positions)
         commands.extend(step_commands)
     assert_no_violation(obstacles, positions, commands)
+
+
+def test_a_robot_turning_in_place_uses_the_terminal_laws_limit():
+    """With a turn-rate margin for the polar law (``omega_model_margin`` 0.4 rad/s: ω
+    limit 1.4 rad/s), a robot turning in place (the terminal law, whose ω does not
+    depend on the position) turns at up to (1 − δ_u) ω_max = 1.8 rad/s, and no
+    faster: it faces a goal behind it sooner than 1.4 rad/s would allow, and leaves."""
+    from drake_nav.governor import GovernorParameters
+
+    params = GovernorParameters(kappa_u=30.0, kappa_o=40.0, kappa_p=10.0, horizon=2.0,
+                                omega_model_margin=0.4)
+    gains = StabilizerGains(k1=1.5, k3=1.0)
+    governor = ReferenceGovernor(HUSKY, LO, HI, params=params, gains=gains)
+    obstacles = ObstacleSet([])
+    q = np.array([2.0, 0.0, 0.0])
+    state = governor.initial_state(q, obstacles)
+    positions, commands, turned = [], [], None
+    for k in range(160):  # 4 s
+        state = governor.update(state, q, (-4.0, 0.0), obstacles, 0.0, k * PERIOD)
+        q, step_positions, step_commands = _step(q, state.q_v, gains=gains)
+        positions.extend(step_positions)
+        commands.extend(step_commands)
+        if turned is None and abs(abs(q[2]) - math.pi) < 0.05:
+            turned = (k + 1) * PERIOD
+    assert_no_violation(obstacles, positions, commands)
+    peak = np.max(np.abs(np.array(commands)[:, 1]))
+    assert 1.4 + 0.2 < peak <= 1.8 + 1e-9
+    # At 1.4 rad/s θ_v alone takes π / 1.4 s, and the heading trails it by the
+    # terminal law's time constant 1 / k2 (2.85 s measured with one limit for both).
+    assert turned is not None and turned < math.pi / 1.4 + 1.0 / gains.k2
+    assert q[0] < 1.0  # and it left towards the goal

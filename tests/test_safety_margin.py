@@ -9,6 +9,7 @@ from pydrake.systems.analysis import Simulator
 from pydrake.systems.framework import DiagramBuilder
 from pydrake.systems.primitives import ConstantVectorSource, LogVectorOutput
 
+from drake_nav.control import polar_control
 from drake_nav.geometry import ObstacleSet
 from drake_nav.governor import GovernorParameters, SafetyMargin
 from drake_nav.scenario import Cylinder, Obstacle, load_robot_model
@@ -149,7 +150,6 @@ def test_near_the_terminal_zones_boundary_both_laws_omega_count():
     terminal law commands ω = 0, but an estimate a few centimetres farther (outside
     the zone) commands the polar law's ω ≈ 2.6 rad/s. With a noisy estimate (the band
     covers 0.95 ρ_stop) the prediction counts it; with a perfect one it does not."""
-    from drake_nav.control import polar_control
 
     robot = load_robot_model("husky_a200")
     gains = StabilizerGains(rho_stop=0.1)
@@ -166,6 +166,38 @@ def test_near_the_terminal_zones_boundary_both_laws_omega_count():
     assert perfect.max_abs_omega < 0.1
     assert noisy.max_abs_omega > 0.9 * polar_omega
     assert noisy.margins.input < 0 < perfect.margins.input
+
+
+@pytest.mark.parametrize("compiled", [True, False])
+def test_the_omega_model_margin_tightens_the_polar_law_alone(compiled):
+    """``omega_model_margin`` covers the polar law's sensitivity to the position (its
+    ω grows as 1/ρ near the set-point); the terminal law's ω = k2 wrap(θ_v − θ) does
+    not depend on the position, so a robot turning in place is checked against
+    (1 − δ_u) ω_max alone. With a margin of 0.4 rad/s: limits 1.4 and 1.8 rad/s."""
+    if compiled:
+        pytest.importorskip("numba")
+    params = GovernorParameters(omega_model_margin=0.4)
+    gains = StabilizerGains(k1=1.5, k2=2.5, k3=1.0, rho_stop=0.05)
+    safety = SafetyMargin(HUSKY, (-10, -10), (10, 10), params, gains)
+    original = SafetyMargin._predicted
+    try:
+        SafetyMargin._predicted = lambda self, *a: original(self, *a, compiled=compiled)
+        # In place, θ_v 0.68 rad ahead: ω = 2.5 × 0.68 = 1.7 rad/s, the largest.
+        in_place = safety.predict([0.0, 0.0, 0.0], [0.0, 0.0, 0.68], ObstacleSet([]))
+        assert in_place.max_abs_omega == pytest.approx(2.5 * 0.68)
+        assert in_place.margins.input == pytest.approx(1.8 - 2.5 * 0.68)
+        # The same robot with p_v 0.5 m away, 0.45 rad to its side: the polar law's ω.
+        beside = (0.5 * math.cos(0.45), 0.5 * math.sin(0.45), 0.45)
+        polar = safety.predict([0.0, 0.0, 0.0], beside, ObstacleSet([]))
+        polar_omega = abs(polar_control(0.0, 0.0, 0.0, *beside, gains)[1])
+        assert polar.max_abs_omega == pytest.approx(polar_omega) and 1.4 < polar_omega < 1.8
+        assert polar.margins.input == pytest.approx(1.4 - polar_omega)
+        assert polar.margins.input < 0 < in_place.margins.input
+        # Past (1 − δ_u) ω_max in place: refused too.
+        fast_turn = safety.predict([0.0, 0.0, 0.0], [0.0, 0.0, 0.8], ObstacleSet([]))
+        assert fast_turn.margins.input == pytest.approx(1.8 - 2.5 * 0.8)
+    finally:
+        SafetyMargin._predicted = original
 
 
 def _compare_compiled_and_python(safety, rng, count, near):
@@ -187,8 +219,8 @@ def _compare_compiled_and_python(safety, rng, count, near):
         slow = safety._predicted(q, q_v, band, velocity, compiled=False)
         assert fast[0].shape == slow[0].shape
         np.testing.assert_allclose(fast[0], slow[0], rtol=0, atol=1e-12)
-        flat_fast = np.array([*fast[1:4], *fast[4], *fast[5]])
-        flat_slow = np.array([*slow[1:4], *slow[4], *slow[5]])
+        flat_fast = np.array([*fast[1:5], *fast[5], *fast[6]])
+        flat_slow = np.array([*slow[1:5], *slow[5], *slow[6]])
         np.testing.assert_allclose(flat_fast, flat_slow, rtol=0, atol=1e-12)
         identical += bool(np.array_equal(fast[0], slow[0])
                           and np.array_equal(flat_fast, flat_slow))

@@ -53,9 +53,11 @@ class GovernorParameters:
       below δ_m, so that a resting reference keeps a positive margin.
     * ``cruise_margin`` (m, ≥ 0): added to :meth:`cruise_clearance`, the clearance
       the planner keeps where it can (0 by default, the paper's behaviour).
-    * ``omega_model_margin`` (rad/s, ≥ 0): the ω limit of the prediction is also
-      tightened by this, for a base whose turn rate lags the command (0 by default;
-      see :mod:`~drake_nav.governor.safety_margin`).
+    * ``omega_model_margin`` (rad/s, ≥ 0): the ω limit of the prediction's polar law
+      is also tightened by this, for a base whose turn rate lags the command and an
+      estimate that jumps (0 by default; see :mod:`~drake_nav.governor.safety_margin`).
+      The terminal law's ω (turning in place) does not depend on the position and is
+      checked against (1 − δ_u) ω_max alone.
     * ``velocity_lag`` (s, ≥ 0): the prediction's base follows the command through a
       first-order lag of this time constant (and the robot model's acceleration
       limits), from the governor's own estimate of the base's velocity; 0 (default):

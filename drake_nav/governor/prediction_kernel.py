@@ -96,13 +96,15 @@ def _loop(x, y, th, xv, yv, tv, steps, k1, k2, k3, rho_stop, band, dt, lag, va, 
     """The prediction of ``SafetyMargin._simulate`` (and ``_terminal``), the same
     statements. ``lag``: τ (s, 0: no lag); ``va``, ``wa`` the base's velocity when
     ``has_velocity``. Writes the predicted positions into ``points`` (at least
-    ``steps + 1`` rows) and returns (their number, max |v|, max |ω|, R_T, the
-    terminal bounds on v and ω, and the positions' x_min, x_max, y_min, y_max with
+    ``steps + 1`` rows) and returns (their number, max |v|, max |ω| of the polar law,
+    max |ω| of the terminal law, R_T, the terminal bounds on v, on the polar law's ω
+    and on the terminal law's ω, and the positions' x_min, x_max, y_min, y_max with
     the builtins' ``min``/``max`` semantics)."""
     lagged = lag > 0
     has_va = lagged and has_velocity
     max_v = 0.0
     max_w = 0.0
+    max_wt = 0.0
     points[0, 0] = x
     points[0, 1] = y
     n = 1
@@ -127,8 +129,8 @@ def _loop(x, y, th, xv, yv, tv, steps, k1, k2, k3, rho_stop, band, dt, lag, va, 
             max_w = magnitude
         if rho < rho_stop + band:
             other = k2 * abs(_wrap(tv - th))
-            if other > max_w:
-                max_w = other
+            if other > max_wt:
+                max_wt = other
         if lagged:
             if not has_va:
                 va, wa = v, w
@@ -157,8 +159,8 @@ def _loop(x, y, th, xv, yv, tv, steps, k1, k2, k3, rho_stop, band, dt, lag, va, 
                 break
             if abs(v) > max_v:
                 max_v = abs(v)
-            if abs(w) > max_w:
-                max_w = abs(w)
+            if abs(w) > max_wt:
+                max_wt = abs(w)
             if lagged:
                 if not has_va:
                     va, wa = v, w
@@ -172,7 +174,7 @@ def _loop(x, y, th, xv, yv, tv, steps, k1, k2, k3, rho_stop, band, dt, lag, va, 
         radius = hypot(xv - x, yv - y)
         if lagged and has_va:
             radius += lag * abs(va)
-        bound_v, bound_w = k1 * radius, k2 * abs(_wrap(tv - th))
+        bound_v, bound_w, bound_wt = k1 * radius, 0.0, k2 * abs(_wrap(tv - th))
     else:
         dx, dy = xv - x, yv - y
         psi = math.atan2(dy, dx)
@@ -182,7 +184,7 @@ def _loop(x, y, th, xv, yv, tv, steps, k1, k2, k3, rho_stop, band, dt, lag, va, 
         radius = math.sqrt(rho * rho + a * a + k3 * b * b)
         if lagged:
             radius += lag * abs(va)
-        bound_v, bound_w = k1 * radius, omega_bound * radius
+        bound_v, bound_w, bound_wt = k1 * radius, omega_bound * radius, 0.0
     x_lo = x_hi = points[0, 0]
     y_lo = y_hi = points[0, 1]
     for i in range(1, n):
@@ -194,7 +196,8 @@ def _loop(x, y, th, xv, yv, tv, steps, k1, k2, k3, rho_stop, band, dt, lag, va, 
             y_lo = points[i, 1]
         if points[i, 1] > y_hi:
             y_hi = points[i, 1]
-    return n, max_v, max_w, radius, bound_v, bound_w, x_lo, x_hi, y_lo, y_hi
+    return (n, max_v, max_w, max_wt, radius, bound_v, bound_w, bound_wt,
+            x_lo, x_hi, y_lo, y_hi)
 
 
 def _follow_py(current, command, gain, limit):

@@ -25,7 +25,8 @@ state: it turns towards the direction φ of the navigation field,
     θ̇_v = Δ_T · w_g · clip(k_θ · wrap(φ − θ_v), ±max_heading_rate),
 
 (and at most at the prediction's ω limit (1 − δ_u) ω_max − ``omega_model_margin``,
-which binds only where Δ_T is large, with the fast profile's κ at rest),
+or (1 − δ_u) ω_max where the robot turns in place, which binds only where Δ_T is
+large, with the fast profile's κ at rest),
 so it changes continuously, never faster than Δ_T allows, and the stabilizer sees
 the robot behind a reference that faces its own direction of travel (β ≈ 0). The
 position part moves by Δ_T · c(e) · F, where c(e) is 1 while θ_v is within
@@ -276,7 +277,12 @@ class ReferenceGovernor:
         # continuously, docs/design.md defect 5).
         # Nor past the field's direction: with a large Δ_T the discrete step
         # period · Δ_T · k_θ exceeds 1 and θ_v would overshoot it back and forth.
-        limit = min(self.period * self.safety.omega_limit, abs(error))
+        # A robot turning in place (within ρ_stop of p_v) follows the terminal law,
+        # whose ω limit has no margin for the position's noise.
+        in_place = math.hypot(pose[0] - state.q_v[0],
+                              pose[1] - state.q_v[1]) < self.gains.rho_stop
+        omega = self.safety.terminal_omega_limit if in_place else self.safety.omega_limit
+        limit = min(self.period * omega, abs(error))
         dtheta = min(limit, max(-limit, self._turn_scale(state, pose) * turn))
         return (x, y, theta + dtheta), latches
 

@@ -27,10 +27,14 @@ prediction by ∫ e dt ≤ 2 τ |e|_max ≤ 2 τ² k1 · 2 v_lim: 2.9 cm for the
 also re-predicts every period from the estimate of the lagged motion, so the drift
 never accumulates over more than one prediction. The same lag makes the heading trail
 the prediction by up to ~τ |ω|, and the polar law's ω grows with the heading error
-(∂ω/∂α ≈ k2 + k1): ``omega_model_margin`` (rad/s, 0 by default) tightens the ω limit
-further for such a base (measured on the Monte Carlo sites with the fast profile, which
-uses the whole ω margin: the lagged base commanded up to 0.35 rad/s above the
-predicted ω; docs/speed.md).
+(∂ω/∂α ≈ k2 + k1), and near the set-point the polar law's ω grows as 1/ρ with the
+estimate's jumps: ``omega_model_margin`` (rad/s, 0 by default) tightens the polar law's
+ω limit further for such a base (measured on the Monte Carlo sites with the fast
+profile, which uses the whole ω margin: the lagged base commanded up to 0.35 rad/s
+above the predicted ω; docs/speed.md). The terminal law's ω = k2 wrap(θ_v − θ) does
+not depend on the position, so a robot turning in place is checked against
+(1 − δ_u) ω_max alone: the prediction keeps the largest |ω| of each law apart
+(within the boundary band below, both count, each against its own limit).
 With ``velocity_lag`` τ > 0 (the fast profile, docs/speed.md) the predicted base
 follows the command through that first-order lag and the robot model's acceleration
 limits, starting from the governor's own estimate of the base's velocity (its
@@ -167,8 +171,11 @@ class SafetyMargin:
         self.dv_max = float(getattr(robot, "accel_max", math.inf)) * params.step
         self.dw_max = float(getattr(robot, "alpha_max", math.inf)) * params.step
         self.v_limit = (1.0 - params.delta_u) * self.v_max
-        # The ω limit is also tightened by the lagged base's turn-rate margin.
-        self.omega_limit = (1.0 - params.delta_u) * self.omega_max - params.omega_model_margin
+        # The ω limit of the polar law is also tightened by the turn-rate margin for
+        # the base's lag and the estimate's jumps; the terminal law's ω = k2 wrap(θ_v − θ)
+        # does not depend on the position, so its limit is the tightened one alone.
+        self.terminal_omega_limit = (1.0 - params.delta_u) * self.omega_max
+        self.omega_limit = self.terminal_omega_limit - params.omega_model_margin
         if not self.omega_limit > 0:
             raise InputError(f"leaves no turn rate: (1 - delta_u) omega_max = "
                              f"{(1.0 - params.delta_u) * self.omega_max}",
@@ -190,25 +197,28 @@ class SafetyMargin:
         """The prediction from the pose estimate ``q`` with ``q_v`` held (both
         [x, y, θ], world frame). ``velocity``: the base's current (v, ω) for a lagged
         prediction (``velocity_lag`` > 0; None: at the first command)."""
-        points, max_v, max_w, radius, terminal, extremes = self._predicted(
+        points, max_v, max_w, max_wt, radius, terminal, extremes = self._predicted(
             q, q_v, self.boundary_band(position_std), velocity)
         margins = self._margins(points, max(max_v, terminal[0]), max(max_w, terminal[1]),
-                                radius, q_v, obstacles, position_std, extremes)
+                                max(max_wt, terminal[2]), radius, q_v, obstacles,
+                                position_std, extremes)
         p = self.params
         hard = (max(max_v, terminal[0]) > self.v_max
-                or max(max_w, terminal[1]) > self.omega_max
+                or max(max_w, max_wt, terminal[1], terminal[2]) > self.omega_max
                 or margins.position + self.tightening <= 0.0
                 or margins.obstacle + p.obstacle_margin <= 0.0)
-        return Prediction(points[:-1].copy(), max_v, max_w, radius, margins, hard, terminal)
+        return Prediction(points[:-1].copy(), max_v, max(max_w, max_wt), radius, margins,
+                          hard, (terminal[0], max(terminal[1], terminal[2])))
 
     def margins(self, q, q_v, obstacles: ObstacleSet, position_std: float = 0.0,
                 velocity=None) -> Margins:
         """The margins of :meth:`predict` (the same numbers), without building its
         :class:`Prediction` (the governor asks for the margins alone at every update)."""
-        points, max_v, max_w, radius, terminal, extremes = self._predicted(
+        points, max_v, max_w, max_wt, radius, terminal, extremes = self._predicted(
             q, q_v, self.boundary_band(position_std), velocity)
         return self._margins(points, max(max_v, terminal[0]), max(max_w, terminal[1]),
-                             radius, q_v, obstacles, position_std, extremes)
+                             max(max_wt, terminal[2]), radius, q_v, obstacles,
+                             position_std, extremes)
 
     def own_margin(self, q, obstacles: ObstacleSet, position_std: float = 0.0) -> float:
         """The obstacle margin (m) of the robot's disk at the estimate ``q`` alone, as
@@ -252,8 +262,10 @@ class SafetyMargin:
         return min(0.5 * g.rho_stop, band)
 
     def _predicted(self, q, q_v, band=0.0, velocity=None, compiled=None):
-        """:meth:`_simulate`'s prediction as (``points``, max |v|, max |ω|, R_T, the
-        terminal bounds, (x_min, x_max, y_min, y_max) of the positions): ``points``
+        """:meth:`_simulate`'s prediction as (``points``, max |v|, max |ω| of the polar
+        law, max |ω| of the terminal law, R_T, the terminal bounds (v, ω of the polar
+        law, ω of the terminal law: one of the two is 0), (x_min, x_max, y_min, y_max)
+        of the positions): ``points``
         (K + 1, 2) holds the K predicted positions and, last, p_v. With Numba (or
         ``compiled=True``) the compiled loop (:mod:`~drake_nav.governor.prediction_kernel`:
         the same numbers); without it (or ``compiled=False``) :meth:`_simulate`."""
@@ -261,36 +273,41 @@ class SafetyMargin:
             compiled = predict_loop is not None
         xv, yv = float(q_v[0]), float(q_v[1])
         if not compiled:
-            xs, ys, max_v, max_w, radius, terminal = self._simulate(q, q_v, band, velocity)
+            xs, ys, max_v, max_w, max_wt, radius, terminal = self._simulate(q, q_v, band,
+                                                                            velocity)
             points = np.empty((len(xs) + 1, 2))
             points[:-1, 0], points[:-1, 1], points[-1] = xs, ys, (xv, yv)
-            return points, max_v, max_w, radius, terminal, (min(xs), max(xs), min(ys), max(ys))
+            return (points, max_v, max_w, max_wt, radius, terminal,
+                    (min(xs), max(xs), min(ys), max(ys)))
         buffer = np.empty((self.steps + 2, 2))
         has_velocity = self.lag > 0 and velocity is not None
         va, wa = (float(velocity[0]), float(velocity[1])) if has_velocity else (0.0, 0.0)
         g = self.gains
-        n, max_v, max_w, radius, bound_v, bound_w, x_lo, x_hi, y_lo, y_hi = predict_loop(
+        (n, max_v, max_w, max_wt, radius, bound_v, bound_w, bound_wt,
+         x_lo, x_hi, y_lo, y_hi) = predict_loop(
             float(q[0]), float(q[1]), float(q[2]), xv, yv, float(q_v[2]), self.steps,
             g.k1, g.k2, g.k3, g.rho_stop, band, self.params.step, self.lag, va, wa,
             has_velocity, self.lag_gain, self.dv_max, self.dw_max, self.omega_bound,
             REST_DISTANCE, REST_ANGLE, buffer)
         points = buffer[:n + 1]
         points[n, 0], points[n, 1] = xv, yv
-        return points, max_v, max_w, radius, (bound_v, bound_w), (x_lo, x_hi, y_lo, y_hi)
+        return (points, max_v, max_w, max_wt, radius, (bound_v, bound_w, bound_wt),
+                (x_lo, x_hi, y_lo, y_hi))
 
     def _simulate(self, q, q_v, band=0.0, velocity=None):
         """Explicit steps of the closed loop in scalar ``math`` (numpy is slow on
         scalars); the law is the stabilizer's own (:mod:`drake_nav.control.polar`). Returns the
         predicted
-        x and y, the largest |v| and |ω| along them (within ``band`` of the terminal
-        zone's boundary, of both laws), the terminal radius R_T (m) and the bounds
-        (v, ω) on the inputs after the prediction."""
+        x and y, the largest |v| along them, the largest |ω| of the polar law and of the
+        terminal law (within ``band`` of the terminal zone's boundary, of both), the
+        terminal radius R_T (m) and the bounds (v, ω of the polar law, ω of the
+        terminal law) on the inputs after the prediction."""
         k1, k2, k3, rho_stop = self.gains.k1, self.gains.k2, self.gains.k3, self.gains.rho_stop
         dt = self.params.step
         x, y, th = float(q[0]), float(q[1]), float(q[2])
         xv, yv, tv = float(q_v[0]), float(q_v[1]), float(q_v[2])
         xs, ys = [x], [y]
-        max_v = max_w = 0.0
+        max_v = max_w = max_wt = 0.0
         lag = self.lag > 0
         va, wa = velocity if (lag and velocity is not None) else (None, None)
         gain, dv_max, dw_max = self.lag_gain, self.dv_max, self.dw_max
@@ -304,7 +321,7 @@ class SafetyMargin:
                 # The terminal zone, a terminal set: ρ, |v| ≤ k1 ρ and |ω| = k2 |θ_v − θ|
                 # never grow again. Its motion is followed to the horizon's end (or to
                 # rest), so that the terminal disk is the final ρ, not the ρ of entry.
-                return self._terminal(xs, ys, max_v, max_w, x, y, th, xv, yv, tv,
+                return self._terminal(xs, ys, max_v, max_w, max_wt, x, y, th, xv, yv, tv,
                                       self.steps - k, rho_stop - band, va, wa)
             psi = atan2(dy, dx)
             v, w = polar_law(rho, wrap_angle(psi - th), wrap_angle(psi - tv), k1, k2, k3)
@@ -315,7 +332,7 @@ class SafetyMargin:
             if magnitude > max_w:
                 max_w = magnitude
             if rho < rho_stop + band:  # an estimate a little nearer is in the zone
-                max_w = max(max_w, k2 * abs(wrap_angle(tv - th)))
+                max_wt = max(max_wt, k2 * abs(wrap_angle(tv - th)))
             if lag:  # the base's velocity follows the command with its lag
                 if va is None:
                     va, wa = v, w
@@ -336,9 +353,10 @@ class SafetyMargin:
         radius = math.sqrt(math.hypot(xv - x, yv - y) ** 2 + a * a + k3 * b * b)
         if lag:  # the base coasts about τ |v| beyond where the command takes it
             radius += self.lag * abs(va)
-        return xs, ys, max_v, max_w, radius, (k1 * radius, self.omega_bound * radius)
+        return xs, ys, max_v, max_w, max_wt, radius, (
+            k1 * radius, self.omega_bound * radius, 0.0)
 
-    def _terminal(self, xs, ys, max_v, max_w, x, y, th, xv, yv, tv, steps, inner,
+    def _terminal(self, xs, ys, max_v, max_w, max_wt, x, y, th, xv, yv, tv, steps, inner,
                   va=None, wa=None):
         """The rest of the prediction in the terminal zone: v = k1 (p_v − p)·h, ω =
         k2 wrap(θ_v − θ) (the stabilizer's law there), for at most ``steps`` steps;
@@ -357,7 +375,7 @@ class SafetyMargin:
             if abs(v) < k1 * REST_DISTANCE and abs(w) < k2 * REST_ANGLE and (
                     not lag or va is None or (abs(va) < REST_DISTANCE and abs(wa) < REST_ANGLE)):
                 break
-            max_v, max_w = max(max_v, abs(v)), max(max_w, abs(w))
+            max_v, max_wt = max(max_v, abs(v)), max(max_wt, abs(w))
             if lag:
                 if va is None:
                     va, wa = v, w
@@ -373,16 +391,18 @@ class SafetyMargin:
         rho = math.hypot(xv - x, yv - y)
         if lag and va is not None:
             rho += self.lag * abs(va)
-        return xs, ys, max_v, max_w, rho, (k1 * rho, k2 * abs(wrap_angle(tv - th)))
+        return xs, ys, max_v, max_w, max_wt, rho, (k1 * rho, 0.0,
+                                                    k2 * abs(wrap_angle(tv - th)))
 
-    def _margins(self, points, max_v, max_w, radius, q_v, obstacles, std,
+    def _margins(self, points, max_v, max_w, max_wt, radius, q_v, obstacles, std,
                  extremes) -> Margins:
         p = self.params
         extra = p.std_factor * std + p.model_margin
         cap = p.margin_cap
         xv, yv = float(q_v[0]), float(q_v[1])
-        # Inputs, along the prediction and after it.
-        input_margin = min(self.v_limit - max_v, self.omega_limit - max_w)
+        # Inputs, along the prediction and after it: ω of each law against its limit.
+        input_margin = min(self.v_limit - max_v, self.omega_limit - max_w,
+                           self.terminal_omega_limit - max_wt)
         # Position: the prediction's extremes and the terminal disk.
         x_min, x_max, y_min, y_max = extremes
         x_lo, x_hi = min(x_min, xv - radius), max(x_max, xv + radius)

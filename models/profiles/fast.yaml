@@ -28,7 +28,8 @@ robots:
       # The polar law's omega is steep near the set-point (~(k2 + k1 k3) / rho per m
       # of estimate error) and the fast profile uses the whole omega margin: the
       # sparse noisy estimate jumps by 2-3 cm. Predicted limit 1.4 rad/s; measured
-      # peaks <= 1.52 rad/s with k3 = 1 (docs/speed.md).
+      # peaks <= 1.52 rad/s with k3 = 1 (docs/speed.md). Turning in place (the
+      # terminal law, independent of the position) is checked against 1.8 rad/s.
       omega_model_margin: 0.4
       # The planner keeps 0.3 m more where it can: the robot lags 0.58 m behind
       # q_v at cruise and cuts its corners.
