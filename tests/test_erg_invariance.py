@@ -161,3 +161,50 @@ def test_a_robot_turning_in_place_uses_the_terminal_laws_limit():
     # terminal law's time constant 1 / k2 (2.85 s measured with one limit for both).
     assert turned is not None and turned < math.pi / 1.4 + 1.0 / gains.k2
     assert q[0] < 1.0  # and it left towards the goal
+
+
+def _straight_start(factor):
+    """From rest, 8 m of open straight line with the fast profile's κ and gains and
+    ``lead_speed_factor``: per update (the lead before it, q_v's step), and the time
+    at which the robot has covered its first metre."""
+    from drake_nav.governor import GovernorParameters
+
+    params = GovernorParameters(kappa_u=30.0, kappa_o=40.0, kappa_p=10.0, horizon=2.0,
+                                lead_speed_factor=factor)
+    gains = StabilizerGains(k1=1.5, k3=1.0)
+    governor = ReferenceGovernor(HUSKY, LO, HI, params=params, gains=gains)
+    obstacles = ObstacleSet([])
+    q = np.array([-4.0, 0.0, 0.0])
+    state = governor.initial_state(q, obstacles)
+    positions, commands, steps, metre = [], [], [], None
+    for k in range(120):  # 3 s
+        lead = math.hypot(state.q_v[0] - q[0], state.q_v[1] - q[1])
+        before = state.q_v
+        state = governor.update(state, q, (4.0, 0.0), obstacles, 0.0, k * PERIOD)
+        steps.append((lead, math.hypot(state.q_v[0] - before[0], state.q_v[1] - before[1])))
+        q, step_positions, step_commands = _step(q, state.q_v, gains=gains)
+        positions.extend(step_positions)
+        commands.extend(step_commands)
+        if metre is None and q[0] >= -3.0:
+            metre = (k + 1) * PERIOD
+    assert_no_violation(obstacles, positions, commands)
+    return steps, metre, gains.k1
+
+
+def test_the_reference_builds_its_lead_at_the_lead_speed_factor():
+    """q_v moves at most at v_limit = 0.9 m/s, or at ``lead_speed_factor`` × v_limit
+    while it leads the robot by less than the cruise lead v_limit / k1 = 0.6 m. With
+    1, the robot follows q_v at v_limit as a first-order lag, x(t) = v_limit (t − (1 −
+    e^(−k1 t)) / k1); with 2 it covers its first metre sooner. No violation either way."""
+    v_limit = 0.9 * HUSKY.v_max
+    times = {}
+    for factor in (1.0, 2.0):
+        steps, times[factor], k1 = _straight_start(factor)
+        for lead, step in steps:
+            allowed = factor if lead < v_limit / k1 else 1.0
+            assert step <= allowed * v_limit * PERIOD + 1e-12
+        assert max(step for _, step in steps) > 0.99 * factor * v_limit * PERIOD
+    t = np.linspace(0.0, 3.0, 30001)
+    lag = t[np.argmax(v_limit * (t - (1.0 - np.exp(-k1 * t)) / k1) >= 1.0)]
+    assert times[1.0] == pytest.approx(lag, abs=2 * PERIOD)
+    assert times[2.0] < times[1.0] - 0.25

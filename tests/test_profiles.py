@@ -53,3 +53,9 @@ def test_unknown_profile_is_an_input_error_naming_the_option(capsys):
         load_profile("nope")
     assert main(["simulate", "lab_single_cube", "--profile", "nope"]) == 2
     assert "--profile" in capsys.readouterr().err
+
+
+@pytest.mark.parametrize("value", [0.5, 0.0, float("nan"), float("inf")])
+def test_a_lead_speed_factor_below_one_or_not_finite_is_an_input_error(value):
+    with pytest.raises(InputError, match="lead_speed_factor"):
+        GovernorParameters(lead_speed_factor=value)

@@ -58,6 +58,9 @@ class GovernorParameters:
       estimate that jumps (0 by default; see :mod:`~drake_nav.governor.safety_margin`).
       The terminal law's ω (turning in place) does not depend on the position and is
       checked against (1 − δ_u) ω_max alone.
+    * ``lead_speed_factor`` (≥ 1): q_v moves at most at the tightened speed limit
+      v_limit, or at this factor times it while it leads the robot by less than the
+      cruise lead v_limit / k1 (1 by default: never faster than v_limit).
     * ``velocity_lag`` (s, ≥ 0): the prediction's base follows the command through a
       first-order lag of this time constant (and the robot model's acceleration
       limits), from the governor's own estimate of the base's velocity; 0 (default):
@@ -96,6 +99,7 @@ class GovernorParameters:
     cruise_margin: float = 0.0
     omega_model_margin: float = 0.0
     velocity_lag: float = 0.0
+    lead_speed_factor: float = 1.0
     stuck_time: float = 10.0
     stuck_distance: float = 0.1
     loop_radius: float = 2.0
@@ -136,6 +140,9 @@ class GovernorParameters:
         if not self.obstacle_margin + self.model_margin < self.cancellation:
             raise InputError("need obstacle_margin + model_margin < cancellation",
                              field="model_margin")
+        if not self.lead_speed_factor >= 1.0:
+            raise InputError(f"must be at least 1, got {self.lead_speed_factor}",
+                             field="lead_speed_factor")
         if not (self.delta_p < 1 and self.delta_u < 1):
             raise InputError("delta_p and delta_u must be below 1", field="delta_p")
         if not self.alignment_cone < math.pi:

@@ -261,11 +261,17 @@ class ReferenceGovernor:
             align = min(align, self._alignment(wrap_angle(math.atan2(fy, fx) - pose[2])))
         align = 1.0 - settle * (1.0 - align)
         turn = settle * min(p.max_heading_rate, max(-p.max_heading_rate, p.heading_gain * error))
-        # q_v never moves faster than the robot's tightened speed limit: a reference
-        # that outruns the robot only opens a gap ρ whose line of sight the estimate's
-        # next jump turns (the polar law's ω grows as 1/ρ near the robot); at a large
-        # Δ_T (at rest, κ_u Δu is tens of m/s) one step would lead it by 0.1 m or more.
-        ds = self.period * min(state.dsm, self.safety.v_limit) * state.step_scale
+        # q_v's speed is capped: at a large Δ_T (at rest, κ_u Δu is tens of m/s) one
+        # step would lead the robot by 0.1 m or more, a gap whose line of sight the
+        # estimate's next jump turns (the polar law's ω grows as 1/ρ near the robot).
+        # The cap is the tightened speed limit v_limit, or ``lead_speed_factor`` times
+        # it while q_v leads by less than the cruise lead v_limit / k1 (where the polar
+        # law's command reaches the limit): the lead the robot needs to cruise builds
+        # sooner at a start and after a slow-down, a few centimetres per step.
+        cap = self.safety.v_limit
+        if math.hypot(pose[0] - x, pose[1] - y) < cap / self.gains.k1:
+            cap *= p.lead_speed_factor
+        ds = self.period * min(state.dsm, cap) * state.step_scale
         dx, dy = ds * align * fx, ds * align * fy
         if math.hypot(dx, dy) >= to_goal:
             x, y = goal

@@ -34,6 +34,10 @@ robots:
       # The planner keeps 0.3 m more where it can: the robot lags 0.58 m behind
       # q_v at cruise and cuts its corners.
       cruise_margin: 0.3
+      # q_v may move at twice the tightened speed limit while it leads the robot by
+      # less than the cruise lead v_limit / k1 = 0.6 m (4.5 cm per step at most): the
+      # robot accelerates behind a lead that builds sooner (docs/speed.md).
+      lead_speed_factor: 2.0
     stabilizer:
       # The robot lags rho = s / k1 behind q_v: 1.1 m at 0.87 m/s with the paper's
       # k1 = 0.8, 0.58 m with 1.5 (less corner cutting, a quicker arrival).
