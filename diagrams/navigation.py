@@ -311,13 +311,12 @@ def MakeNavigationDiagram(
     perceived = AddPerception(builder, scenario, perception, true_pose, ekf,
                               seed=config.random_seed)
 
-    # The robot is where the estimate says within its uncertainty: a goal counts as
-    # reached once the estimate is within the scoring tolerance less 3 σ of it.
+    # The robot is where the controller believes it is within this radius, so it
+    # advances once within half the scoring tolerance of the goal.
     goals = builder.AddNamedSystem(
         "goal_sequencer",
-        GoalSequencer(scenario.goals, scenario.goal_tolerance, CONTROL_PERIOD),
+        GoalSequencer(scenario.goals, 0.5 * scenario.goal_tolerance, CONTROL_PERIOD),
     )
-    builder.Connect(ekf.GetOutputPort("position_std"), goals.GetInputPort("position_std"))
     clearance = waypoint_clearance(scenario, controller)
     planner = builder.AddNamedSystem(
         "planner", PlannerSystem(

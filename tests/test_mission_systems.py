@@ -48,22 +48,6 @@ def test_goal_sequencer_advances_in_order_within_tolerance():
     np.testing.assert_array_equal(goals.GetOutputPort("goal").Eval(context), [2.0, 0.0])
 
 
-@pytest.mark.parametrize("std, radius", [(0.0, 0.1), (0.01, 0.07), (0.05, 0.05)])
-def test_goal_sequencer_keeps_the_estimates_uncertainty_inside_the_tolerance(std, radius):
-    """A goal counts as reached once the estimate is within the tolerance less 3 σ of
-    it (the true position is then within the tolerance), at least half the tolerance."""
-    goals = GoalSequencer([[1.0, 0.0]], tolerance=0.1)
-    context = goals.CreateDefaultContext()
-    goals.GetInputPort("position_std").FixValue(context, [std])
-    assert goals.radius(context) == pytest.approx(radius)
-    goals.GetInputPort("pose").FixValue(context, [1.0 + radius + 1e-6, 0.0, 0.0])
-    _discrete_step(goals, context)
-    assert not goals.mission_complete(context)
-    goals.GetInputPort("pose").FixValue(context, [1.0, radius - 1e-6, 0.0])
-    _discrete_step(goals, context)
-    assert goals.mission_complete(context)
-
-
 class _CountingPlanner:
     def __init__(self, fail=False):
         self.calls, self.fail = [], fail

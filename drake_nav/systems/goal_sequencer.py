@@ -7,24 +7,17 @@ from pydrake.systems.framework import EventStatus, LeafSystem
 class GoalSequencer(LeafSystem):
     """Holds the mission's goals (K, 2) (world frame, m) and the index of the current one.
 
-    Input ``pose`` [x, y, θ] (the robot's estimate) and, optionally, ``position_std``
-    [σ] (m, the estimate's position standard deviation; unconnected = 0). Every
-    ``period`` s the index advances when the estimate is within :meth:`radius` of the
-    current goal: ``tolerance`` (m, the scenario's) less ``std_factor`` σ, so that the
-    true position is within ``tolerance`` too, and never less than half the tolerance
-    (an estimate that poor advances at half, as a fixed rule would). Outputs ``goal``
+    Input ``pose`` [x, y, θ] (the robot's estimate). Every ``period`` s the index advances
+    when the robot is within ``tolerance`` (m) of the current goal. Outputs ``goal``
     [x, y] (the current goal; the last one once all are reached) and ``goals_reached``
     [k]. :meth:`mission_complete` tells a monitor when every goal is reached.
     """
 
-    def __init__(self, goals, tolerance: float, period: float = 1 / 40,
-                 std_factor: float = 3.0):
+    def __init__(self, goals, tolerance: float, period: float = 1 / 40):
         super().__init__()
         self.goals = np.array(goals, dtype=float).reshape(-1, 2)
         self.tolerance = float(tolerance)
-        self.std_factor = float(std_factor)
-        self._pose = self.DeclareVectorInputPort("pose", 3)
-        self._std = self.DeclareVectorInputPort("position_std", 1)
+        self.DeclareVectorInputPort("pose", 3)
         self._index = self.DeclareDiscreteState(1)
         self.DeclarePeriodicDiscreteUpdateEvent(period, 0.0, self._advance)
         self.DeclareVectorOutputPort("goal", 2, self._calc_goal)
@@ -36,18 +29,12 @@ class GoalSequencer(LeafSystem):
     def mission_complete(self, context) -> bool:
         return self.goals_reached(context) >= len(self.goals)
 
-    def radius(self, context) -> float:
-        """The distance (m) of the estimate from a goal within which it counts as
-        reached: max(tolerance / 2, tolerance − std_factor σ)."""
-        std = float(self._std.Eval(context)[0]) if self._std.HasValue(context) else 0.0
-        return max(0.5 * self.tolerance, self.tolerance - self.std_factor * max(std, 0.0))
-
     def _advance(self, context, discrete_state):
         k = self.goals_reached(context)
         if k >= len(self.goals):
             return EventStatus.DidNothing()
-        position = self._pose.Eval(context)[:2]
-        if np.linalg.norm(position - self.goals[k]) <= self.radius(context):
+        position = self.get_input_port(0).Eval(context)[:2]
+        if np.linalg.norm(position - self.goals[k]) <= self.tolerance:
             discrete_state.get_mutable_vector(self._index).SetAtIndex(0, k + 1)
             return EventStatus.Succeeded()
         return EventStatus.DidNothing()
