@@ -197,11 +197,8 @@ class SafetyMargin:
         """The prediction from the pose estimate ``q`` with ``q_v`` held (both
         [x, y, θ], world frame). ``velocity``: the base's current (v, ω) for a lagged
         prediction (``velocity_lag`` > 0; None: at the first command)."""
-        points, max_v, max_w, max_wt, radius, terminal, extremes = self._predicted(
-            q, q_v, self.boundary_band(position_std), velocity)
-        margins = self._margins(points, max(max_v, terminal[0]), max(max_w, terminal[1]),
-                                max(max_wt, terminal[2]), radius, q_v, obstacles,
-                                position_std, extremes)
+        points, max_v, max_w, max_wt, radius, terminal, margins = self._measured(
+            q, q_v, obstacles, position_std, velocity)
         p = self.params
         hard = (max(max_v, terminal[0]) > self.v_max
                 or max(max_w, max_wt, terminal[1], terminal[2]) > self.omega_max
@@ -214,11 +211,17 @@ class SafetyMargin:
                 velocity=None) -> Margins:
         """The margins of :meth:`predict` (the same numbers), without building its
         :class:`Prediction` (the governor asks for the margins alone at every update)."""
+        return self._measured(q, q_v, obstacles, position_std, velocity)[-1]
+
+    def _measured(self, q, q_v, obstacles, position_std, velocity):
+        """:meth:`_predicted`'s prediction (without its extremes) and its margins, the
+        inputs' largest values along it and after it counted together."""
         points, max_v, max_w, max_wt, radius, terminal, extremes = self._predicted(
             q, q_v, self.boundary_band(position_std), velocity)
-        return self._margins(points, max(max_v, terminal[0]), max(max_w, terminal[1]),
-                             max(max_wt, terminal[2]), radius, q_v, obstacles,
-                             position_std, extremes)
+        margins = self._margins(points, max(max_v, terminal[0]), max(max_w, terminal[1]),
+                                max(max_wt, terminal[2]), radius, q_v, obstacles,
+                                position_std, extremes)
+        return points, max_v, max_w, max_wt, radius, terminal, margins
 
     def own_margin(self, q, obstacles: ObstacleSet, position_std: float = 0.0) -> float:
         """The obstacle margin (m) of the robot's disk at the estimate ``q`` alone, as
