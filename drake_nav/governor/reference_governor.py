@@ -256,7 +256,10 @@ class ReferenceGovernor:
         norm = math.hypot(fx, fy)
         error = wrap_angle(math.atan2(fy, fx) - theta) if norm > 1e-9 else 0.0
         align = self._alignment(error)
-        if math.hypot(pose[0] - x, pose[1] - y) < p.departure_radius and norm > 1e-9:
+        lead = math.hypot(pose[0] - x, pose[1] - y)  # the robot's distance from p_v (m)
+        # Within ρ_stop of p_v the robot turns in place (the terminal law).
+        in_place = lead < self.gains.rho_stop
+        if lead < p.departure_radius and norm > 1e-9:
             # Leaving the robot: along a direction the robot faces too.
             align = min(align, self._alignment(wrap_angle(math.atan2(fy, fx) - pose[2])))
         align = 1.0 - settle * (1.0 - align)
@@ -269,7 +272,7 @@ class ReferenceGovernor:
         # law's command reaches the limit): the lead the robot needs to cruise builds
         # sooner at a start and after a slow-down, a few centimetres per step.
         cap = self.safety.v_limit
-        if math.hypot(pose[0] - x, pose[1] - y) < cap / self.gains.k1:
+        if lead < cap / self.gains.k1:
             cap *= p.lead_speed_factor
         ds = self.period * min(state.dsm, cap) * state.step_scale
         dx, dy = ds * align * fx, ds * align * fy
@@ -283,24 +286,22 @@ class ReferenceGovernor:
         # continuously, docs/design.md defect 5).
         # Nor past the field's direction: with a large Δ_T the discrete step
         # period · Δ_T · k_θ exceeds 1 and θ_v would overshoot it back and forth.
-        # A robot turning in place (within ρ_stop of p_v) follows the terminal law,
-        # whose ω limit has no margin for the position's noise.
-        in_place = math.hypot(pose[0] - state.q_v[0],
-                              pose[1] - state.q_v[1]) < self.gains.rho_stop
+        # A robot turning in place follows the terminal law, whose ω limit has no
+        # margin for the position's noise.
         omega = self.safety.terminal_omega_limit if in_place else self.safety.omega_limit
         limit = min(self.period * omega, abs(error))
-        dtheta = min(limit, max(-limit, self._turn_scale(state, pose) * turn))
+        dtheta = min(limit, max(-limit, self._turn_scale(state, in_place) * turn))
         return (x, y, theta + dtheta), latches
 
-    def _turn_scale(self, state, pose) -> float:
+    def _turn_scale(self, state, in_place: bool) -> float:
         """The step (s·m) that scales θ_v's turn: that of p_v, except where the robot
-        turns in place (within ρ_stop of p_v): there turning θ_v moves the robot's
+        turns in place (``in_place``: within ρ_stop of p_v): there turning θ_v moves the robot's
         disk nowhere, so neither the obstacle margin nor the position margin limits
         it, only the input margin does (a robot started a few centimetres off a wall
         or a bound would otherwise turn round at Δ_o or κ_p Δp × 2 rad/s, for a
         minute). The step is still checked by the prediction like any other."""
         dsm = state.dsm
-        if math.hypot(pose[0] - state.q_v[0], pose[1] - state.q_v[1]) < self.gains.rho_stop:
+        if in_place:
             p, m = self.params, state.margins
             dsm = max(dsm, p.kappa_u * m.input)
         return self.period * dsm * state.step_scale
