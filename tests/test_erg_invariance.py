@@ -14,7 +14,7 @@ import pytest
 import shapely
 
 from drake_nav.geometry import ObstacleSet
-from drake_nav.governor import ReferenceGovernor
+from drake_nav.governor import GovernorParameters, ReferenceGovernor
 from drake_nav.scenario import Cylinder, Obstacle, load_robot_model
 from drake_nav.control import StabilizerGains, polar_control
 
@@ -132,17 +132,21 @@ def test_no_constraint_is_violated_on_noisy_estimates(seed):
     assert_no_violation(obstacles, positions, commands)
 
 
+def _fast_governor(**params):
+    """A governor with the fast profile's κ, horizon and stabilizer gains, and
+    ``params`` besides; and those gains."""
+    gains = StabilizerGains(k1=1.5, k3=1.0)
+    params = GovernorParameters(kappa_u=30.0, kappa_o=40.0, kappa_p=10.0, horizon=2.0,
+                                **params)
+    return ReferenceGovernor(HUSKY, LO, HI, params=params, gains=gains), gains
+
+
 def test_a_robot_turning_in_place_uses_the_terminal_laws_limit():
     """With a turn-rate margin for the polar law (``omega_model_margin`` 0.4 rad/s: ω
     limit 1.4 rad/s), a robot turning in place (the terminal law, whose ω does not
     depend on the position) turns at up to (1 − δ_u) ω_max = 1.8 rad/s, and no
     faster: it faces a goal behind it sooner than 1.4 rad/s would allow, and leaves."""
-    from drake_nav.governor import GovernorParameters
-
-    params = GovernorParameters(kappa_u=30.0, kappa_o=40.0, kappa_p=10.0, horizon=2.0,
-                                omega_model_margin=0.4)
-    gains = StabilizerGains(k1=1.5, k3=1.0)
-    governor = ReferenceGovernor(HUSKY, LO, HI, params=params, gains=gains)
+    governor, gains = _fast_governor(omega_model_margin=0.4)
     obstacles = ObstacleSet([])
     q = np.array([2.0, 0.0, 0.0])
     state = governor.initial_state(q, obstacles)
@@ -167,12 +171,7 @@ def _straight_start(factor):
     """From rest, 8 m of open straight line with the fast profile's κ and gains and
     ``lead_speed_factor``: per update (the lead before it, q_v's step), and the time
     at which the robot has covered its first metre."""
-    from drake_nav.governor import GovernorParameters
-
-    params = GovernorParameters(kappa_u=30.0, kappa_o=40.0, kappa_p=10.0, horizon=2.0,
-                                lead_speed_factor=factor)
-    gains = StabilizerGains(k1=1.5, k3=1.0)
-    governor = ReferenceGovernor(HUSKY, LO, HI, params=params, gains=gains)
+    governor, gains = _fast_governor(lead_speed_factor=factor)
     obstacles = ObstacleSet([])
     q = np.array([-4.0, 0.0, 0.0])
     state = governor.initial_state(q, obstacles)
