@@ -20,6 +20,7 @@ the station's ``pose``, which only the loggers (the referee) read.
 """
 
 import dataclasses as dc
+import functools
 
 import math
 
@@ -42,6 +43,7 @@ from drake_nav.systems import (
     ExplicitReferenceGovernor,
     GoalSequencer,
     NmpcController,
+    ObstacleHandover,
     PlannerSystem,
     PolarStabilizer,
     StabilizerGains,
@@ -49,9 +51,10 @@ from drake_nav.systems import (
 )
 from drake_nav.visualization.meshcat_drawer import MeshcatNavigationDrawer
 
-def _veshp(scenario, clearance):
+def _veshp(scenario, clearance, speed=None):
     """VESHP with one clearance (m), or the first of several (widest first) that has a
-    path (:class:`~drake_nav.planning.FallbackPlanner`). A start inside a wider margin
+    path, or with a ``speed`` model the quickest route's widest
+    (:class:`~drake_nav.planning.FallbackPlanner`). A start inside a wider margin
     moves on to a narrower clearance (:class:`~drake_nav.planning.FreeStartPlanner`);
     a goal inside it, and a start inside the narrowest, are joined to the free space."""
     if isinstance(clearance, (int, float)):
@@ -62,7 +65,7 @@ def _veshp(scenario, clearance):
         strict = VeshpPlanner.from_scenario(scenario, clearance=c)
         snapped = strict.with_snap(c)
         return snapped if c == narrowest else FreeStartPlanner(strict, snapped)
-    return FallbackPlanner(make, clearance)
+    return FallbackPlanner(make, clearance, speed)
 
 
 def planning_scenario(scenario: Scenario, controller: str) -> Scenario:
@@ -79,14 +82,15 @@ def planning_scenario(scenario: Scenario, controller: str) -> Scenario:
         scenario.bounds, min=(lo + shrink).tolist(), max=(hi - shrink).tolist()))
 
 
-#: Planner factories: (scenario, clearance) -> an object with
+#: Planner factories: (scenario, clearance, speed=None) -> an object with
 #: ``plan(start_xy, goal_xy) -> Path``. ``clearance`` (m, or a sequence tried widest
 #: first) is kept beyond the robot radius from the modelled obstacles and the walls
 #: (:func:`waypoint_clearance`); a start or goal inside that margin (but clear of the
-#: robot radius) is joined to the free space by a short segment. The scenario is the
-#: :func:`planning_scenario` (its bounds tightened for the controller).
+#: robot radius) is joined to the free space by a short segment; ``speed``
+#: (:func:`reference_speed`, erg) chooses among the clearances by route. The scenario
+#: is the :func:`planning_scenario` (its bounds tightened for the controller).
 PLANNERS = {
-    "direct": lambda scenario, clearance: StraightLinePlanner(),
+    "direct": lambda scenario, clearance, speed=None: StraightLinePlanner(),
     "veshp": _veshp,
 }
 #: pd: the stabilizer does not follow the segments exactly (it curves as it turns at a
@@ -113,13 +117,15 @@ def waypoint_clearance(scenario: Scenario, controller: str):
     the planner keeps that where it can: the cruise clearance, then steps of at most
     :data:`CLEARANCE_RESOLUTION` down to δ_m + 1 cm, then δ_m + 5 mm, tried in that
     order (:class:`~drake_nav.planning.FallbackPlanner`): the path keeps the widest
-    clearance that has one, to within the resolution. The steps matter: a shortest
-    path touches its inflated obstacles at every corner, so one narrow passage planned
-    at δ_m + 1 cm would have q_v crawl (at ~3 cm/s on the realistic plant, whose
-    margins are wider) round every corner of the path, and where the governor's own
-    margins (δ, the model margin, 3 σ of the estimate) leave only millimetres at δ_m,
-    it cannot move at all (a Monte Carlo site whose wider way was 2 cm narrower than
-    the next step of a coarser ladder stopped there, docs/design.md)."""
+    clearance that has one, to within the resolution, on the quickest route by
+    :func:`reference_speed` (a wider clearance that closes a passage goes round).
+    The steps matter: a shortest path touches its inflated obstacles at every corner,
+    so one narrow passage planned at δ_m + 1 cm would have q_v crawl (at ~3 cm/s on
+    the realistic plant, whose margins are wider) round every corner of the path, and
+    where the governor's own margins (δ, the model margin, 3 σ of the estimate) leave
+    only millimetres at δ_m, it cannot move at all (a Monte Carlo site whose wider way
+    was 2 cm narrower than the next step of a coarser ladder stopped there,
+    docs/design.md)."""
     if controller == "erg":
         parameters = governor_parameters(scenario.robot_model)
         narrow = parameters.cancellation + 0.01
@@ -128,6 +134,21 @@ def waypoint_clearance(scenario: Scenario, controller: str):
         steps = tuple(narrow + (cruise - narrow) * k / count for k in range(count, 0, -1))
         return (*steps, narrow, parameters.cancellation + 0.005)
     return {"pd": PD_CLEARANCE, "nmpc": NMPC_CLEARANCE}[controller]
+
+
+def reference_speed(scenario: Scenario):
+    """erg: clearance (m) → the reference's estimated speed (m/s) along a path keeping
+    it (:meth:`GovernorParameters.path_speed`, σ the filter's at rest between two
+    poses, as the governor's rest check), by which the planner compares routes."""
+    from drake_nav.estimation.ekf import resting_position_std
+
+    sensor = scenario_sensor(scenario)
+    std = resting_position_std(sensor.noise_xy_m,
+                               1.0 / (sensor.rate_hz * sensor.arrival_probability))
+    robot = scenario.robot_model
+    return functools.partial(governor_parameters(robot).path_speed, radius=robot.radius,
+                             v_max=robot.v_max, k1=stabilizer_gains(scenario).k1,
+                             position_std=std)
 
 
 def bounds_margin(scenario: Scenario, controller: str):
@@ -320,7 +341,9 @@ def MakeNavigationDiagram(
     clearance = waypoint_clearance(scenario, controller)
     planner = builder.AddNamedSystem(
         "planner", PlannerSystem(
-            PLANNERS[planner_name](planning_scenario(scenario, controller), clearance),
+            PLANNERS[planner_name](planning_scenario(scenario, controller), clearance,
+                                   **({"speed": reference_speed(scenario)}
+                                      if controller == "erg" else {})),
             CONTROL_PERIOD,
             blocking_radius=scenario.robot_model.radius + float(np.min(clearance)))
     )
@@ -351,8 +374,17 @@ def MakeNavigationDiagram(
         command = stabilizer.GetOutputPort("command")
     builder.Connect(command, station.GetInputPort("command"))
     if builder.HasSubsystemNamed("governor"):  # q_v holds while the station is paused
-        builder.Connect(station.GetOutputPort("paused"),
-                        builder.GetSubsystemByName("governor").GetInputPort("paused"))
+        governor = builder.GetSubsystemByName("governor")
+        builder.Connect(station.GetOutputPort("paused"), governor.GetInputPort("paused"))
+        unmodelled = [o for o in scenario.obstacles if not o.modelled]
+        if perceived.detections is None and unmodelled and planner_name != "direct":
+            # The oracle: a stalled governor's obstacles go to the planner.
+            handover = builder.AddNamedSystem("obstacle_handover",
+                                              ObstacleHandover(unmodelled, CONTROL_PERIOD))
+            builder.Connect(governor.GetOutputPort("stalled"),
+                            handover.GetInputPort("stalled"))
+            builder.Connect(handover.GetOutputPort("detections"),
+                            planner.GetInputPort("detections"))
 
     for name, port in (
         ("pose_log", true_pose),

@@ -7,7 +7,8 @@ the modelled map plus detections. The governor and the waypoint selector read th
 mapper's ``obstacles``; the planner replans round its ``detections``.
 
 ``oracle``: the paper's assumption (Table 1): the governor and the selector know every
-obstacle from t = 0, the planner only the modelled ones.
+obstacle from t = 0, the planner only the modelled ones, until the governor stalls
+(:class:`~drake_nav.systems.ObstacleHandover`, wired in diagrams/navigation.py).
 """
 
 from __future__ import annotations

@@ -192,6 +192,9 @@ def simulate(
     governor_context = governor.GetMyContextFromRoot(context) if governor else None
     planner = navigation.GetSubsystemByName("planner")
     planner_context = planner.GetMyContextFromRoot(context)
+    handover = navigation.GetSubsystemByName("obstacle_handover") if (
+        navigation.HasSubsystemNamed("obstacle_handover")) else None
+    handover_context = handover.GetMyContextFromRoot(context) if handover else None
 
     # The truth: the station's pose in simulation, the fake Husky's over LCM.
     station = diagram.GetSubsystemByName("fake_husky") if via_lcm else (
@@ -217,7 +220,8 @@ def simulate(
             return EventStatus.ReachedTermination(goals, "every goal reached")
         if planner.blocked(planner_context):
             return EventStatus.ReachedTermination(planner, "no path to the goal")
-        if governor is not None and governor.memory(governor_context).stuck:
+        if governor is not None and governor.memory(governor_context).stuck and not (
+                handover is not None and handover.pending(handover_context)):
             return EventStatus.ReachedTermination(governor, "the governor is stuck")
         return EventStatus.DidNothing()
 

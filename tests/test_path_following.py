@@ -2,6 +2,7 @@
 segment distance, the path-following field, the selector's bisector plane, the
 fallback planner, the cruise clearance and the departure rule."""
 
+import functools
 import math
 
 import numpy as np
@@ -13,7 +14,7 @@ from pydrake.systems.analysis import Simulator
 from diagrams.navigation import ERG_WAYPOINT_TOLERANCE
 from drake_nav.geometry import ObstacleSet
 from drake_nav.governor import GovernorParameters, NavigationField, ReferenceGovernor
-from drake_nav.governor.parameters import governor_parameters
+from drake_nav.governor.parameters import governor_parameters, with_profile
 from drake_nav.planning import FallbackPlanner, NoPathError, Path, PlanningError, VeshpPlanner
 from drake_nav.scenario import Cylinder, Obstacle, load_scenario
 from drake_nav.systems import WaypointSelector
@@ -217,6 +218,117 @@ def test_fallback_planner_raises_the_last_error_and_not_for_malformed_queries():
     assert list(bad._planners) == [0.5]
     with pytest.raises(ValueError):
         FallbackPlanner(lambda c: _Planner(), [])
+
+
+def test_the_reference_speed_along_a_path_is_capped_by_the_obstacle_margin_it_leaves():
+    """s = κ_u (1 − δ_u) v_max / (1 + κ_u) = 0.45 m/s (paper's κ_u = 1); the margin
+    at clearance c is c − δ − model_margin − 3 σ − (s / k1)² / (8 (R + c))."""
+    params = GovernorParameters(kappa_o=2.0, model_margin=0.03)
+    speed = functools.partial(params.path_speed, radius=0.6, v_max=1.0, k1=1.5,
+                              position_std=0.01)
+    cut = (0.45 / 1.5) ** 2 / (8 * (0.6 + 0.2))
+    assert speed(0.2) == pytest.approx(2.0 * (0.2 - 0.05 - 0.03 - 0.03 - cut))
+    assert speed(1.0) == pytest.approx(0.45)  # the cruise speed
+    assert speed(0.1) == 0.0  # the margins leave nothing
+    assert params.path_speed(0.2, 0.6, 1.0, 1.5, 0.0) > speed(0.2)  # σ costs speed
+
+
+def _corner_path(clearance: float, detour: float = 0.0) -> Path:
+    """A taut path round one right-angled corner at ``clearance`` (m): 10 m plus the
+    arc's π/2 × clearance, and ``detour`` (m) more for another route."""
+    leg = 5.0 + 0.25 * math.pi * clearance + 0.5 * detour
+    return Path([[0.0, 0.0], [leg, 0.0], [leg, leg]])
+
+
+class _RoutePlanner:
+    def __init__(self, path):
+        self.path, self.calls = path, 0
+
+    def plan(self, start, goal):
+        self.calls += 1
+        if isinstance(self.path, PlanningError):
+            raise self.path
+        return self.path
+
+
+def test_path_turning_is_the_sum_of_its_heading_changes():
+    assert Path([[0, 0], [1, 0], [1, 1], [2, 1]]).turning == pytest.approx(math.pi)
+    assert Path([[0, 0], [1, 0], [1, 0], [2, 0]]).turning == 0.0  # repeated point
+    assert Path([[0, 0], [1, 0]]).turning == 0.0
+
+
+def test_with_a_speed_the_fallback_planner_keeps_the_widest_clearance_of_a_route():
+    """One route at every clearance (each path only longer by its arc): the widest,
+    after planning only the widest and the narrowest."""
+    built = {}
+
+    def make(clearance):
+        built[clearance] = _RoutePlanner(_corner_path(clearance))
+        return built[clearance]
+
+    planner = FallbackPlanner(make, [0.5, 0.3, 0.1], speed=lambda c: 1.0)
+    assert planner.plan([0, 0], [1, 1]) == _corner_path(0.5)
+    assert planner.last_clearance == 0.5 and sorted(built) == [0.1, 0.5]
+
+
+@pytest.mark.parametrize("detour, slow, expected", [
+    (4.0, False, 0.3),   # 0.5 closes the passage: 4 m round; 0.3 keeps it open
+    (0.05, False, 0.5),  # another route but within ROUTE_TOLERANCE: the wider
+    (4.0, True, 0.5),    # the open passage only at 0.1, where the reference crawls
+])
+def test_with_a_speed_the_fallback_planner_takes_the_quickest_route(detour, slow, expected):
+    """The widest clearance's path goes round a longer way: a narrower clearance's
+    route wins when it is quicker by the speed model, by more than the tolerance."""
+    paths = {0.5: _corner_path(0.5, detour),
+             0.3: _corner_path(0.3, detour if slow else 0.0), 0.1: _corner_path(0.1)}
+    planner = FallbackPlanner(lambda c: _RoutePlanner(paths[c]), [0.5, 0.3, 0.1],
+                              speed=lambda c: 0.01 if slow and c < 0.2 else 1.0)
+    assert planner.plan([0, 0], [1, 1]) == paths[expected]
+    assert planner.last_clearance == expected
+    widest_first = FallbackPlanner(lambda c: _RoutePlanner(paths[c]), [0.5, 0.3, 0.1])
+    assert widest_first.plan([0, 0], [1, 1]) == paths[0.5]
+
+
+def test_with_a_speed_the_fallback_planner_skips_closed_clearances_and_raises_the_narrowest():
+    closed = NoPathError("closed")
+    paths = {0.5: closed, 0.3: _corner_path(0.3), 0.1: _corner_path(0.1)}
+    planner = FallbackPlanner(lambda c: _RoutePlanner(paths[c]), [0.5, 0.3, 0.1],
+                              speed=lambda c: 1.0)
+    assert planner.plan([0, 0], [1, 1]) == paths[0.3]
+    nowhere = FallbackPlanner(lambda c: _RoutePlanner(NoPathError(f"closed at {c}")),
+                              [0.5, 0.1], speed=lambda c: 1.0)
+    with pytest.raises(NoPathError, match="0.1"):
+        nowhere.plan([0, 0], [1, 1])
+    bad = {0.5: PlanningError("not a point"), 0.1: _corner_path(0.1)}
+    with pytest.raises(PlanningError, match="not a point"):
+        FallbackPlanner(lambda c: _RoutePlanner(bad[c]), [0.5, 0.1],
+                        speed=lambda c: 1.0).plan([0, 0], [1, 1])
+
+
+def test_the_governed_planner_replans_past_the_sensed_bucket_not_round_the_pallets():
+    """construction_site with the fast profile, the bucket as the laser had mapped it
+    (grown 0.2 m west, towards the foundation wall) when q_v was at the wall's end: at
+    the cruise clearance the way past the bucket is closed and the widest clearance's
+    path goes round pallets_b (> 17 m); 2 cm narrower it is open, and the diagram's
+    planner (with the governor's speed model) takes it (< 15 m)."""
+    from diagrams.navigation import PLANNERS, planning_scenario, reference_speed, waypoint_clearance
+
+    scenario = with_profile(load_scenario("construction_site").without_unmodelled())
+    planning = planning_scenario(scenario, "erg")
+    clearances = waypoint_clearance(scenario, "erg")
+    bucket = Obstacle(modelled=False, polygon=[
+        [-1.88, 0.65], [-1.98, 0.75], [-1.98, 0.93], [-1.92, 1.1], [-1.81, 1.21],
+        [-1.66, 1.31], [-1.35, 1.31], [-1.22, 1.18], [-1.22, 1.0], [-1.35, 0.87],
+        [-1.74, 0.65]])
+    start, goal = [-4.72, 2.74], scenario.goals[0]
+    widest_first = PLANNERS["veshp"](planning, clearances).with_obstacles([bucket])
+    assert widest_first.plan(start, goal).length > 17.0
+    quickest = PLANNERS["veshp"](planning, clearances,
+                                 speed=reference_speed(scenario)).with_obstacles([bucket])
+    path = quickest.plan(start, goal)
+    assert path.length < 15.0 and quickest.last_clearance == clearances[1]
+    assert ObstacleSet([bucket]).clearance(path.waypoints[1:-1], RADIUS).min() >= (
+        quickest.last_clearance - 1e-3)
 
 
 def test_p_v_leaves_the_robot_only_along_a_direction_the_robot_faces():

@@ -124,6 +124,23 @@ class GovernorParameters:
         return (self.obstacle_margin + self.model_margin + self.cruise_margin
                 + self.cruise_speed(v_max) / self.kappa_o)
 
+    def path_speed(self, clearance: float, radius: float, v_max: float, k1: float,
+                   position_std: float) -> float:
+        """The reference's speed (m/s) along a path that keeps ``clearance`` (m) from
+        its obstacles, as the planner estimates it to compare paths
+        (:class:`~drake_nav.planning.FallbackPlanner`): the :meth:`cruise_speed` s,
+        capped where the path passes an obstacle by the obstacle margin,
+        κ_o (clearance − δ − model_margin − std_factor σ − cut), where σ (m) is the
+        estimate's position standard deviation and cut = ρ² / (8 (radius + clearance))
+        how far the robot, ρ = s / k1 behind q_v (k1 the stabilizer's gain, 1/s), cuts
+        inside q_v's arc round an obstacle's corner (radius + clearance, m: the
+        chord's sagitta); 0 where the margins leave nothing."""
+        speed = self.cruise_speed(v_max)
+        cut = (speed / k1) ** 2 / (8.0 * (radius + clearance))
+        margin = (clearance - self.obstacle_margin - self.model_margin
+                  - self.std_factor * float(position_std) - cut)
+        return max(0.0, min(speed, self.kappa_o * margin))
+
     def __post_init__(self):
         for field in dc.fields(self):
             value = getattr(self, field.name)

@@ -315,6 +315,16 @@ class ReferenceGovernor:
             return 1.0 if abs(error) < p.alignment_cone else 0.0
         return min(1.0, max(0.0, (math.cos(error) - lo) / (hi - lo)))
 
+    def stalled(self, state: GovernorState, time: float) -> bool:
+        """Whether p_v, away from its goal, has made no progress for ``stuck_time`` s at
+        ``time`` (s): no new closest approach to the goal, and still within
+        ``loop_radius`` of where it last made one. The stuck test's first sign, before
+        its verdict: in a pocket of the field θ_v can keep turning, which the verdict
+        counts as motion, until ``loop_time``."""
+        if state.goal is None or state.q_v[:2] == state.goal:
+            return False
+        return time - state.loop_anchor[2] >= self.params.stuck_time
+
     def _stuck_test(self, state, q_v, goal, time):
         """(anchor, loop anchor, stuck, closest): stuck when, away from the goal, p_v
         has stayed within ``stuck_distance`` of a point for ``stuck_time`` (held,

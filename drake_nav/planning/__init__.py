@@ -2,7 +2,7 @@
 
 :class:`VeshpPlanner` is the exact shortest-path planner (paper §3);
 :class:`StraightLinePlanner` is the "planner" of the methods without one;
-:class:`FallbackPlanner` tries several clearances, widest first;
+:class:`FallbackPlanner` tries several clearances, widest first (or the quickest route's widest);
 ``planner.with_obstacles(obstacles)`` (:class:`DynamicVeshpPlanner`) adds obstacles
 detected at run time without rebuilding the static graph, and :func:`path_blocked`
 tells when a path needs a replan (docs/perception.md).

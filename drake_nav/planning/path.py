@@ -36,6 +36,16 @@ class Path:
             return float(self.exact_length)
         return float(np.sum(np.linalg.norm(np.diff(self.waypoints, axis=0), axis=1)))
 
+    @property
+    def turning(self) -> float:
+        """Total turning (rad): the sum of |heading change| at the interior waypoints.
+        A taut path round obstacles inflated by a clearance c lengthens at this rate
+        with c (its arcs, of radius r + c, turn through it)."""
+        step = np.diff(self.waypoints, axis=0)
+        step = step[np.any(step != 0.0, axis=1)]
+        heading = np.arctan2(step[:, 1], step[:, 0])
+        return float(np.sum(np.abs(np.remainder(np.diff(heading) + np.pi, 2 * np.pi) - np.pi)))
+
     def __eq__(self, other) -> bool:
         return isinstance(other, Path) and np.array_equal(self.waypoints, other.waypoints)
 

@@ -5,6 +5,7 @@ from drake_nav.systems.goal_sequencer import GoalSequencer
 from drake_nav.systems.lagged_unicycle_plant import LaggedUnicyclePlant
 from drake_nav.systems.lidar_sensor import LidarSensor
 from drake_nav.systems.nmpc_controller import NmpcController
+from drake_nav.systems.obstacle_handover import ObstacleHandover
 from drake_nav.systems.obstacle_mapper import ObstacleMapper
 from drake_nav.systems.planner_system import PlannerSystem
 from drake_nav.systems.polar_stabilizer import PolarStabilizer, StabilizerGains
@@ -17,6 +18,7 @@ __all__ = [
     "LaggedUnicyclePlant",
     "LidarSensor",
     "NmpcController",
+    "ObstacleHandover",
     "ObstacleMapper",
     "PlannerSystem",
     "PolarStabilizer",

@@ -47,7 +47,9 @@ class ExplicitReferenceGovernor(LeafSystem):
       κ_u Δu, κ_o Δo));
     * ``stuck``: [1] while q_v makes no progress away from the goal (a local minimum:
       a goal unreachable without a planner), else [0]. The robot is kept safe either
-      way.
+      way;
+    * ``stalled``: [1] while q_v has made no progress for ``stuck_time`` (its first
+      sign, :meth:`~drake_nav.governor.ReferenceGovernor.stalled`), else [0].
 
     ``update_log`` (:class:`~drake_nav.systems.timing.UpdateLog`, columns
     ``("update_ms",)``): the wall time (ms) of every update that ran, a diagnostic for
@@ -84,6 +86,9 @@ class ExplicitReferenceGovernor(LeafSystem):
         self.DeclareVectorOutputPort("stuck", 1, self._calc_stuck,
                                      prerequisites_of_calc={self.abstract_state_ticket(
                                          self._memory)})
+        self.DeclareVectorOutputPort("stalled", 1, self._calc_stalled,
+                                     prerequisites_of_calc={self.abstract_state_ticket(
+                                         self._memory), self.time_ticket()})
 
     def memory(self, context):
         """The :class:`~drake_nav.governor.GovernorState` in ``context``."""
@@ -120,3 +125,7 @@ class ExplicitReferenceGovernor(LeafSystem):
 
     def _calc_stuck(self, context, output: BasicVector):
         output.SetAtIndex(0, float(self.memory(context).stuck))
+
+    def _calc_stalled(self, context, output: BasicVector):
+        output.SetAtIndex(0, float(self.governor.stalled(self.memory(context),
+                                                         context.get_time())))
