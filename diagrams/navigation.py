@@ -140,11 +140,9 @@ def reference_speed(scenario: Scenario):
     """erg: clearance (m) → the reference's estimated speed (m/s) along a path keeping
     it (:meth:`GovernorParameters.path_speed`, σ the filter's at rest between two
     poses, as the governor's rest check), by which the planner compares routes."""
-    from drake_nav.estimation.ekf import resting_position_std
+    from drake_nav.estimation.ekf import sensor_resting_std
 
-    sensor = scenario_sensor(scenario)
-    std = resting_position_std(sensor.noise_xy_m,
-                               1.0 / (sensor.rate_hz * sensor.arrival_probability))
+    std = sensor_resting_std(scenario_sensor(scenario))
     robot = scenario.robot_model
     return functools.partial(governor_parameters(robot).path_speed, radius=robot.radius,
                              v_max=robot.v_max, k1=stabilizer_gains(scenario).k1,

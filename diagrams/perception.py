@@ -69,12 +69,10 @@ def AddPerception(builder, scenario: Scenario, perception: str, true_pose, ekf, 
     lidar = builder.AddNamedSystem("lidar", LidarSensor(config, scenario.obstacles, seed))
     builder.Connect(true_pose, lidar.GetInputPort("pose"))
     from drake_nav.estimation import scenario_sensor
-    from drake_nav.estimation.ekf import resting_position_std
+    from drake_nav.estimation.ekf import sensor_resting_std
 
-    sensor = scenario_sensor(scenario)
     # What the filter at rest achieves is not "unsure" (MapperSettings.position_floor).
-    floor = resting_position_std(sensor.noise_xy_m,
-                                 1.0 / (sensor.rate_hz * sensor.arrival_probability))
+    floor = sensor_resting_std(scenario_sensor(scenario))
     mapper = builder.AddNamedSystem("obstacle_mapper", ObstacleMapper(
         config, scenario.modelled_obstacles, scenario.robot_model.radius,
         position_floor=float(floor)))

@@ -243,6 +243,14 @@ def nees(q_true, q_estimate, P) -> float:
     return float(e @ np.linalg.solve(np.asarray(P, float).reshape(3, 3), e))
 
 
+def sensor_resting_std(sensor) -> float:
+    """:func:`resting_position_std` for a pose ``sensor`` (a
+    :class:`~drake_nav.scenario.SensorConfig`): its noise, at its mean interval between
+    poses, 1 / (rate × arrival probability)."""
+    return resting_position_std(sensor.noise_xy_m,
+                                1.0 / (sensor.rate_hz * sensor.arrival_probability))
+
+
 def resting_position_std(noise_xy_m: float, interval: float,
                          noise: ProcessNoise = ProcessNoise()) -> float:
     """The filter's position standard deviation (m) for a robot at rest, just before a

@@ -28,7 +28,7 @@ class RestCheck:
     def __init__(self, scenario):
         from drake_nav.control import StabilizerGains
         from drake_nav.estimation import scenario_sensor
-        from drake_nav.estimation.ekf import resting_position_std
+        from drake_nav.estimation.ekf import sensor_resting_std
         from drake_nav.governor.parameters import with_profile
 
         if getattr(scenario, "profile", None) is None:  # as simulate will run it
@@ -40,8 +40,7 @@ class RestCheck:
                                    self.params,
                                    StabilizerGains.for_sensor(sensor.noise_xy_m, robot))
         self.obstacles = ObstacleSet(scenario.obstacles)
-        self.std = resting_position_std(sensor.noise_xy_m,
-                                        1.0 / (sensor.rate_hz * sensor.arrival_probability))
+        self.std = sensor_resting_std(sensor)
 
     def margins(self, point, theta: float = 0.0):
         """The raw :class:`~drake_nav.governor.safety_margin.Margins` of the robot at
