@@ -172,11 +172,10 @@ def _joined(planner, start_xy, goal_xy) -> Path | None:
     narrower clearance's path from the start itself: from a reference in a pocket
     within every wider margin, that path hugs every corner at a clearance where the
     reference crawls. None if ``planner`` does not join starts, or cannot."""
-    snapped = getattr(planner, "snapped", None)
-    if snapped is None or not isinstance(planner, FreeStartPlanner):
+    if not isinstance(planner, FreeStartPlanner):
         return None
     try:
-        return snapped.plan(start_xy, goal_xy)
+        return planner.snapped.plan(start_xy, goal_xy)
     except PlanningError:
         return None
 
