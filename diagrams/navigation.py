@@ -35,6 +35,7 @@ from diagrams.station import MakeRobotStation, station_sensor
 from drake_nav.errors import InputError
 from drake_nav.estimation import scenario_sensor
 from drake_nav.governor.parameters import governor_parameters, with_profile
+from drake_nav.nmpc import NmpcParameters
 from drake_nav.planning import (FallbackPlanner, FreeStartPlanner, StraightLinePlanner,
                                 VeshpPlanner)
 from drake_nav.scenario import Scenario, validate_scenario
@@ -237,11 +238,17 @@ def _wire_erg(builder, scenario, pose, selector, obstacles):
 
 def _wire_nmpc(builder, scenario, pose, selector, obstacles):
     """nmpc: the controller drives the robot to the waypoint and outputs the command.
-    Returns (command port, reference port to log: the local goal)."""
+    Returns (command port, reference port to log: the local goal). It avoids what the
+    stack knows (``obstacles``); with a laser that does not see behind the robot, it
+    does not back up (docs/design.md, "NMPC baseline")."""
+    lidar = builder.GetSubsystemByName("lidar") if builder.HasSubsystemNamed("lidar") else None
+    params = NmpcParameters(reverse=lidar is None or lidar.config.fov_deg >= 360.0)
     nmpc = builder.AddNamedSystem("nmpc", NmpcController(
-        scenario.robot_model, scenario.obstacles, scenario.bounds, period=CONTROL_PERIOD))
+        scenario.robot_model, scenario.obstacles, scenario.bounds, params,
+        period=CONTROL_PERIOD))
     builder.Connect(pose, selector.GetInputPort("tracked_pose"))
     builder.Connect(pose, nmpc.GetInputPort("pose"))
+    builder.Connect(obstacles, nmpc.GetInputPort("obstacles"))
     planner = builder.GetSubsystemByName("planner")
     if not isinstance(planner.planner, StraightLinePlanner):
         # Behind a planner, as erg's field: round an obstacle the planner did not plan

@@ -24,6 +24,19 @@ def test_summary_pairs_nmpc_on_the_sites_both_reached():
     assert erg["violations"] == 1 and nmpc["not_reached"] == 1
 
 
+def test_vs_nmpc_time_compares_mission_times_where_the_bounds_differ():
+    # NMPC drives a shorter path (a lower bound): its ratio is the ERG's, its time less.
+    rows = [_row("montecarlo:0", "veshp+erg", "fast", "kinematic", 1.2),
+            _row("montecarlo:1", "veshp+erg", "fast", "kinematic", 1.2),
+            _row("montecarlo:0", "veshp+nmpc", None, "kinematic", 1.2),
+            _row("montecarlo:1", "veshp+nmpc", None, "kinematic", 1.2)]
+    for row in rows[2:]:
+        row["time_s"], row["t_bound_s"] = 8.0, 8.0 / 1.2
+    erg, nmpc = summarize(rows)
+    assert erg["vs_nmpc"] == 1.0 and erg["vs_nmpc_time"] == 1.5
+    assert nmpc["vs_nmpc_time"] == 1.0
+
+
 def test_perception_reaches_the_simulation(monkeypatch):
     import drake_nav.simulation as simulation
     from drake_nav.bench.speed import run_one

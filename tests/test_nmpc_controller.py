@@ -134,3 +134,39 @@ def test_step_statistics_skip_the_rows_before_the_first_update():
     assert stats["step_ms_p95"] == pytest.approx(np.percentile([2, 4, 6, 8], 95))
     assert stats["step_ms_max"] == 8.0
     assert (stats["failures"], stats["rejections"], stats["brakes"]) == (2, 1, 1)
+
+
+def test_the_obstacles_input_replaces_what_it_avoids_before_each_solve():
+    from drake_nav.geometry import ObstacleSet
+
+    # Built knowing the post on the way; told (input) that it knows nothing: the plan
+    # runs straight through where the post is, and swerves again once it is known.
+    controller, context = _controller([0.0, 0.0, 0.0], [5.0, 0.0])
+    port = controller.GetInputPort("obstacles")
+    port.FixValue(context, ObstacleSet([]))
+    _step(controller, context)
+    poses, _ = controller.plan(context)
+    np.testing.assert_allclose(poses[:, 1], 0.0, atol=1e-6)
+    assert len(controller.problem.obstacles.obstacles) == 0
+    port.FixValue(context, ObstacleSet([POST]))
+    _step(controller, context)
+    poses, _ = controller.plan(context)
+    assert np.min(np.linalg.norm(poses[:, :2] - [3.0, 0.0], axis=1)) >= (
+        0.3 + controller.problem.clearance - 1e-6)
+
+
+def test_with_the_laser_the_diagram_feeds_the_map_and_forbids_backing_up():
+    from diagrams import MakeNavigationDiagram
+    from drake_nav.scenario import load_scenario
+
+    scenario = load_scenario("construction_site")
+    unmodelled = [o for o in scenario.obstacles if not o.modelled]
+    assert unmodelled
+    for perception, reverse in (("lidar", False), ("oracle", True)):
+        diagram = MakeNavigationDiagram(scenario, "veshp+nmpc", perception=perception)
+        nmpc = diagram.GetSubsystemByName("nmpc")
+        assert nmpc.problem.params.reverse is reverse
+        context = diagram.CreateDefaultContext()
+        known = nmpc.GetInputPort("obstacles").Eval(nmpc.GetMyContextFromRoot(context))
+        # At t = 0 the laser has mapped nothing: the unmodelled obstacles are not known.
+        assert any(o in known.obstacles for o in unmodelled) is (perception == "oracle")

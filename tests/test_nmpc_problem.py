@@ -237,3 +237,73 @@ def test_parameters_are_checked():
         NmpcParameters(solver="gurobi")
     with pytest.raises(ValueError, match="horizon"):
         dc.replace(NmpcParameters(), horizon_steps=0)
+
+
+def test_obstacles_set_between_solves_are_avoided_from_the_next_solve():
+    # Built with nothing to avoid (the laser has not seen the wall yet), then told of
+    # a wall across the way: every node keeps the clearance from it at once. Also the
+    # case SNOPT would get wrong if the half-planes had started with no rows.
+    wall = Obstacle(polygon=[[2.0, -3.0], [2.4, -3.0], [2.4, 3.0], [2.0, 3.0]], modelled=False)
+    post = Obstacle(cylinder=Cylinder(center=[1.0, 4.0], radius=0.3))
+    problem = NmpcProblem(HUSKY, [post], OPEN)
+    goal = np.array([5.0, 0.0])
+    free = problem.solve([0.0, 0.0, 0.0], goal)
+    assert ObstacleSet([wall]).signed_distance(free.poses[1:, :2]).min() < problem.clearance
+    problem.set_obstacles([post, wall])
+    walled = problem.solve([0.0, 0.0, 0.0], goal, (free.poses, free.inputs))
+    assert walled.success
+    distances = ObstacleSet([wall]).signed_distance(walled.poses[1:, :2])
+    assert distances.min() >= problem.clearance - 1e-6
+    assert not problem.is_safe([1.2, 0.0, 0.0], [0.9, 0.0], 0.5)  # checked against it too
+    # Known no longer, the wall is not avoided (the rows shrink to a vacuous one).
+    problem.set_obstacles([post])
+    assert not len(problem.pieces)
+    again = problem.solve([0.0, 0.0, 0.0], goal)
+    np.testing.assert_allclose(again.poses, free.poses, atol=1e-6)
+
+
+def test_a_cylinder_not_known_now_is_relaxed_away_and_a_new_one_is_refused():
+    post = Obstacle(cylinder=Cylinder(center=[2.5, 0.0], radius=0.3), modelled=False)
+    problem = NmpcProblem(HUSKY, [post], OPEN)
+    goal = np.array([5.0, 0.0])
+    around = problem.solve([0.0, 0.0, 0.0], goal)
+    assert np.linalg.norm(around.poses[1:, :2] - [2.5, 0.0], axis=1).min() >= (
+        0.3 + problem.clearance - 1e-6)
+    problem.set_obstacles([])  # the stack does not know the post (yet)
+    straight = problem.solve([0.0, 0.0, 0.0], goal)
+    np.testing.assert_allclose(straight.poses[1:, 1], 0.0, atol=1e-6)  # through it
+    other = Obstacle(cylinder=Cylinder(center=[0.0, 3.0], radius=0.3))
+    with pytest.raises(ValueError, match="not built with"):
+        problem.set_obstacles([other])
+
+
+def test_without_reverse_the_robot_never_backs_up():
+    # The goal 2 m behind: with reverse the fastest way is backwards, without it the
+    # robot turns round and drives forwards.
+    behind = np.array([-2.0, 0.0])
+    backs = NmpcProblem(HUSKY, [], OPEN).solve([0.0, 0.0, 0.0], behind)
+    assert backs.inputs[:, 0].min() < -0.5
+    forward = NmpcProblem(HUSKY, [], OPEN, NmpcParameters(reverse=False))
+    np.testing.assert_allclose(forward.input_lower, [0.0, -forward.input_limits[1]])
+    pose, reached = [0.0, 0.0, 0.0], False
+    for pose, solution in _closed_loop(forward, pose, behind, 320):
+        assert solution.success and solution.inputs[:, 0].min() >= -1e-9
+        if np.linalg.norm(pose[:2] - behind) < 0.05:
+            reached = True
+            break
+    assert reached, f"stopped at {pose}"
+
+
+def test_without_reverse_a_standing_warm_start_behind_the_goal_still_turns():
+    # At rest facing away, warm-started from standing still (the last plan ended at
+    # the previous goal): turning in place moves no node, so SQP stays at the saddle
+    # unless the problem starts again from the stabilizer's rollout.
+    forward = NmpcProblem(HUSKY, [], OPEN, NmpcParameters(reverse=False))
+    pose, goal = np.array([0.0, 0.0, 0.0]), np.array([-3.0, 0.5])
+    standing = np.zeros((forward.params.horizon_steps, 2))
+    warm = (rollout(pose, standing, forward.params.step), standing)
+    stuck = forward._solve(pose, goal, warm, (0.0, 0.0))
+    assert np.linalg.norm(stuck.poses[-1, :2] - goal) >= np.linalg.norm(pose[:2] - goal) - 1e-3
+    solution = forward.solve(pose, goal, warm)
+    assert solution.success and abs(solution.inputs[0, 1]) > 1.0  # turning towards it
+    assert np.linalg.norm(solution.poses[-1, :2] - goal) < np.linalg.norm(pose[:2] - goal) - 0.5

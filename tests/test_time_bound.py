@@ -49,3 +49,34 @@ def test_executed_path_cuts_each_plan_where_the_next_one_starts():
                                [[0, 0], [4, 0], [4, 3], [10, 3]])
     goal_two = Path([[10, 3], [10, 8]])
     assert executed_path([first, replan, goal_two])[-1].tolist() == [10, 8]
+
+
+def test_a_waypoint_turn_takes_at_least_its_angle_over_omega_however_short_its_piece():
+    # Two right angles 4 mm apart: each piece (half the segments beside it, 0.502 m)
+    # takes max(ℓ / v_max, θ / ω_max), the end half-segments ℓ / v_max.
+    v, omega = 1.0, 2.0
+    w = [[0, 0], [1, 0], [1, 0.004], [2, 0.004]]
+    corner = max(0.502 / v, (math.pi / 2) / omega)
+    assert time_bound(w, v, omega) == pytest.approx(0.5 + 2 * corner + 0.5)
+    # The acceleration limit only adds to it, and tends to it as the limit grows.
+    slow = time_bound(w, v, omega, accel_max=1.0)
+    fast = time_bound(w, v, omega, accel_max=1e6)
+    assert slow > fast > time_bound(w, v, omega) - 1e-9
+    assert fast == pytest.approx(time_bound(w, v, omega), rel=1e-3)
+
+
+def test_replans_from_poses_off_the_path_do_not_add_turns(monkeypatch):
+    # NMPC's replans: every 5 cm the robot, 1 cm beside the path, replans, and the
+    # planner snaps its start 8 mm out of the margin first. Driving straight on
+    # takes 10 s; the bound along the executed path must not exceed it.
+    paths = [Path([[0, 0], [10, 0]])]
+    for x in np.arange(2.0, 3.0, 0.05):
+        paths.append(Path([[x, -0.01], [x - 0.004, -0.018], [10, 0]]))
+    executed = executed_path(paths)
+    bound = time_bound(executed, 1.0, 2.0, heading=0.0)
+    assert 9.99 <= bound <= 10.0 + 1e-6
+    # Unsmoothed, each replan's zigzag costs two turns of ~2 rad at 2 rad/s.
+    import drake_nav.time_bound
+
+    monkeypatch.setattr(drake_nav.time_bound, "SMOOTHING", 0.0)
+    assert time_bound(executed_path(paths), 1.0, 2.0, heading=0.0) > 20.0

@@ -14,7 +14,9 @@ along the executed planned path, :mod:`drake_nav.time_bound`), ``time_ratio``,
 ``summary``: per method, profile and plant, the number of runs, failures, collisions
 and violations, the median ``time_ratio`` over the random sites it reached, and ``vs_nmpc``: its
 median over the sites that ``veshp+nmpc`` reached too (``paired_sites``) over
-NMPC's median there, on the same plant; the
+NMPC's median there, on the same plant, and ``vs_nmpc_time``: the median over
+those sites of its mission time over NMPC's (the methods may drive different
+paths, so the two ratios differ); the
 construction site's time and ratio, and the median update time. Times are
 wall-clock on this machine (shared: compare the rows of one run).
 """
@@ -131,6 +133,8 @@ def summarize(rows) -> list[dict]:
                   if r["outcome"] == "reached" and r["site"] in nmpc_rows]
         mine = _median([r["time_ratio"] for r in paired])
         nmpc = _median([nmpc_rows[r["site"]]["time_ratio"] for r in paired])
+        by_time = _median([r["time_s"] / nmpc_rows[r["site"]]["time_s"] for r in paired
+                           if nmpc_rows[r["site"]]["time_s"] > 0])
         out.append({
             "method": method, "profile": profile, "plant": plant, "runs": len(group),
             "not_reached": sum(r["outcome"] != "reached" for r in group),
@@ -141,6 +145,7 @@ def summarize(rows) -> list[dict]:
             "montecarlo_median_time_ratio": median,
             "paired_sites": len(paired),
             "vs_nmpc": None if mine is None or not nmpc else round(mine / nmpc, 4),
+            "vs_nmpc_time": None if by_time is None else round(by_time, 4),
             "update_ms_median": _median([r["update_ms_median"] for r in group]),
         })
     return out

@@ -3,7 +3,8 @@
 The NMPC's cost pulls the robot straight at its local goal r (the planned path's
 waypoint). The planner plans round the obstacles of its map only; an obstacle the NMPC
 avoids but the planner did not know (``modelled`` False: with ``--perception oracle``
-an unmodelled obstacle, which the campaign's sites drop on the path) can then stand
+an unmodelled obstacle, which the campaign's sites drop on the path; with the laser a
+detection the planner has not replanned round yet) can then stand
 between the robot and r, and the short-horizon problem has its optimum in front of it:
 the robot stops there for good (Monte Carlo sites 1 and 3), or r lies inside the
 obstacle's clearance and can never be reached.
@@ -36,12 +37,19 @@ class Guidance:
 
     def __init__(self, obstacles, bounds, radius: float, clearance: float, margin: float,
                  lookahead: float):
-        self.obstacles = list(obstacles)
         self.bounds = bounds
         self.radius, self.clearance = float(radius), float(clearance)
         self.margin, self.lookahead = float(margin), float(lookahead)
-        unplanned = [o for o in self.obstacles if not getattr(o, "modelled", True)]
-        self._unplanned = ObstacleSet(unplanned)
+        self.obstacles = None
+        self.set_obstacles(obstacles)
+
+    def set_obstacles(self, obstacles) -> None:
+        """Replaces the obstacles the NMPC avoids (the list the stack knows now)."""
+        obstacles = list(obstacles)
+        if obstacles == self.obstacles:
+            return
+        self.obstacles = obstacles
+        self._unplanned = ObstacleSet([o for o in obstacles if not getattr(o, "modelled", True)])
         self._planner = None  # built when first needed
 
     def in_the_way(self, start, goal) -> bool:

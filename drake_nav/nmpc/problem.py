@@ -12,7 +12,9 @@ each step (zero-order hold, as the controller applies them).
 * **Inputs**: |v| ≤ (1 − δ_u) v_max, |ω| ≤ (1 − δ_u) ω_max, δ_u = 0.1 like the governor,
   so the commanded input never reaches the robot's limits.
 * **Position**: the workspace bounds on p_1..p_N, tightened by the safety margin.
-* **Obstacles** (all of them, modelled and unmodelled), at p_1..p_N, with
+* **Obstacles** (those the stack knows: with the oracle all of them, with the laser the
+  modelled map and the mapper's detections, which :meth:`NmpcProblem.set_obstacles`
+  replaces between solves), at p_1..p_N, with
   d = R + margin + v̄ h/2 (R the robot radius, v̄ the speed limit): cylinders exactly,
   ‖p_k − c‖² ≥ (r + d)², a non-convex quadratic constraint; polygons as linearised
   separating half-planes of their convex pieces (:mod:`drake_nav.nmpc.halfplanes`),
@@ -23,13 +25,17 @@ each step (zero-order hold, as the controller applies them).
   ρ = 5 cm/s: demanding d at once can be infeasible (a robot parallel to a wall can move
   only ~8 mm sideways in the first step) and would leave it braking for ever; the
   funnel makes it regain the margin, never lose it. The cylinders' relaxations are
-  parameters (variables pinned by a bounding box, like q_0).
+  parameters (variables pinned by a bounding box, like q_0); a cylinder the stack
+  does not know now is relaxed away (σ_k = (r + d)²: ‖p_k − c‖² ≥ 0).
+* **Inputs without reverse** (``NmpcParameters.reverse`` False): v ≥ 0, for a robot
+  whose laser does not see behind it.
 * **Cost**: Σ_{k=1..N} w_k ‖p_k − r‖² (progress towards the local goal r at every
   step, w_N the terminal weight), + Σ uᵀ R u (control effort) + Σ Δuᵀ S Δu (smoothness,
   including u_0 against the command applied last).
 
 Only data changes between solves: the initial pose (a bounding box with lb = ub), the
-goal (the linear term of the position cost), the half-planes (``UpdateCoefficients``),
+goal (the linear term of the position cost), the half-planes (``UpdateCoefficients``,
+one row per convex piece of the polygons known now, never none),
 the cylinders' relaxations and the previous command. Nothing is re-parsed per step.
 
 Initial guess: the previous solution shifted by one control period (:func:`shifted`);
@@ -90,6 +96,8 @@ class NmpcParameters:
     max_iterations: int = 100           # SNOPT major iterations / IPOPT iterations
     time_limit: float = 0.5             # s of wall time per solve (IPOPT only, see below)
     tolerance: float = 1e-4             # optimality tolerance
+    reverse: bool = True                # whether v may be < 0 (False: the laser looks
+                                        # forward, and backing up would be driving blind)
 
     def __post_init__(self):
         if self.solver not in ("snopt", "ipopt"):
@@ -123,6 +131,13 @@ def _sinc_half(a):
     return 1.0 - a2 / 6.0 + a2 * a2 / 120.0
 
 
+def _progresses(solution: NmpcSolution, goal: np.ndarray) -> bool:
+    """Whether some node of the plan is nearer ``goal`` than its start (by 1 mm), or
+    the start is within 1 cm of it (nothing left to gain)."""
+    distance = np.linalg.norm(solution.poses[:, :2] - goal, axis=1)
+    return bool(distance[0] < 0.01 or distance[1:].min() < distance[0] - 1e-3)
+
+
 def rollout(pose, inputs, step: float) -> np.ndarray:
     """Poses (N+1, 3) of the unicycle from ``pose`` under the zero-order-held
     ``inputs`` (N, 2), each for ``step`` s: the exact solution of eq. (7)."""
@@ -153,8 +168,9 @@ class NmpcProblem:
     """The receding-horizon problem for one robot, site and parameter set.
 
     ``obstacles``: every :class:`~drake_nav.scenario.Obstacle` the controller must
-    avoid; ``bounds``: the workspace. :meth:`solve` solves it from a pose towards a
-    local goal; :meth:`is_safe` checks a command against the exact obstacles.
+    avoid (:meth:`set_obstacles` replaces them); ``bounds``: the workspace.
+    :meth:`solve` solves it from a pose towards a local goal; :meth:`is_safe` checks a
+    command against the exact obstacles.
 
     Each solve overwrites the program's coefficients: use one instance per simulation,
     not shared between threads.
@@ -171,9 +187,10 @@ class NmpcProblem:
         n, h = params.horizon_steps, params.step
         self._n = n
         self.input_limits = (1.0 - params.input_margin) * robot.input_limits
+        #: the inputs' lower bounds: −input_limits, with v ≥ 0 unless ``params.reverse``
+        self.input_lower = -self.input_limits * (1.0 if params.reverse else 0.0, 1.0)
         #: distance kept between the robot's centre and every obstacle at the nodes (m)
         self.clearance = robot.radius + params.safety_margin + self.input_limits[0] * h / 2
-        self.obstacles = ObstacleSet(obstacles)
         self.lower = np.asarray(bounds.min, float)
         self.upper = np.asarray(bounds.max, float)
         self._solver = {"snopt": SnoptSolver, "ipopt": IpoptSolver}[params.solver]()
@@ -194,7 +211,7 @@ class NmpcProblem:
             prog.AddConstraint(q[k + 1, 1] - q[k, 1] - chord * sin(heading) == 0)
             prog.AddLinearEqualityConstraint(q[k + 1, 2] - q[k, 2] - 2 * half == 0)
         for i in range(2):
-            prog.AddBoundingBoxConstraint(-self.input_limits[i], self.input_limits[i], u[:, i])
+            prog.AddBoundingBoxConstraint(self.input_lower[i], self.input_limits[i], u[:, i])
             prog.AddBoundingBoxConstraint(
                 self.lower[i] + params.safety_margin, self.upper[i] - params.safety_margin,
                 q[1:, i])
@@ -214,13 +231,17 @@ class NmpcProblem:
                 prog.AddQuadraticConstraint(
                     hessian, np.r_[-2 * c, 1.0], lb, np.inf, np.r_[q[k, :2], sigma],
                     QuadraticConstraint.HessianType.kPositiveSemidefinite)
-        self.pieces = ConvexPieces([o.polygon for o in obstacles if o.polygon is not None])
+        self._cylinders = [o.cylinder for o in cylinders]
+        self._obstacle_list = None
+        self.set_obstacles(obstacles)
+        # One row per convex piece at each node, set by _update_obstacles; the count
+        # changes with the pieces, and is never 0 (SNOPT drops a constraint added with
+        # no rows for good): a vacuous row while there are none.
+        rows = max(len(self.pieces), 1)
         self._halfplanes = [
-            prog.AddLinearConstraint(np.zeros((len(self.pieces), 2)),
-                                     np.full(len(self.pieces), -np.inf),
-                                     np.full(len(self.pieces), np.inf), q[k, :2]).evaluator()
-            for k in range(1, n + 1)
-        ] if len(self.pieces) else []
+            prog.AddLinearConstraint(np.zeros((rows, 2)), np.full(rows, -np.inf),
+                                     np.full(rows, np.inf), q[k, :2]).evaluator()
+            for k in range(1, n + 1)]
 
         weights = np.full(n, params.position_weight)
         weights[-1] = params.terminal_weight
@@ -237,6 +258,22 @@ class NmpcProblem:
             self._input_hessian, np.zeros(2 * n), 0.0, u.ravel(), is_convex=True).evaluator()
         self._q_index = prog.FindDecisionVariableIndices(q.ravel())
         self._u_index = prog.FindDecisionVariableIndices(u.ravel())
+
+    def set_obstacles(self, obstacles: Sequence[Obstacle]) -> None:
+        """Replaces the obstacles avoided and checked (the list the stack knows now,
+        e.g. the modelled map and the mapper's growing detections). The cylinders are
+        the program's structure: each must be one of the constructor's (a ValueError
+        otherwise); one of those not in ``obstacles`` is relaxed away."""
+        obstacles = list(obstacles)
+        if obstacles == self._obstacle_list:
+            return
+        known = [o.cylinder for o in obstacles if o.cylinder is not None]
+        if any(c not in self._cylinders for c in known):
+            raise ValueError("a cylinder the NMPC program was not built with")
+        self._known_cylinders = np.array([c in known for c in self._cylinders], bool)
+        self._obstacle_list = obstacles
+        self.obstacles = ObstacleSet(obstacles)
+        self.pieces = ConvexPieces([o.polygon for o in obstacles if o.polygon is not None])
 
     def _solver_options(self) -> SolverOptions:
         p, options = self.params, SolverOptions()
@@ -268,7 +305,7 @@ class NmpcProblem:
         inputs = np.empty((self._n, 2))
         for k in range(self._n):
             inputs[k] = np.clip(polar_control(x, y, theta, gx, gy, heading),
-                                -self.input_limits, self.input_limits)
+                                self.input_lower, self.input_limits)
             x, y, theta = rollout((x, y, theta), inputs[k:k + 1], self.params.step)[1]
         return rollout(pose, inputs, self.params.step), inputs
 
@@ -278,9 +315,23 @@ class NmpcProblem:
         ``warm_start`` (poses (N+1, 3), inputs (N, 2)) is the initial guess and the
         point where the polygon constraints are linearised (default: :meth:`cold_start`);
         ``previous_command`` the [v, ω] applied last (for the smoothness cost).
+
+        Without reverse, a robot at rest facing away from the goal is at a saddle: a
+        plan that turns in place moves no node, so SQP from a warm start that stands
+        still never turns. A warm-started plan that brings no node nearer the goal is
+        then solved again from :meth:`cold_start` (which turns towards it), and that
+        plan is kept if the solver reports success.
         """
         pose = np.asarray(pose, float)
         goal = np.asarray(goal, float)[:2]
+        solution = self._solve(pose, goal, warm_start, previous_command)
+        if warm_start is None or self.params.reverse or _progresses(solution, goal):
+            return solution
+        cold = self._solve(pose, goal, None, previous_command)
+        chosen = cold if cold.success else solution
+        return dc.replace(chosen, solve_time=solution.solve_time + cold.solve_time)
+
+    def _solve(self, pose, goal, warm_start, previous_command) -> NmpcSolution:
         poses, inputs = self.cold_start(pose, goal) if warm_start is None else warm_start
         self._start.set_bounds(pose, pose)
         # Σ w_k ‖p_k − r‖² = ½ pᵀ(2W)p − 2(W r)ᵀp + Σ w_k ‖r‖²
@@ -315,8 +366,13 @@ class NmpcProblem:
             now = np.linalg.norm(self._centers - pose[:2], axis=1) - self._radii
             allowed = np.clip(now[None] + funnel[:, None], 0.0, self.clearance)
             relaxation = ((self._radii + self.clearance) ** 2 - (self._radii + allowed) ** 2)
+            # A cylinder not known now: ‖p_k − c‖² ≥ 0.
+            relaxation[:, ~self._known_cylinders] = (
+                self._radii[~self._known_cylinders] + self.clearance) ** 2
             self._relaxed.set_bounds(relaxation.ravel(), relaxation.ravel())
-        if not self._halfplanes:
+        if not len(self.pieces):
+            for constraint in self._halfplanes:
+                constraint.UpdateCoefficients(np.zeros((1, 2)), [-np.inf], [np.inf])
             return
         now = self.pieces.distance(pose[:2])[0]
         allowed = np.clip(now[None] + funnel[:, None], 0.0, self.clearance)

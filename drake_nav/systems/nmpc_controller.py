@@ -8,6 +8,7 @@ import numpy as np
 from pydrake.common.value import AbstractValue
 from pydrake.systems.framework import BasicVector, EventStatus, LeafSystem
 
+from drake_nav.geometry import ObstacleSet
 from drake_nav.nmpc import NmpcParameters, NmpcProblem, shifted
 from drake_nav.nmpc.guidance import Guidance
 from drake_nav.planning import Path
@@ -33,8 +34,8 @@ _CODE, _FALLBACK, _FAILURES, _REJECTIONS, _BRAKES = range(len(SOLVE_STATE))
 
 
 class NmpcController(LeafSystem):
-    """Receding-horizon control of the unicycle towards a local goal, avoiding every
-    obstacle (modelled and unmodelled) — the method a user would pick instead of the ERG.
+    """Receding-horizon control of the unicycle towards a local goal, avoiding the
+    obstacles the stack knows — the method a user would pick instead of the ERG.
 
     Inputs ``pose`` q = [x, y, θ] (world frame, m, rad; the truth or an estimate) and
     ``local_goal`` r = [x, y, θ] (the heading is ignored). Every ``period`` s (a discrete
@@ -52,6 +53,12 @@ class NmpcController(LeafSystem):
     path r belongs to): where an obstacle the planner did not plan round stands in the
     straight way to r, the NMPC heads along a path round it instead
     (:class:`~drake_nav.nmpc.guidance.Guidance`). Unconnected: r alone.
+
+    Optional input ``obstacles`` (abstract :class:`~drake_nav.geometry.ObstacleSet`,
+    as the governor's): the obstacles the stack knows now (with the laser, the modelled
+    map and the mapper's detections), which replace ``obstacles`` (every cylinder
+    among them also in ``obstacles``: the program's structure) before each solve.
+    Unconnected: ``obstacles`` throughout.
 
     Discrete state (and outputs): ``command`` u = [v, ω] (m/s, rad/s), the applied input,
     always within (1 − δ_u) × the robot's limits; ``solve_info`` (:data:`SOLVE_STATE`);
@@ -76,6 +83,9 @@ class NmpcController(LeafSystem):
         self.DeclareVectorInputPort("local_goal", 3)
         self._path = self.DeclareAbstractInputPort("path", AbstractValue.Make(
             Path(np.zeros((1, 2)))))
+        self._obstacles = self.DeclareAbstractInputPort("obstacles", AbstractValue.Make(
+            ObstacleSet(obstacles)))
+        self._known = None  # the ObstacleSet the problem and the guidance were given last
         self.guidance = Guidance(obstacles, bounds, robot.radius, self.problem.clearance,
                                  params.safety_margin,
                                  self.problem.input_limits[0] * params.horizon)
@@ -108,6 +118,8 @@ class NmpcController(LeafSystem):
         started = time.perf_counter()
         pose = self.get_input_port(0).Eval(context)
         goal = self.get_input_port(1).Eval(context)
+        if self._obstacles.HasValue(context):
+            self._know(self._obstacles.Eval(context))
         if self._path.HasValue(context):
             goal = self.guidance.target(pose, goal, self._path.Eval(context))
         command = context.get_discrete_state(self._command).get_value()
@@ -116,7 +128,7 @@ class NmpcController(LeafSystem):
         previous = self.plan(context)
         warm = None if previous is None else shifted(previous[1], pose, self.period, params.step)
         solution = problem.solve(pose, goal, warm, command)
-        candidate = np.clip(solution.inputs[0], -problem.input_limits, problem.input_limits)
+        candidate = np.clip(solution.inputs[0], problem.input_lower, problem.input_limits)
         if solution.success and problem.is_safe(pose, candidate, self.period):
             fallback, plan = FRESH, (solution.poses, solution.inputs)
         else:
@@ -135,6 +147,14 @@ class NmpcController(LeafSystem):
         self.update_log.record(context.get_time(), (time.perf_counter() - started) * 1e3,
                                solution.solve_time * 1e3, *info)
         return EventStatus.Succeeded()
+
+    def _know(self, known) -> None:
+        """Gives the problem and the guidance the obstacle set ``known`` (a memo of
+        the input's value: each update sets what its own input says)."""
+        if known is not self._known:
+            self.problem.set_obstacles(known.obstacles)
+            self.guidance.set_obstacles(known.obstacles)
+            self._known = known
 
     def _calc_predicted(self, context, output):
         plan = self.plan(context)
