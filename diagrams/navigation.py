@@ -350,7 +350,8 @@ def MakeNavigationDiagram(
                                    **({"speed": reference_speed(scenario)}
                                       if controller == "erg" else {})),
             CONTROL_PERIOD,
-            blocking_radius=scenario.robot_model.radius + float(np.min(clearance)))
+            blocking_radius=scenario.robot_model.radius + float(np.min(clearance)),
+            stall_retry=governor_parameters(scenario.robot_model).stuck_time)
     )
     selector = builder.AddNamedSystem("waypoint_selector", WaypointSelector(
         period=CONTROL_PERIOD, **selector_settings(scenario, controller, planner_name)))
@@ -382,7 +383,10 @@ def MakeNavigationDiagram(
         governor = builder.GetSubsystemByName("governor")
         builder.Connect(station.GetOutputPort("paused"), governor.GetInputPort("paused"))
         unmodelled = [o for o in scenario.obstacles if not o.modelled]
-        if perceived.detections is None and unmodelled and planner_name != "direct":
+        if perceived.detections is not None:
+            # The laser: a stalled governor gets a path at a wider clearance.
+            builder.Connect(governor.GetOutputPort("stalled"), planner.GetInputPort("stalled"))
+        elif unmodelled and planner_name != "direct":
             # The oracle: a stalled governor's obstacles go to the planner.
             handover = builder.AddNamedSystem("obstacle_handover",
                                               ObstacleHandover(unmodelled, CONTROL_PERIOD))

@@ -221,7 +221,8 @@ def simulate(
         if planner.blocked(planner_context):
             return EventStatus.ReachedTermination(planner, "no path to the goal")
         if governor is not None and governor.memory(governor_context).stuck and not (
-                handover is not None and handover.pending(handover_context)):
+                handover is not None and handover.pending(handover_context)) and not (
+                planner.pending(planner_context)):
             return EventStatus.ReachedTermination(governor, "the governor is stuck")
         return EventStatus.DidNothing()
 

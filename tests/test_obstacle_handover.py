@@ -97,3 +97,20 @@ def test_an_oracle_pocket_is_left_by_replanning_round_what_the_governor_knows():
     last = np.asarray(result.paths[-1].waypoints)
     assert ObstacleSet([bucket]).clearance(last[1:-1], scenario.robot_model.radius).min() > 0.1
     assert math.isfinite(summary["time_s"])
+
+
+def test_with_the_laser_a_stalled_governor_gets_a_path_at_a_wider_clearance():
+    """Random site 69 with the laser, realistic plant: the grown bucket closes the way
+    west, and the one path left keeps 0.179 m; at a corner between a building and the
+    yard's tightened bound the reference stalls (its obstacle margin, less 3 σ, is
+    spent). The planner then replans from q_v on the clearances wider than 0.179 m,
+    and the robot gets there (before: the run ended `stuck` at 46.5 s)."""
+    scenario = random_construction_site(69)
+    result = simulate(scenario, "veshp+erg", seed=69, perception="lidar", plant="realistic")
+    summary = result.summary
+    assert summary["outcome"] == "reached", summary
+    assert summary["constraint_violations"] == 0 and not summary["collision"]
+    radius = scenario.robot_model.radius
+    known = ObstacleSet([o for o in scenario.obstacles if o.modelled] + result.detections)
+    narrowest = [float(known.clearance(p.waypoints[1:-1], radius).min()) for p in result.paths]
+    assert min(narrowest[:3]) < 0.18 < narrowest[-1]  # the last path is wider

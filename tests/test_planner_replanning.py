@@ -100,3 +100,85 @@ def test_cloned_contexts_plan_alike(rooms):
     assert (system.GetOutputPort("path").Eval(context)
             == system.GetOutputPort("path").Eval(other.get_context()))
     assert system.memory(context).replans == system.memory(other.get_context()).replans == 1
+
+
+class _Fixed:
+    """A planner stand-in with one fixed answer (a Path, or an error to raise)."""
+
+    def __init__(self, answer):
+        self.answer = answer
+
+    def plan(self, start, goal):
+        if isinstance(self.answer, Exception):
+            raise self.answer
+        return self.answer
+
+
+def _ladder(answers):
+    from drake_nav.planning import FallbackPlanner
+
+    # Speed 1 everywhere: the quickest route's widest clearance wins.
+    return FallbackPlanner(lambda c: _Fixed(answers[c]), sorted(answers, reverse=True),
+                           speed=lambda c: 1.0)
+
+
+def _stall_system(planner):
+    system = PlannerSystem(planner, blocking_radius=0.6, stall_retry=10.0)
+    context = system.CreateDefaultContext()
+    for name, value in (("goal", [10.0, 0.0]), ("pose", [0.0, 0.0, 0.0]),
+                        ("start", [0.0, 0.0, 0.0]), ("stalled", [0.0])):
+        system.GetInputPort(name).FixValue(context, value)
+    simulator = Simulator(system, context)
+    simulator.Initialize()
+    return system, simulator
+
+
+def test_a_stalled_governor_gets_a_path_at_a_wider_clearance_once_per_retry():
+    from drake_nav.planning import Path
+
+    short, detour = Path([[0, 0], [5, 0.1], [10, 0]]), Path([[0, 0], [5, 6], [10, 0]])
+    system, simulator = _stall_system(_ladder({0.5: detour, 0.3: short, 0.1: short}))
+    context = simulator.get_mutable_context()
+    assert system.GetOutputPort("path").Eval(context) is short  # quicker than the detour
+    assert system.memory(context).clearance == 0.3 and not system.pending(context)
+    system.GetInputPort("stalled").FixValue(context, [1.0])
+    assert system.pending(context)  # due: the monitor must not end the run yet
+    _advance(simulator)
+    memory = system.memory(context)
+    assert system.GetOutputPort("path").Eval(context) is detour
+    assert memory.clearance == 0.5 and memory.narrowest == 0.3 and memory.replans == 1
+    # Still stalled, at the widest now: nothing more to try, and no retry before 10 s.
+    assert system.pending(context)
+    _advance(simulator, 10.5)
+    assert len(system.planned_paths(context)) == 2 and not system.pending(context)
+    # A new goal forgets the restriction.
+    system.GetInputPort("stalled").FixValue(context, [0.0])
+    system.GetInputPort("goal").FixValue(context, [10.0, 1.0])
+    _advance(simulator)
+    assert system.memory(context).narrowest is None
+    assert system.memory(context).clearance == 0.3
+
+
+def test_a_stall_where_no_wider_path_exists_is_blocked_and_says_why():
+    from drake_nav.planning import NoPathError, Path
+
+    short = Path([[0, 0], [5, 0.1], [10, 0]])
+    closed = NoPathError("the doorway is closed at 0.5 m")
+    system, simulator = _stall_system(_ladder({0.5: closed, 0.3: short, 0.1: short}))
+    context = simulator.get_mutable_context()
+    system.GetInputPort("stalled").FixValue(context, [1.0])
+    _advance(simulator)
+    message = system.blocked(context)
+    assert "stalled on a path keeping 0.300 m" in message and "closed at 0.5" in message
+    np.testing.assert_array_equal(system.GetOutputPort("blocked").Eval(context), [1.0])
+    np.testing.assert_allclose(system.GetOutputPort("path").Eval(context).waypoints, [[0, 0]])
+
+
+def test_a_stall_on_a_planner_without_clearances_changes_nothing(rooms):
+    system, simulator = _system(rooms, [4.0, 1.5], [-4.0, -1.5, 0.0])
+    context = simulator.get_mutable_context()
+    first = system.GetOutputPort("path").Eval(context)
+    system.GetInputPort("stalled").FixValue(context, [1.0])
+    _advance(simulator)
+    assert system.GetOutputPort("path").Eval(context) == first
+    assert not system.pending(context) and system.memory(context).clearance is None

@@ -76,6 +76,21 @@ class FallbackPlanner:
         return FallbackPlanner(lambda c: self.planner(c).with_obstacles(obstacles),
                                self.clearances, self.speed)
 
+    def wider_than(self, clearance: float) -> "FallbackPlanner":
+        """The same planner with only the clearances wider than ``clearance`` (m),
+        sharing the planners already built; its narrowest joins a start inside its
+        margin to the free space (a :class:`FreeStartPlanner`'s ``snapped``), as the
+        narrowest of a whole ladder does. A NoPathError if there is none."""
+        kept = [c for c in self.clearances if c > clearance + 1e-9]
+        if not kept:
+            raise NoPathError(f"no clearance wider than {clearance:.3f} m is planned")
+
+        def make(c):
+            planner = self.planner(c)
+            joins = c == kept[-1] and isinstance(planner, FreeStartPlanner)
+            return planner.snapped if joins else planner
+        return FallbackPlanner(make, kept, self.speed)
+
     def plan(self, start_xy, goal_xy) -> Path:
         compare = self.speed is not None and len(self.clearances) > 1
         if compare and self.speed(self.clearances[0]) > 0:

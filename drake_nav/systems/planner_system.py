@@ -21,7 +21,11 @@ class PlannerState:
     the current one); ``errors`` the planning errors' messages; ``detections`` the
     detections the current path was checked against (compared by value; the
     mapper hands the same objects on until its map changes); ``blocked`` the
-    message saying why ``goal`` is unreachable in the known map, or ``""``."""
+    message saying why ``goal`` is unreachable in the known map, or ``""``;
+    ``clearance`` the current path's clearance (m, None if the planner does not say);
+    ``narrowest`` the clearance that the paths to ``goal`` must exceed since the
+    governor stalled on one that kept it (None: any); ``widened`` when that last
+    happened (s)."""
 
     goal: tuple | None = None
     paths: tuple = ()
@@ -29,6 +33,9 @@ class PlannerState:
     detections: tuple = ()
     blocked: str = ""
     replans: int = 0
+    clearance: float | None = None
+    narrowest: float | None = None
+    widened: float = -np.inf
 
     def __deepcopy__(self, memo):
         return self  # immutable: pydrake copies abstract state at every update
@@ -56,6 +63,17 @@ class PlannerSystem(LeafSystem):
       the planner's narrowest clearance) of one of them, the planner replans from
       ``start`` on the map plus every detection.
 
+    * ``stalled`` (optional) [1 or 0]: the governor has made no progress for its
+      stuck time (:meth:`~drake_nav.governor.ReferenceGovernor.stalled`). With a
+      planner that has ``clearances`` (widest first), ``wider_than(clearance)`` and
+      ``last_clearance`` (:class:`~drake_nav.planning.FallbackPlanner`), and a path
+      narrower than the widest, the planner then replans from ``start`` on the
+      clearances wider than the current path's, and keeps to them for this goal (no
+      path there: ``blocked``), at most once per ``stall_retry`` s: a
+      path at a narrow clearance can pass where the governor's own margins (δ, the
+      model margin, 3 σ of the estimate) leave it nothing (docs/design.md, "Stuck:
+      the planner is told").
+
     Outputs: ``path`` (abstract :class:`~drake_nav.planning.Path`), the current one;
     ``blocked`` [1] while no path to the goal exists in the known map (the path is
     then ``start`` alone: the robot holds where it is), else [0].
@@ -66,14 +84,18 @@ class PlannerSystem(LeafSystem):
     (:meth:`errors`): the governor downstream still enforces every constraint.
     """
 
-    def __init__(self, planner, period: float = 1 / 40, *, blocking_radius: float = 0.0):
+    def __init__(self, planner, period: float = 1 / 40, *, blocking_radius: float = 0.0,
+                 stall_retry: float = 10.0):
         super().__init__()
         self.planner = planner
+        self.period = float(period)
         self.blocking_radius = float(blocking_radius)
+        self.stall_retry = float(stall_retry)
         self._goal = self.DeclareVectorInputPort("goal", 2)
         self._pose = self.DeclareVectorInputPort("pose", 3)
         self._start = self.DeclareVectorInputPort("start", 3)
         self._detections = self.DeclareAbstractInputPort("detections", AbstractValue.Make([]))
+        self._stalled = self.DeclareVectorInputPort("stalled", 1)
         self._state = self.DeclareAbstractState(AbstractValue.Make(PlannerState()))
         self.DeclareInitializationUnrestrictedUpdateEvent(self._update)
         self.DeclarePeriodicUnrestrictedUpdateEvent(period, 0.0, self._update)
@@ -98,6 +120,20 @@ class PlannerSystem(LeafSystem):
         """Why the current goal is unreachable in the known map, or ``""``."""
         return self.memory(context).blocked
 
+    def pending(self, context) -> bool:
+        """Whether a stalled governor may yet get going on a wider path: one is due
+        (see ``stalled``), or came within the last ``stall_retry`` s (the governor's
+        stuck test needs that long to see progress on it)."""
+        memory, time = self.memory(context), context.get_time()
+        return time - memory.widened < self.stall_retry or self._widen_due(context, memory)
+
+    def _widen_due(self, context, memory) -> bool:
+        return (self._stalled.HasValue(context) and self._stalled.Eval(context)[0] > 0.5
+                and not memory.blocked and memory.clearance is not None
+                and hasattr(self.planner, "wider_than")
+                and memory.clearance < self.planner.clearances[0] - 1e-9
+                and context.get_time() - memory.widened >= self.stall_retry)
+
     # -- the update -----------------------------------------------------------------------
 
     def _update(self, context, state):
@@ -109,9 +145,13 @@ class PlannerSystem(LeafSystem):
         start = (self._start if use_start else self._pose).Eval(context)
         detections = (tuple(self._detections.Eval(context))
                       if self._detections.HasValue(context) else ())
-        if goal == memory.goal and (detections == memory.detections or memory.blocked):
+        if goal == memory.goal and self._widen_due(context, memory):
+            memory = dc.replace(memory, narrowest=memory.clearance,
+                                widened=context.get_time())
+            new = self._plan(memory, goal, start[:2], detections)
+        elif goal == memory.goal and (detections == memory.detections or memory.blocked):
             return EventStatus.DidNothing()  # the map only grows: blocked stays blocked
-        if goal == memory.goal and not self._blocks(memory.paths[-1], start, detections):
+        elif goal == memory.goal and not self._blocks(memory.paths[-1], start, detections):
             new = dc.replace(memory, detections=detections)
         else:
             new = self._plan(memory, goal, start[:2], detections)
@@ -120,10 +160,17 @@ class PlannerSystem(LeafSystem):
 
     def _plan(self, memory, goal, start, detections) -> PlannerState:
         replan = goal == memory.goal
+        if not replan:
+            memory = dc.replace(memory, narrowest=None, widened=-np.inf)
         planner = self.planner.with_obstacles(list(detections)) if detections else self.planner
         try:
+            if memory.narrowest is not None:
+                planner = planner.wider_than(memory.narrowest)
             path = planner.plan(start, goal)
         except NoPathError as error:
+            if memory.narrowest is not None:
+                error = NoPathError(f"the governor stalled on a path keeping "
+                                    f"{memory.narrowest:.3f} m, and wider: {error}")
             return dc.replace(memory, goal=goal, detections=detections,
                               paths=memory.paths + (Path(np.array([start])),),
                               blocked=f"goal {_point(goal)} is unreachable: {error}")
@@ -135,7 +182,8 @@ class PlannerSystem(LeafSystem):
                               errors=memory.errors + (str(error),), blocked="")
         return dc.replace(memory, goal=goal, detections=detections,
                           paths=memory.paths + (path,), blocked="",
-                          replans=memory.replans + replan)
+                          replans=memory.replans + replan,
+                          clearance=getattr(planner, "last_clearance", None))
 
     def _blocks(self, path: Path, start, detections) -> bool:
         """Whether the part of ``path`` from its point nearest ``start`` on comes within
