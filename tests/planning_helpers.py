@@ -37,3 +37,16 @@ def assert_clear_of(path, obstacles, bounds_min, bounds_max, radius, tol=1e-6):
         assert np.all(clearance >= radius - tol), clearance.min()
     lo, hi = np.asarray(bounds_min) + radius - tol, np.asarray(bounds_max) - radius + tol
     assert np.all(w >= lo) and np.all(w <= hi)
+
+
+class FixedPlanner:
+    """A planner stand-in with one fixed answer to every query: a Path, or an error to
+    raise."""
+
+    def __init__(self, answer):
+        self.answer = answer
+
+    def plan(self, start, goal):
+        if isinstance(self.answer, Exception):
+            raise self.answer
+        return self.answer

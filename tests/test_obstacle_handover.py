@@ -16,6 +16,7 @@ from drake_nav.scenario import Cylinder, Obstacle, load_scenario
 from drake_nav.simulation import simulate
 from drake_nav.sitegen import random_construction_site
 from drake_nav.systems import ObstacleHandover
+from planning_helpers import FixedPlanner
 
 BUCKET = Obstacle(cylinder=Cylinder([1.0, 2.0], 0.3), modelled=False)
 
@@ -57,16 +58,6 @@ def test_the_governor_is_stalled_after_stuck_time_without_progress():
     assert not governor.stalled(at_goal, 100.0)
 
 
-class _Fixed:
-    def __init__(self, result):
-        self.result = result
-
-    def plan(self, start, goal):
-        if isinstance(self.result, Exception):
-            raise self.result
-        return self.result
-
-
 @pytest.mark.parametrize("narrow_speed, expected", [(0.0, "joined"), (1.0, "narrow")])
 def test_a_start_inside_the_wide_margin_is_joined_to_it_where_the_narrow_path_crawls(
         narrow_speed, expected):
@@ -74,9 +65,9 @@ def test_a_start_inside_the_wide_margin_is_joined_to_it_where_the_narrow_path_cr
     margin (1 m aside first) against the narrow clearance's from the start itself."""
     joined = Path([[0.0, 0.0], [0.0, -1.0], [10.0, -1.0]])
     narrow = Path([[0.0, 0.0], [10.0, -1.0]])
-    wide = FreeStartPlanner(_Fixed(InsideObstacleError("inside", field="start")),
-                            _Fixed(joined))
-    planners = {0.5: wide, 0.1: _Fixed(narrow)}
+    wide = FreeStartPlanner(FixedPlanner(InsideObstacleError("inside", field="start")),
+                            FixedPlanner(joined))
+    planners = {0.5: wide, 0.1: FixedPlanner(narrow)}
     planner = FallbackPlanner(planners.__getitem__, [0.5, 0.1],
                               speed=lambda c: 1.0 if c > 0.2 else narrow_speed)
     assert planner.plan([0.0, 0.0], [10.0, -1.0]) == {"joined": joined,

@@ -9,6 +9,7 @@ from drake_nav.planning import VeshpPlanner
 from drake_nav.scenario import Cylinder, Obstacle, load_scenario
 from drake_nav.systems import PlannerSystem
 from drake_nav.systems.planner_system import remaining_path_blocked
+from planning_helpers import FixedPlanner
 
 WALL = Obstacle(polygon=[[-0.1, -10.0], [0.1, -10.0], [0.1, 10.0], [-0.1, 10.0]], name="x")
 
@@ -102,23 +103,11 @@ def test_cloned_contexts_plan_alike(rooms):
     assert system.memory(context).replans == system.memory(other.get_context()).replans == 1
 
 
-class _Fixed:
-    """A planner stand-in with one fixed answer (a Path, or an error to raise)."""
-
-    def __init__(self, answer):
-        self.answer = answer
-
-    def plan(self, start, goal):
-        if isinstance(self.answer, Exception):
-            raise self.answer
-        return self.answer
-
-
 def _ladder(answers):
     from drake_nav.planning import FallbackPlanner
 
     # Speed 1 everywhere: the quickest route's widest clearance wins.
-    return FallbackPlanner(lambda c: _Fixed(answers[c]), sorted(answers, reverse=True),
+    return FallbackPlanner(lambda c: FixedPlanner(answers[c]), sorted(answers, reverse=True),
                            speed=lambda c: 1.0)
 
 
