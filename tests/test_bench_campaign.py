@@ -11,6 +11,7 @@ from argparse import Namespace
 from pathlib import Path
 
 import dask
+import distributed  # noqa: F401  (its config defaults, before dask.config.set below)
 import pytest
 
 import campaign_tasks as tasks
@@ -86,7 +87,10 @@ def test_a_killed_worker_loses_no_run(tmp_path, worker_path):
 def test_a_run_that_keeps_killing_workers_is_a_row_with_its_error(tmp_path, worker_path):
     """Dask gives up on a run after ``allowed-failures`` dead workers (0 here, to be
     quick): its row says so. (A run queued on the dying worker may share its fate:
-    a row with the error too, which --resume runs again.)"""
+    a row with the error too, which --resume runs again.) ``distributed`` is imported
+    above: had its defaults not been in dask's config when ``set`` was entered, its
+    exit would remove the whole ``distributed`` key, and a later Client in this
+    process would fail with KeyError: 'distributed'."""
     with dask.config.set({"distributed.scheduler.allowed-failures": 0}):
         rows = campaign.run_campaign(tasks.always_dies, _runs({}), _options(jobs=2), "test")
     assert [r["k"] for r in rows] == [0, 1, 2, 3]
