@@ -24,6 +24,8 @@ import math
 import numpy as np
 import shapely
 
+from drake_nav.planning.path import heading_changes
+
 #: Samples along the path (m).
 SAMPLE = 0.02
 #: The executed path's wiggles below this (m) are smoothed out (Douglas-Peucker): a
@@ -94,7 +96,7 @@ def time_bound(waypoints, v_max: float, omega_max: float, *, heading: float | No
     length = np.hypot(seg[:, 0], seg[:, 1])
     direction = np.arctan2(seg[:, 1], seg[:, 0])
     turn = 0.0 if heading is None else abs(math.remainder(direction[0] - heading, 2 * math.pi))
-    angle = np.abs(np.remainder(np.diff(direction) + math.pi, 2 * math.pi) - math.pi)
+    angle = heading_changes(direction)
     # Pieces: the first half-segment, one per interior waypoint, the last half-segment.
     piece = np.r_[0.5 * length[0], 0.5 * (length[:-1] + length[1:]), 0.5 * length[-1]]
     cap = np.full(len(piece), float(v_max))

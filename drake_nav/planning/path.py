@@ -13,6 +13,12 @@ class PlanningError(InputError):
     """A query the planner cannot answer: bad start or goal, bad map, or no path."""
 
 
+def heading_changes(headings) -> np.ndarray:
+    """|Δ| (rad, in [0, π]) between consecutive segment headings (rad): the turning
+    angle at each interior waypoint."""
+    return np.abs(np.remainder(np.diff(headings) + np.pi, 2 * np.pi) - np.pi)
+
+
 @dc.dataclass(frozen=True, eq=False)
 class Path:
     """A polyline in the world frame: ``waypoints`` (N, 2) from start to goal (m).
@@ -43,8 +49,7 @@ class Path:
         with c (its arcs, of radius r + c, turn through it)."""
         step = np.diff(self.waypoints, axis=0)
         step = step[np.any(step != 0.0, axis=1)]
-        heading = np.arctan2(step[:, 1], step[:, 0])
-        return float(np.sum(np.abs(np.remainder(np.diff(heading) + np.pi, 2 * np.pi) - np.pi)))
+        return float(np.sum(heading_changes(np.arctan2(step[:, 1], step[:, 0]))))
 
     def __eq__(self, other) -> bool:
         return isinstance(other, Path) and np.array_equal(self.waypoints, other.waypoints)

@@ -84,7 +84,7 @@ class NmpcController(LeafSystem):
         self._path = self.DeclareAbstractInputPort("path", AbstractValue.Make(
             Path(np.zeros((1, 2)))))
         self._obstacles = self.DeclareAbstractInputPort("obstacles", AbstractValue.Make(
-            ObstacleSet(obstacles)))
+            ObstacleSet()))
         self._known = None  # the ObstacleSet the problem and the guidance were given last
         self.guidance = Guidance(obstacles, bounds, robot.radius, self.problem.clearance,
                                  params.safety_margin,

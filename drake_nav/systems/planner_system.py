@@ -71,8 +71,8 @@ class PlannerSystem(LeafSystem):
       clearances wider than the current path's, and keeps to them for this goal (no
       path there: ``blocked``), at most once per ``stall_retry`` s: a
       path at a narrow clearance can pass where the governor's own margins (δ, the
-      model margin, 3 σ of the estimate) leave it nothing (docs/design.md, "Stuck:
-      the planner is told").
+      model margin, 3 σ of the estimate) leave it nothing (docs/design.md, "Stalled
+      on a narrow path").
 
     Outputs: ``path`` (abstract :class:`~drake_nav.planning.Path`), the current one;
     ``blocked`` [1] while no path to the goal exists in the known map (the path is
@@ -88,7 +88,6 @@ class PlannerSystem(LeafSystem):
                  stall_retry: float = 10.0):
         super().__init__()
         self.planner = planner
-        self.period = float(period)
         self.blocking_radius = float(blocking_radius)
         self.stall_retry = float(stall_retry)
         self._goal = self.DeclareVectorInputPort("goal", 2)
