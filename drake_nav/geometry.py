@@ -27,6 +27,9 @@ PRUNE_COUNT = 8
 #: How many selections of obstacles :meth:`ObstacleSet.min_boundary_distance` keeps
 #: (the memo starts over when full).
 SELECTION_MEMO = 64
+#: What (m) a distance bound by boxes is lowered by to stay below the exact distance
+#: as computed (both are rounded; their errors are orders of magnitude smaller).
+BOX_SLACK = 1e-9
 
 
 class ObstacleSet:
@@ -317,7 +320,7 @@ class ObstacleSet:
             bound = np.hypot(bx, by)
             first = np.unique(bound.argmin(axis=0))
             gap = np.sqrt(_edge_gap2(px, py, self._edges(rank[first])))
-            rest = np.flatnonzero((bound < gap + 1e-9).any(axis=1))
+            rest = np.flatnonzero((bound < gap + BOX_SLACK).any(axis=1))
             rest = rest[~np.isin(rest, first)]
             if rest.size:
                 gap = np.minimum(gap, np.sqrt(_edge_gap2(px, py, self._edges(rank[rest]))))
@@ -429,6 +432,15 @@ class ObstacleSet:
         for x, y in ((x0, y0), (x1, y1)):
             best = min(best, abs(self.distance_and_normal_at(x, y, index)[0]))
         return best
+
+    def box_distance(self, index: int, box_min, box_max) -> float:
+        """The distance (m) between obstacle ``index``'s bounding box and the box
+        [``box_min``, ``box_max``]: at most that between the obstacle and any point of
+        the box (0 where the two boxes meet)."""
+        x0, y0, x1, y1 = self.boxes[index].tolist()
+        dx = max(x0 - box_max[0], box_min[0] - x1, 0.0)
+        dy = max(y0 - box_max[1], box_min[1] - y1, 0.0)
+        return math.hypot(dx, dy)
 
     def _scalar_shape(self, index: int):
         k = int(self._rank[index])

@@ -99,6 +99,22 @@ def test_fast_paths_match_the_exact_distances(monkeypatch):
     assert set(within.tolist()) <= near
 
 
+def test_the_box_distance_bounds_the_segment_distance_from_below():
+    """box_distance of a segment's bounding box, less BOX_SLACK, is at most the
+    segment's exact distance as computed (the navigation field's clear_way skips the
+    exact distance on it): segments far, near, touching and inside."""
+    rng = np.random.default_rng(17)
+    for _ in range(30):
+        obstacles = ObstacleSet(_random_obstacles(rng, 10))
+        for _ in range(40):
+            a = rng.uniform(-9, 9, 2)
+            b = a + rng.normal(0, rng.choice([0.1, 2.0, 8.0]), 2)
+            lo, hi = np.minimum(a, b), np.maximum(a, b)
+            for i in range(len(obstacles)):
+                bound = obstacles.box_distance(i, lo, hi) - geometry.BOX_SLACK
+                assert bound <= obstacles.segment_distance(*a, *b, i)
+
+
 def test_min_signed_distance_is_the_subsets_signed_distance():
     # The same numbers as the array code, not only close ones: the governor's and the
     # LiDAR's inside tests use it in place of subset(...).signed_distance(...).min().

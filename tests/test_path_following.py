@@ -44,6 +44,28 @@ def test_segment_distance_matches_shapely():
         0.05 / math.hypot(0.5, 0.6))
 
 
+def test_clear_way_is_the_exact_segment_distances_answer(monkeypatch):
+    """clear_way's answer with the box bound is the one of the exact segment distance
+    alone (the bound 0: always computed), latched or not."""
+    field = NavigationField(RADIUS, (-9, -9), (9, 9), PARAMS, follow_path=True,
+                            release_clearance=PARAMS.cruise_clearance(1.0))
+    rng = np.random.default_rng(23)
+    obstacles = ObstacleSet([NOTCH, CUBE, *(Obstacle(cylinder=Cylinder(
+        rng.uniform(-4, 4, 2).tolist(), rng.uniform(0.1, 0.8))) for _ in range(6))])
+    cases = [(rng.uniform(-5, 5, 2), rng.uniform(-5, 5, 2), rng.uniform(0, 0.2),
+              bool(rng.integers(2))) for _ in range(300)]
+
+    def answers():
+        return [field.clear_way(field.terms(goal, obstacles), obstacles, *p_v, *goal, i,
+                                extra, latched)
+                for p_v, goal, extra, latched in cases for i in range(len(obstacles))]
+
+    fast = answers()
+    monkeypatch.setattr(ObstacleSet, "box_distance", lambda *args: 0.0)
+    exact = answers()
+    assert fast == exact and 0 < sum(exact) < len(exact)
+
+
 def _follower(obstacles):
     field = NavigationField(RADIUS, (-9, -9), (9, 9), PARAMS, follow_path=True,
                             release_clearance=PARAMS.cruise_clearance(1.0))

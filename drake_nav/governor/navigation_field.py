@@ -106,7 +106,7 @@ from __future__ import annotations
 import dataclasses as dc
 import math
 
-from drake_nav.geometry import ObstacleSet
+from drake_nav.geometry import BOX_SLACK, ObstacleSet
 from drake_nav.governor.parameters import GovernorParameters
 
 #: |a·t| below which the attraction does not tell a side (local rule, defect 3).
@@ -398,7 +398,12 @@ class NavigationField:
         if latched:
             need = max(need, min(self.release_clearance,
                                  terms.goal_clearance[i] - extra - RELEASE_SLACK))
-        gap = obstacles.segment_distance(x, y, gx, gy, i)
+        # The way's bounding box's distance from the obstacle's bounds the gap from
+        # below: an obstacle that far off leaves the way clear, whatever the exact gap.
+        gap = obstacles.box_distance(i, (min(x, gx), min(y, gy)),
+                                     (max(x, gx), max(y, gy))) - BOX_SLACK
+        if gap - self.radius - extra < need:
+            gap = obstacles.segment_distance(x, y, gx, gy, i)
         return gap - self.radius - extra >= need
 
     @staticmethod
