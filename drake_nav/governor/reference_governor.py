@@ -168,8 +168,8 @@ class ReferenceGovernor:
             state = dc.replace(state, field_terms=terms)
         x_v, y_v, theta_v = state.q_v
         # The margin of the robot's disk at the estimate, needed only where a
-        # prediction's Δ_T is 0 (:meth:`_dsm`): measured once, when first asked for.
-        own = functools.cache(lambda: self.safety.own_margin(pose, obstacles, position_std))
+        # prediction's Δ_T is 0 (:meth:`_dsm`, rare): measured only when asked for.
+        own = functools.partial(self.safety.own_margin, pose, obstacles, position_std)
         if (state.resting and (x_v, y_v) != goal
                 and math.hypot(pose[0] - x_v, pose[1] - y_v) < self.gains.rho_stop):
             # The robot is in the terminal zone, whatever p_v within ρ_stop: leave from
