@@ -71,7 +71,7 @@ class ObstacleSet:
         self._rank = np.where(self._is_cylinder, np.cumsum(self._is_cylinder),
                               np.cumsum(~self._is_cylinder)) - 1
         self._split_components()
-        self._scalar = None  # per-obstacle Python tuples, built on first use
+        self._scalar = None  # per-obstacle numbers, built on first use
         self._exact = None  # the same, for min_signed_distance
         self._selections = None  # min_boundary_distance's memo, per indices
         self._columns = None  # the boxes' columns, for near
@@ -377,9 +377,7 @@ class ObstacleSet:
         outward unit normal: the direction from the closest boundary point to the
         point (an exact gradient of the distance). Plain ``math`` on one obstacle: for
         the navigation field, which looks at the few obstacles near one point."""
-        if self._scalar is None:
-            self._scalar = [self._scalar_shape(i) for i in range(len(self.obstacles))]
-        shape = self._scalar[index]
+        shape = self._scalar_shape(index)
         if isinstance(shape, tuple):  # a cylinder
             cx, cy, r = shape
             dx, dy = x - cx, y - cy
@@ -387,22 +385,9 @@ class ObstacleSet:
             if norm == 0.0:
                 return -r, 1.0, 0.0
             return norm - r, dx / norm, dy / norm
-        best, ex, ey, crossings = math.inf, 0.0, 0.0, 0
-        for ax, ay, abx, aby, inv in shape:
-            dx, dy = x - ax, y - ay
-            t = (dx * abx + dy * aby) * inv
-            t = 0.0 if t < 0.0 else (1.0 if t > 1.0 else t)
-            fx, fy = dx - t * abx, dy - t * aby
-            gap2 = fx * fx + fy * fy
-            if gap2 < best:
-                best, ex, ey = gap2, fx, fy
-            if (ay > y) != (ay + aby > y) and x < ax + (y - ay) * abx / aby:
-                crossings += 1
-        gap = math.sqrt(best)
-        sign = -1.0 if crossings % 2 else 1.0
-        if gap == 0.0:
-            return 0.0, 1.0, 0.0
-        return sign * gap, sign * ex / gap, sign * ey / gap
+        if kernels.polygon_normal is not None:  # the same loop compiled
+            return kernels.polygon_normal(x, y, shape)
+        return kernels.polygon_normal_loop(x, y, shape.tolist())
 
     def segment_distance(self, x0: float, y0: float, x1: float, y1: float, index: int) -> float:
         """Distance (m) from the segment (x0, y0)–(x1, y1) to obstacle ``index``:
@@ -410,16 +395,14 @@ class ObstacleSet:
         between the two. Plain ``math`` on one obstacle, like
         :meth:`distance_and_normal_at`: for the navigation field, which asks it of the
         few obstacles near the reference (is this obstacle in the way?)."""
-        if self._scalar is None:
-            self._scalar = [self._scalar_shape(i) for i in range(len(self.obstacles))]
-        shape = self._scalar[index]
+        shape = self._scalar_shape(index)
         if isinstance(shape, tuple):  # a cylinder
             cx, cy, r = shape
             return max(0.0, _point_segment_distance(cx, cy, x0, y0, x1, y1) - r)
         best = math.inf
         ux, uy = x1 - x0, y1 - y0
         crossings = 0
-        for ax, ay, abx, aby, _ in shape:
+        for ax, ay, abx, aby, _ in shape.tolist():
             if _segments_cross(x0, y0, ux, uy, ax, ay, abx, aby):
                 return 0.0
             best = min(best, _point_segment_distance(ax, ay, x0, y0, x1, y1))
@@ -443,13 +426,23 @@ class ObstacleSet:
         return math.hypot(dx, dy)
 
     def _scalar_shape(self, index: int):
-        k = int(self._rank[index])
-        if self._is_cylinder[index]:
-            return (float(self.centers[k, 0]), float(self.centers[k, 1]), float(self.radii[k]))
-        valid = self._valid[k]
-        return [tuple(map(float, edge)) for edge in zip(
-            self._ax[k][valid], self._ay[k][valid], self._abx[k][valid], self._aby[k][valid],
-            self._inv_ab2[k][valid])]
+        """Obstacle ``index``'s numbers for the scalar paths, memoised: (x, y, r) of a
+        cylinder, the (E, 5) rows (a_x, a_y, ab_x, ab_y, 1/|ab|²) of a polygon's valid
+        edges (:func:`~drake_nav.kernels.polygon_normal_loop`'s)."""
+        if self._scalar is None:
+            self._scalar = {}
+        shape = self._scalar.get(index)
+        if shape is None:
+            k = int(self._rank[index])
+            if self._is_cylinder[index]:
+                shape = (float(self.centers[k, 0]), float(self.centers[k, 1]),
+                         float(self.radii[k]))
+            else:
+                valid = self._valid[k]
+                shape = np.stack([a[k][valid] for a in (
+                    self._ax, self._ay, self._abx, self._aby, self._inv_ab2)], axis=1)
+            self._scalar[index] = shape
+        return shape
 
     def containing_boxes(self, point) -> np.ndarray:
         """Indices of the obstacles whose bounding box contains ``point`` [x, y]."""

@@ -139,3 +139,47 @@ def load():
     for points in (np.zeros((1, 2)), np.zeros((2, 2))):
         boundary_distance(points[:, 0], points[:, 1], one + 3.0, one, one + 1.0, one + 1.0,
                           one, one, one + 1.0, one + 1.0, np.full(len(points), np.inf))
+
+
+
+# -- The governor's per-obstacle geometry ----------------------------------------------
+# Plain Python loops of :class:`drake_nav.geometry.ObstacleSet`'s scalar paths, which
+# the navigation field asks of the few obstacles near the reference at every update.
+# Unlike the kernels above, each is the only copy of its arithmetic: the Python
+# function is the fallback (given lists), and Numba compiles the same source (given
+# arrays); the tests compare the two bit for bit.
+
+
+def polygon_normal_loop(x, y, edges):
+    """(signed distance, n_x, n_y) of the point (x, y) to a polygon, n the outward unit
+    normal (:meth:`~drake_nav.geometry.ObstacleSet.distance_and_normal_at`): ``edges``
+    (E, 5) are the rows (a_x, a_y, ab_x, ab_y, 1/|ab|²) of its valid edges a + t ab."""
+    best, ex, ey, crossings = math.inf, 0.0, 0.0, 0
+    for ax, ay, abx, aby, inv in edges:
+        dx, dy = x - ax, y - ay
+        t = (dx * abx + dy * aby) * inv
+        t = 0.0 if t < 0.0 else (1.0 if t > 1.0 else t)
+        fx, fy = dx - t * abx, dy - t * aby
+        gap2 = fx * fx + fy * fy
+        if gap2 < best:
+            best, ex, ey = gap2, fx, fy
+        if (ay > y) != (ay + aby > y) and x < ax + (y - ay) * abx / aby:
+            crossings += 1
+    gap = math.sqrt(best)
+    sign = -1.0 if crossings % 2 else 1.0
+    if gap == 0.0:
+        return 0.0, 1.0, 0.0
+    return sign * gap, sign * ex / gap, sign * ey / gap
+
+
+if numba is not None:
+    polygon_normal = numba.njit(cache=True)(polygon_normal_loop)
+else:
+    polygon_normal = None
+
+
+def load_governor():
+    """:func:`load` for this section's kernels."""
+    if numba is None or polygon_normal.signatures:
+        return
+    polygon_normal(0.0, 0.0, np.ones((1, 5)))

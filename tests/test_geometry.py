@@ -189,3 +189,32 @@ def test_the_compiled_box_prefilter_is_numpys(monkeypatch):
         for fast, slow in zip(*answers):
             assert fast.dtype == slow.dtype
             np.testing.assert_array_equal(fast, slow)
+
+
+def test_the_compiled_distance_and_normal_is_the_python_one(monkeypatch):
+    """distance_and_normal_at with Numba (drake_nav.kernels.polygon_normal) gives the
+    Python loop's numbers bit for bit: points near and far, inside, on vertices and
+    on edges."""
+    pytest.importorskip("numba")
+    from drake_nav import kernels
+
+    compiled = kernels.polygon_normal
+    rng = np.random.default_rng(19)
+    checked = 0
+    for _ in range(40):
+        world = ObstacleSet(_random_obstacles(rng, 12))
+        points = rng.uniform(-9, 9, (30, 2)).tolist()
+        for o in world.obstacles:
+            if o.polygon is not None:
+                a, b = np.asarray(o.polygon[:2], float)
+                points += [a.tolist(), (0.5 * (a + b)).tolist()]
+        for x, y in points:
+            for i in range(len(world)):
+                answers = []
+                for kernel in (compiled, None):
+                    monkeypatch.setattr(kernels, "polygon_normal", kernel)
+                    answers.append(world.distance_and_normal_at(x, y, i))
+                assert answers[0] == answers[1]
+                assert all(type(c) is float for c in answers[0] + answers[1])
+                checked += 1
+    assert checked > 5000

@@ -106,6 +106,7 @@ from __future__ import annotations
 import dataclasses as dc
 import math
 
+from drake_nav import kernels
 from drake_nav.geometry import BOX_SLACK, ObstacleSet
 from drake_nav.governor.parameters import GovernorParameters
 
@@ -189,6 +190,7 @@ class NavigationField:
         self.lower = (float(lower[0]), float(lower[1]))
         self.upper = (float(upper[0]), float(upper[1]))
         self.params = params
+        kernels.load_governor()  # the compiled loops, if any, ready now
 
     # -- per goal ---------------------------------------------------------------
 
