@@ -295,14 +295,16 @@ class ObstacleSet:
         and the mapper ask of the same few obstacles update after update)."""
         p = np.asarray(points, float).reshape(-1, 2)
         cylinders, edges, rank, boxes, flat = self._selection(indices)
-        if flat is not None and kernels.boundary_distance is not None:
-            # The same arithmetic compiled (drake_nav.kernels), without the arrays.
-            best = np.full(len(p), np.inf)
+        best = np.full(len(p), np.inf)
+        # The same numbers compiled (drake_nav.kernels), without the arrays.
+        if boxes is None and kernels.boundary_distance is not None:
             kernels.boundary_distance(p[:, 0], p[:, 1], *flat, best)
+            return best
+        if boxes is not None and kernels.pruned_boundary_distance is not None:
+            kernels.pruned_boundary_distance(p[:, 0], p[:, 1], *flat, BOX_SLACK, best)
             return best
         # Arrays are (obstacles or edges, P), the points contiguous, and reduced over
         # axis 0: numpy reduces along a short last axis an order of magnitude slower.
-        best = np.full(len(p), np.inf)
         px, py = p[:, 0], p[:, 1]
         if cylinders is not None:
             cx, cy, cr = cylinders
@@ -330,9 +332,10 @@ class ObstacleSet:
     def _selection(self, indices):
         """(cylinders (x, y, r) as (C, 1) arrays or None, the polygons' valid edges
         (:meth:`_edges`) or None, the polygons' ranks, their boxes as (4, K, 1) when
-        there are more than PRUNE_COUNT of them, else None, and without boxes the
-        eight arrays of the cylinders and the edges flat, else None) of the obstacles
-        ``indices`` (None: all), memoised per ``indices``."""
+        there are more than PRUNE_COUNT of them, else None, and the compiled loops'
+        arrays: the cylinders' and the valid edges' flat, with boxes also the boxes'
+        columns and where each polygon's edges start) of the obstacles ``indices``
+        (None: all), memoised per ``indices``."""
         key = None if indices is None else np.asarray(indices, int).reshape(-1).tobytes()
         if self._selections is None:
             self._selections = {}
@@ -356,12 +359,13 @@ class ObstacleSet:
                 boxes = self.boxes[np.flatnonzero(~self._is_cylinder)[rank]].T[:, :, None]
         if len(self._selections) >= SELECTION_MEMO:
             self._selections.clear()
-        # Without the boxes' pruning: the arrays flat (1-D), for the compiled loop.
-        flat = None
-        if boxes is None:
-            empty = np.empty(0)
-            flat = tuple(np.ascontiguousarray(a.reshape(-1)) for a in (
-                *(cylinders or (empty,) * 3), *(edges or (empty,) * 5)))
+        empty = np.empty(0)
+        polygons = edges or (empty,) * 5
+        if boxes is not None:
+            polygons = (*self._edges(rank), *boxes,
+                        np.r_[0, np.cumsum(self._valid[rank].sum(axis=1))])
+        flat = tuple(np.ascontiguousarray(a.reshape(-1)) for a in (
+            *(cylinders or (empty,) * 3), *polygons))
         found = self._selections[key] = (cylinders, edges, rank, boxes, flat)
         return found
 

@@ -142,12 +142,14 @@ def load():
 
 
 
-# -- The governor's per-obstacle geometry ----------------------------------------------
-# Plain Python loops of :class:`drake_nav.geometry.ObstacleSet`'s scalar paths, which
-# the navigation field asks of the few obstacles near the reference at every update.
-# Unlike the kernels above, each is the only copy of its arithmetic: the Python
-# function is the fallback (given lists), and Numba compiles the same source (given
-# arrays); the tests compare the two bit for bit.
+# -- The governor's geometry --------------------------------------------------------------
+# ObstacleSet's paths that the navigation field and the safety margin take at every
+# update. ``polygon_normal_loop`` (the scalar distance and normal) is, unlike the
+# kernels above, the only copy of its arithmetic: the Python function is the fallback
+# (given lists) and Numba compiles the same source (given arrays).
+# ``pruned_boundary_distance`` is, as above, numpy code's numbers compiled (the boxes'
+# pruning of ``min_boundary_distance``). The tests compare each with its fallback bit
+# for bit.
 
 
 def polygon_normal_loop(x, y, edges):
@@ -172,10 +174,39 @@ def polygon_normal_loop(x, y, edges):
     return sign * gap, sign * ex / gap, sign * ey / gap
 
 
+def _pruned_boundary_distance(px, py, cx, cy, cr, ax, ay, abx, aby, inv, x0, y0, x1, y1,
+                              start, slack, best):
+    """:func:`_boundary_distance` of many polygons, polygon k's edges ``start[k]`` to
+    ``start[k + 1]`` of the edge arrays and its box [x0, x1] × [y0, y1]: for each point
+    the polygon of the nearest box first, then only those whose box comes nearer than
+    the distance so far plus ``slack`` (a box's distance bounds its polygon's from
+    below). The same numbers as without the pruning, as ``min_boundary_distance``'s
+    numpy pruning: a polygon left out cannot be the nearest."""
+    none = cx[:0]
+    boundary_distance(px, py, cx, cy, cr, none, none, none, none, none, best)
+    bound = np.empty(x0.shape[0])
+    for i in range(px.shape[0]):
+        x = px[i]
+        y = py[i]
+        nearest = 0
+        for k in range(x0.shape[0]):
+            bound[k] = np.hypot(max(x0[k] - x, x - x1[k], 0.0), max(y0[k] - y, y - y1[k], 0.0))
+            if bound[k] < bound[nearest]:
+                nearest = k
+        for j in range(-1, x0.shape[0]):  # the nearest (j = -1), then the others
+            k = nearest if j < 0 else j
+            if j >= 0 and (k == nearest or not bound[k] < best[i] + slack):
+                continue
+            s, e = start[k], start[k + 1]
+            boundary_distance(px[i:i + 1], py[i:i + 1], none, none, none, ax[s:e], ay[s:e],
+                              abx[s:e], aby[s:e], inv[s:e], best[i:i + 1])
+
+
 if numba is not None:
     polygon_normal = numba.njit(cache=True)(polygon_normal_loop)
+    pruned_boundary_distance = numba.njit(cache=True)(_pruned_boundary_distance)
 else:
-    polygon_normal = None
+    polygon_normal = pruned_boundary_distance = None
 
 
 def load_governor():
@@ -183,3 +214,8 @@ def load_governor():
     if numba is None or polygon_normal.signatures:
         return
     polygon_normal(0.0, 0.0, np.ones((1, 5)))
+    one, start = np.ones(1), np.array([0, 1])
+    for points in (np.zeros((1, 2)), np.zeros((2, 2))):  # as boundary_distance's
+        pruned_boundary_distance(points[:, 0], points[:, 1], one, one, one, one, one, one,
+                                 one, one, one, one, one, one, start, 1e-9,
+                                 np.full(len(points), np.inf))

@@ -168,6 +168,30 @@ def test_the_compiled_boundary_distance_is_the_numpy_one(monkeypatch):
     assert checked == 120
 
 
+def test_the_compiled_pruning_by_boxes_is_numpys(monkeypatch):
+    """min_boundary_distance of more than PRUNE_COUNT polygons with Numba
+    (kernels.pruned_boundary_distance) gives the numpy pruning's numbers bit for bit,
+    with and without cylinders among them, points in boxes and far off, a NaN point."""
+    pytest.importorskip("numba")
+    from drake_nav import kernels
+
+    compiled = kernels.pruned_boundary_distance
+    rng = np.random.default_rng(29)
+    for trial in range(30):
+        world = ObstacleSet(_random_obstacles(rng, count=int(rng.integers(20, 60))))
+        points = rng.uniform(-10, 10, (int(rng.integers(1, 60)), 2))
+        if trial % 5 == 0:
+            points[-1] = np.nan
+        polygons = np.flatnonzero([o.polygon is not None for o in world.obstacles])
+        for indices in (None, polygons, rng.permutation(len(world))[:20]):
+            assert world._selection(indices)[3] is not None  # pruned by box
+            answers = []
+            for kernel in (compiled, None):
+                monkeypatch.setattr(kernels, "pruned_boundary_distance", kernel)
+                answers.append(world.min_boundary_distance(points, indices))
+            np.testing.assert_array_equal(*answers)
+
+
 def test_the_compiled_box_prefilter_is_numpys(monkeypatch):
     """near and containing_boxes with Numba give numpy's indices (and dtype)."""
     pytest.importorskip("numba")

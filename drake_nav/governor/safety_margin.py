@@ -191,6 +191,7 @@ class SafetyMargin:
                                gains.k2 * (1.0 + 1.0 / math.sqrt(gains.k3)))
         prediction_kernel.load()  # the compiled loops, if any, ready now
         kernels.load()
+        kernels.load_governor()
 
     def predict(self, q, q_v, obstacles: ObstacleSet, position_std: float = 0.0,
                 velocity=None) -> Prediction:
