@@ -158,6 +158,7 @@ class ReferenceGovernor:
                position_std: float = 0.0, time: float = 0.0) -> GovernorState:
         """One period: ``pose`` the estimate [x, y, θ], ``goal`` the local goal
         [x, y], ``position_std`` the estimate's position standard deviation (m)."""
+        pose = (float(pose[0]), float(pose[1]), float(pose[2]))
         goal = (float(goal[0]), float(goal[1]))
         if goal != state.goal:  # a new goal: forget the directions and the stuck test
             state = dc.replace(state, latches=(), goal=goal, stuck=False,
@@ -174,7 +175,7 @@ class ReferenceGovernor:
                 and math.hypot(pose[0] - x_v, pose[1] - y_v) < self.gains.rho_stop):
             # The robot is in the terminal zone, whatever p_v within ρ_stop: leave from
             # where it is, not from a point beside it (if that is safe too).
-            snapped = (float(pose[0]), float(pose[1]), theta_v)
+            snapped = (*pose[:2], theta_v)
             if self._dsm(self.safety.margins(pose, snapped, obstacles, position_std,
                                              state.velocity), own) > 0.0:
                 state = dc.replace(state, q_v=snapped)
@@ -204,7 +205,7 @@ class ReferenceGovernor:
                 # margin): stop the robot where it is — or, for a lagged base, where
                 # it coasts to (τ v ahead along its heading; the polar law would
                 # otherwise see the set-point behind it, α = π), if that is safe.
-                q_v, braked = tuple(float(c) for c in pose), True
+                q_v, braked = pose, True
                 margins = self.safety.margins(pose, q_v, obstacles, position_std,
                                               state.velocity)
                 ahead = self.safety.lag * state.velocity[0]

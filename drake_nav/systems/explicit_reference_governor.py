@@ -99,8 +99,7 @@ class ExplicitReferenceGovernor(LeafSystem):
         return (self._pose.Eval(context), self._obstacles.Eval(context), max(0.0, std))
 
     def _store(self, state, memory):
-        state.get_mutable_discrete_state().get_mutable_vector(self._q_v).SetFromVector(
-            np.asarray(memory.q_v))
+        state.get_mutable_discrete_state(self._q_v).SetFromVector(memory.q_v)
         state.get_mutable_abstract_state(self._memory).set_value(memory)
 
     def _initialize(self, context, state):
@@ -110,12 +109,12 @@ class ExplicitReferenceGovernor(LeafSystem):
     def _update(self, context, state):
         if self._paused.HasValue(context) and self._paused.Eval(context)[0] > 0.5:
             return  # paused: q_v holds
-        started = time.perf_counter()
+        started, now = time.perf_counter(), context.get_time()
         pose, obstacles, std = self._inputs(context)
         memory = self.governor.update(self.memory(context), pose, self._goal.Eval(context)[:2],
-                                      obstacles, std, context.get_time())
+                                      obstacles, std, now)
         self._store(state, memory)
-        self.update_log.record(context.get_time(), 1e3 * (time.perf_counter() - started))
+        self.update_log.record(now, 1e3 * (time.perf_counter() - started))
 
     def _calc_dsm(self, context, output: BasicVector):
         output.SetAtIndex(0, self.memory(context).dsm)
