@@ -299,9 +299,13 @@ class NavigationField:
         fx, fy = ax, ay
         lowest = math.inf
         walls = []
+        # Where a wall's term ends at the farthest (the band's end from δ_m ≥ inner).
+        felt = p.cancellation * (1.0 + WALL_BAND) if self.follow_path else eps
         for (d, nx, ny), (d_goal, _, _) in zip(self._walls(x, y), terms.goal_walls):
             d -= extra
             lowest = min(lowest, d)
+            if d >= felt:
+                continue
             inner = self.cancellation(d_goal - extra, 0.0)
             # Following a path, a wall is felt only near its δ_m: over a band of
             # WALL_BAND δ_m that ends before r's own clearance, so r stays outside it.
