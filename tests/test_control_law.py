@@ -5,7 +5,7 @@ import math
 import numpy as np
 import pytest
 
-from drake_nav.control import StabilizerGains, polar_control
+from drake_nav.control import StabilizerGains, clip, polar_control
 from drake_nav.geometry import ObstacleSet
 from drake_nav.governor.parameters import GovernorParameters
 from drake_nav.governor.safety_margin import SafetyMargin
@@ -34,3 +34,14 @@ def test_the_predictions_first_step_is_the_stabilizers_command(seed):
                                           math.sin(q[2] + 0.5 * w * dt)])
     np.testing.assert_allclose(prediction.positions[1], expected, atol=1e-12)
     assert prediction.max_abs_v >= abs(v) - 1e-12
+
+
+@pytest.mark.parametrize("value, expected", [
+    (0.3, 0.3), (-0.0, -0.0), (1.0, 1.0), (-1.0, -1.0), (1.5, 1.0), (-7.0, -1.0),
+    (np.float64(0.2), 0.2), (math.nan, 0.0), (math.inf, 0.0), (-math.inf, 0.0)])
+def test_clip_saturates_and_zeroes_a_broken_value(value, expected):
+    """Within ±limit the value itself (its type and the sign of a zero kept), beyond
+    it the limit, a NaN or infinite value 0."""
+    clipped = clip(value, 1.0)
+    assert clipped == expected and type(clipped) is type(value)
+    assert math.copysign(1.0, clipped) == math.copysign(1.0, expected)

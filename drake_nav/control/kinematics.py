@@ -19,6 +19,8 @@ def wrap_angle(angle: float) -> float:
 
 def clip(value, limit):
     """``value`` clipped to ±``limit``; a NaN or infinite value (a broken command) is 0."""
+    if -limit <= value <= limit:  # within the limits (the plant asks at every step)
+        return value
     if not abs(value) < math.inf:
         return type(value)(0.0)
     return min(max(value, -limit), limit)
