@@ -213,13 +213,23 @@ class ObstacleSet:
     def min_signed_distance(self, point, indices) -> float:
         """The smallest signed distance (m) from one point [x, y] to the obstacles
         ``indices`` (+inf for none): ``self.subset(indices).signed_distance([point]).min()``
-        with the same arithmetic (the same numbers: every operation is the array code's
-        own, element by element), in plain ``math`` on the few obstacles whose box holds
+        (:meth:`signed_distances_at`'s numbers), on the few obstacles whose box holds
         one point: the inside tests of the governor and the LiDAR, at every update."""
+        best = math.inf
+        for distance in self.signed_distances_at(point, indices):
+            if distance < best:
+                best = distance
+        return best
+
+    def signed_distances_at(self, point, indices) -> list[float]:
+        """The signed distance (m) from one point [x, y] to each of the obstacles
+        ``indices``: ``signed_distance([point])[0, indices]`` with the same arithmetic
+        (the same numbers: every operation is the array code's own, element by
+        element), in plain ``math``, without the arrays' set-up."""
         if self._exact is None:
             self._exact = {}
         x, y = float(point[0]), float(point[1])
-        best = math.inf
+        distances = []
         for index in np.asarray(indices, int).reshape(-1).tolist():
             shape = self._exact.get(index)
             if shape is None:
@@ -227,22 +237,20 @@ class ObstacleSet:
             if isinstance(shape, tuple):  # a cylinder
                 cx, cy, r = shape
                 dx, dy = x - cx, y - cy
-                distance = math.sqrt(dx * dx + dy * dy) - r
-            else:
-                gap, crossings = math.inf, 0
-                for ax, ay, abx, aby, ab2, by in shape:
-                    t = ((x - ax) * abx + (y - ay) * aby) / ab2
-                    t = 0.0 if t < 0.0 else (1.0 if t > 1.0 else t)
-                    fx, fy = x - (ax + t * abx), y - (ay + t * aby)
-                    g = math.sqrt(fx * fx + fy * fy)
-                    if g < gap:
-                        gap = g
-                    if (ay > y) != (by > y) and x < ax + (y - ay) * abx / (by - ay):
-                        crossings += 1
-                distance = -gap if crossings % 2 == 1 else gap
-            if distance < best:
-                best = distance
-        return best
+                distances.append(math.sqrt(dx * dx + dy * dy) - r)
+                continue
+            gap, crossings = math.inf, 0
+            for ax, ay, abx, aby, ab2, by in shape:
+                t = ((x - ax) * abx + (y - ay) * aby) / ab2
+                t = 0.0 if t < 0.0 else (1.0 if t > 1.0 else t)
+                fx, fy = x - (ax + t * abx), y - (ay + t * aby)
+                g = math.sqrt(fx * fx + fy * fy)
+                if g < gap:
+                    gap = g
+                if (ay > y) != (by > y) and x < ax + (y - ay) * abx / (by - ay):
+                    crossings += 1
+            distances.append(-gap if crossings % 2 == 1 else gap)
+        return distances
 
     def strictly_inside(self, points, indices) -> np.ndarray:
         """(P,) whether each point (P, 2) lies inside one of the obstacles ``indices``

@@ -131,6 +131,20 @@ def test_min_signed_distance_is_the_subsets_signed_distance():
             assert obstacles.min_signed_distance(point, indices) == expected
 
 
+def test_signed_distances_at_a_point_are_the_arrays_numbers():
+    # Bit for bit: the navigation field takes its goal clearances from them in place
+    # of signed_distance([goal])[0].
+    for seed in range(40):
+        rng = np.random.default_rng(seed)
+        obstacles = ObstacleSet(_random_obstacles(rng, int(rng.integers(1, 40))))
+        for _ in range(20):
+            point = rng.uniform(-9, 9, 2)
+            indices = rng.permutation(len(obstacles))
+            expected = obstacles.signed_distance([point])[0, indices].tolist()
+            assert obstacles.signed_distances_at(point, indices) == expected
+    assert ObstacleSet([]).signed_distances_at((0.0, 0.0), range(0)) == []
+
+
 def test_strictly_inside_is_the_signed_distance_sign_off_the_boundaries():
     for seed in range(40):
         rng = np.random.default_rng(seed)

@@ -214,8 +214,8 @@ class NavigationField:
             if not self.follow_path:  # the chaining rule (defect 3) asks every update
                 close.pairs()
         gx, gy = key[0], key[1]
-        clearance = (tuple((obstacles.signed_distance([[gx, gy]])[0] - self.radius).tolist())
-                     if len(obstacles) else ())
+        clearance = tuple(d - self.radius for d in obstacles.signed_distances_at(
+            (gx, gy), range(len(obstacles))))
         return FieldTerms(key, clearance, self._walls(gx, gy), close, planned)
 
     def _pairs(self, obstacles: ObstacleSet) -> tuple:
