@@ -72,7 +72,7 @@ class ObstacleSet:
                               np.cumsum(~self._is_cylinder)) - 1
         self._split_components()
         self._scalar = None  # per-obstacle numbers, built on first use
-        self._exact = None  # the same, for min_signed_distance
+        self._exact = None  # the same, for signed_distances_at
         self._selections = None  # min_boundary_distance's memo, per indices
         self._columns = None  # the boxes' columns, for near
         #: Identifies the set by value (a copy has the same one), for caches.

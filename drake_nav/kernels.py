@@ -141,7 +141,6 @@ def load():
                           one, one, one + 1.0, one + 1.0, np.full(len(points), np.inf))
 
 
-
 # -- The governor's geometry --------------------------------------------------------------
 # ObstacleSet's paths that the navigation field and the safety margin take at every
 # update. ``polygon_normal_loop`` (the scalar distance and normal) is, unlike the
