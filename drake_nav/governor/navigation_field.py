@@ -343,7 +343,9 @@ class NavigationField:
             fx, fy = fx + dfx, fy + dfy
         for i, d, nx, ny in aside:
             # Not in the way (behind a planner): only defect 4's stiff part below
-            # δ_m,i, so a detour cannot drive p_v into an obstacle beside it.
+            # δ_m,i (at most δ_m), so a detour cannot drive p_v into an obstacle beside it.
+            if d >= p.cancellation:
+                continue
             dm = self._dm(terms, i, extra)
             if d < dm:
                 b = STIFFNESS * (dm - d) / steep
