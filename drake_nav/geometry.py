@@ -56,7 +56,8 @@ class ObstacleSet:
         for k, o in enumerate(polygons):
             v = np.asarray(o.polygon, float)
             n = len(v)
-            self._a[k, :n], self._b[k, :n], self._valid[k, :n] = v, np.roll(v, -1, 0), True
+            self._a[k, :n], self._valid[k, :n] = v, True
+            self._b[k, :n - 1], self._b[k, n - 1] = v[1:], v[0]  # np.roll(v, -1, 0)'s
             self._a[k, n:], self._b[k, n:] = v[0], v[1]
         self._ab = self._b - self._a
         self._ab2 = np.maximum(np.einsum("kmi,kmi->km", self._ab, self._ab), 1e-300)
