@@ -109,10 +109,10 @@ class IntermittentEkf(LeafSystem):
     def _update(self, context, discrete_state):
         t = context.get_time()
         q, P = self._get(context, self._q), self._get(context, self._P).reshape(3, 3)
-        t_filter, t_seen = self._get(context, self._clock)
+        t_filter, t_seen = self._get(context, self._clock).tolist()
         counts = self._get(context, self._counts)
         u = self._velocity_port.Eval(context)
-        if not np.all(np.isfinite(u)):
+        if not all(map(math.isfinite, u.tolist())):
             u = self._get(context, self._u)
         z = self._measurement_port.Eval(context)
         if z[3] > t_seen:  # a new sample (NaN never is)

@@ -52,7 +52,8 @@ class Path:
         return float(np.sum(heading_changes(np.arctan2(step[:, 1], step[:, 0]))))
 
     def __eq__(self, other) -> bool:
-        return isinstance(other, Path) and np.array_equal(self.waypoints, other.waypoints)
+        return other is self or (isinstance(other, Path)
+                                 and np.array_equal(self.waypoints, other.waypoints))
 
     def __hash__(self):
         return hash(self.waypoints.tobytes())

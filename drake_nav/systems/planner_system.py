@@ -127,17 +127,18 @@ class PlannerSystem(LeafSystem):
         return time - memory.widened < self.stall_retry or self._widen_due(context, memory)
 
     def _widen_due(self, context, memory) -> bool:
-        return (self._stalled.HasValue(context) and self._stalled.Eval(context)[0] > 0.5
-                and not memory.blocked and memory.clearance is not None
+        # The memory's tests first: the stalled port is evaluated at every update.
+        return (not memory.blocked and memory.clearance is not None
                 and hasattr(self.planner, "wider_than")
                 and memory.clearance < self.planner.clearances[0] - 1e-9
-                and context.get_time() - memory.widened >= self.stall_retry)
+                and context.get_time() - memory.widened >= self.stall_retry
+                and self._stalled.HasValue(context) and self._stalled.Eval(context)[0] > 0.5)
 
     # -- the update -----------------------------------------------------------------------
 
     def _update(self, context, state):
         memory = self.memory(context)
-        goal = tuple(float(c) for c in self._goal.Eval(context))
+        goal = tuple(self._goal.Eval(context).tolist())
         # The first plan starts at the estimate: q_v is initialised at it in the same
         # initialization, perhaps after this event.
         use_start = self._start.HasValue(context) and memory.goal is not None

@@ -4,7 +4,6 @@ The law, its gains and its terminal zone are in :mod:`drake_nav.control.polar`
 (shared with the governor's prediction); the names are re-exported here.
 """
 
-import numpy as np
 from pydrake.systems.framework import LeafSystem
 
 from drake_nav.control.kinematics import wrap_angle
@@ -24,14 +23,15 @@ class PolarStabilizer(LeafSystem):
     def __init__(self, gains: StabilizerGains = StabilizerGains()):
         super().__init__()
         self.gains = gains
-        self.DeclareVectorInputPort("pose", 3)
-        self.DeclareVectorInputPort("reference", 3)
+        self._pose = self.DeclareVectorInputPort("pose", 3)
+        self._reference = self.DeclareVectorInputPort("reference", 3)
         # A function of the inputs only (not of time): Drake caches it across the
         # integrator's stages, which change only the plant's state and the time.
         self.DeclareVectorOutputPort("command", 2, self._calc_command,
                                      prerequisites_of_calc={self.all_input_ports_ticket()})
 
     def _calc_command(self, context, output):
-        q = self.get_input_port(0).Eval(context)
-        q_v = self.get_input_port(1).Eval(context)
-        output.SetFromVector(np.array(polar_control(*q, *q_v, self.gains)))
+        # Python floats: the law's scalar math is slower on numpy's.
+        q = self._pose.Eval(context).tolist()
+        q_v = self._reference.Eval(context).tolist()
+        output.SetFromVector(polar_control(*q, *q_v, self.gains))
