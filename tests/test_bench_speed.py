@@ -8,7 +8,7 @@ def _row(site, method, profile, plant, ratio, outcome="reached", violations=0):
     return {"site": site, "method": method, "profile": profile, "plant": plant,
             "outcome": outcome, "time_s": 10 * ratio, "t_bound_s": 10.0,
             "time_ratio": ratio, "collisions": 0, "violations": violations,
-            "update_ms_median": 0.4}
+            "update_ms_median": 0.4, "cpu_time_s": ratio / 2}
 
 
 def test_summary_pairs_nmpc_on_the_sites_both_reached():
@@ -19,6 +19,8 @@ def test_summary_pairs_nmpc_on_the_sites_both_reached():
             _row("montecarlo:1", "veshp+nmpc", None, "kinematic", 9.0, outcome="timeout")]
     erg, nmpc = summarize(rows)
     assert erg["construction_site_time_ratio"] == 1.2
+    assert erg["construction_site_realtime_factor"] == 20.0  # 12 s simulated in 0.6 s
+    assert nmpc["construction_site_realtime_factor"] is None  # not run there
     assert erg["montecarlo_median_time_ratio"] == 1.65
     assert erg["paired_sites"] == 1 and erg["vs_nmpc"] == 1.3
     assert erg["violations"] == 1 and nmpc["not_reached"] == 1

@@ -17,8 +17,9 @@ median over the sites that ``veshp+nmpc`` reached too (``paired_sites``) over
 NMPC's median there, on the same plant, and ``vs_nmpc_time``: the median over
 those sites of its mission time over NMPC's (the methods may drive different
 paths, so the two ratios differ); the
-construction site's time and ratio, and the median update time. Times are
-wall-clock on this machine (shared: compare the rows of one run).
+construction site's time, ratio and real-time factor (simulated seconds per CPU second
+of the closed loop), and the median update time. Times are wall-clock on this machine
+(shared: compare the rows of one run).
 """
 
 from __future__ import annotations
@@ -111,6 +112,13 @@ def _median(values):
     return float(np.median(values)) if values else None
 
 
+def _realtime_factor(row) -> float | None:
+    """Simulated seconds per CPU second of the run's closed loop (``Simulator.AdvanceTo``)."""
+    if row is None or not row["cpu_time_s"] > 0:
+        return None
+    return round(row["time_s"] / row["cpu_time_s"], 2)
+
+
 def summarize(rows) -> list[dict]:
     """Per (method, profile, plant): counts, medians, and the ratio to NMPC's median
     time ratio on the same random sites and plant."""
@@ -142,6 +150,7 @@ def summarize(rows) -> list[dict]:
             "violations": sum(r["violations"] for r in group),
             "construction_site_time_s": site and site["time_s"],
             "construction_site_time_ratio": site and site["time_ratio"],
+            "construction_site_realtime_factor": _realtime_factor(site),
             "montecarlo_median_time_ratio": median,
             "paired_sites": len(paired),
             "vs_nmpc": None if mine is None or not nmpc else round(mine / nmpc, 4),
