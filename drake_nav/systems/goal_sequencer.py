@@ -20,7 +20,8 @@ class GoalSequencer(LeafSystem):
         self.DeclareVectorInputPort("pose", 3)
         self._index = self.DeclareDiscreteState(1)
         self.DeclarePeriodicDiscreteUpdateEvent(period, 0.0, self._advance)
-        self.DeclareVectorOutputPort("goal", 2, self._calc_goal)
+        self.DeclareVectorOutputPort("goal", 2, self._calc_goal,
+                                     prerequisites_of_calc={self.discrete_state_ticket(self._index)})
         self.DeclareStateOutputPort("goals_reached", self._index)
 
     def goals_reached(self, context) -> int:

@@ -36,8 +36,12 @@ def UnicyclePlant_(T):
             self._command = self.DeclareVectorInputPort("command", 2)
             state = self.DeclareContinuousState(BasicVector_[T](np.asarray(initial_pose, float)))
             self.DeclareStateOutputPort("pose", state)
-            self.DeclareVectorOutputPort("velocity", 2, self._calc_velocity)
-            self.DeclareVectorOutputPort("wheel_speeds", 2, self._calc_wheel_speeds)
+            # Functions of the command alone (not recomputed at the integrator's stages).
+            command = {self._command.ticket()}
+            self.DeclareVectorOutputPort("velocity", 2, self._calc_velocity,
+                                         prerequisites_of_calc=command)
+            self.DeclareVectorOutputPort("wheel_speeds", 2, self._calc_wheel_speeds,
+                                         prerequisites_of_calc=command)
 
         def _construct_copy(self, other, converter=None):
             initial = other.CreateDefaultContext().get_continuous_state_vector().CopyToVector()

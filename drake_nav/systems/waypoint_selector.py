@@ -43,13 +43,15 @@ class WaypointSelector(LeafSystem):
         self._path_port = self.DeclareAbstractInputPort(
             "path", AbstractValue.Make(Path(np.zeros((1, 2))))
         )
-        self.DeclareVectorInputPort("tracked_pose", 3)
+        self._tracked = self.DeclareVectorInputPort("tracked_pose", 3)
         # State: (path, index of the current waypoint).
         self._state = self.DeclareAbstractState(
             AbstractValue.Make((Path(np.zeros((1, 2))), 0)))
         self.DeclareInitializationUnrestrictedUpdateEvent(self._update)
         self.DeclarePeriodicUnrestrictedUpdateEvent(period, 0.0, self._update)
-        self.DeclareVectorOutputPort("local_goal", 3, self._calc_local_goal)
+        self.DeclareVectorOutputPort(
+            "local_goal", 3, self._calc_local_goal,
+            prerequisites_of_calc={self.abstract_state_ticket(self._state), self._tracked.ticket()})
 
     def current(self, context) -> tuple[Path, int]:
         """(path, index of the current waypoint)."""
@@ -61,7 +63,7 @@ class WaypointSelector(LeafSystem):
         if new_path != path:
             path, index = new_path, self._first(new_path.waypoints)
         elif index < len(path.waypoints) - 1 and self._reached(
-                path.waypoints, index, self.get_input_port(1).Eval(context)[:2]):
+                path.waypoints, index, self._tracked.Eval(context)[:2]):
             index += 1
         else:
             return EventStatus.DidNothing()
@@ -89,7 +91,7 @@ class WaypointSelector(LeafSystem):
     def _calc_local_goal(self, context, output):
         path, index = self.current(context)
         waypoints = path.waypoints
-        heading = self.get_input_port(1).Eval(context)[2]  # no segment: keep heading
+        heading = self._tracked.Eval(context)[2]  # no segment: keep heading
         for k in range(index, 0, -1):  # the last segment of non-zero length up to here
             dx, dy = waypoints[k] - waypoints[k - 1]
             if dx or dy:
