@@ -228,12 +228,15 @@ def _cylinder_ranges(p, alpha, dx, dy, centers, radii) -> np.ndarray:
     return out
 
 
-def scan_points(pose, angles_body, ranges) -> tuple[np.ndarray, np.ndarray]:
+def scan_points(pose, angles_body, ranges, beams=None) -> tuple[np.ndarray, np.ndarray]:
     """The returns of a scan as points in W: ((M, 2) points, (M,) indices of the beams
-    with a finite range), from ``pose`` [x, y, θ]."""
+    with a finite range, or the given ``beams``), from ``pose`` [x, y, θ]."""
     p = np.asarray(pose, float).reshape(3)
     r = np.asarray(ranges, float).reshape(-1)
-    index = np.flatnonzero(np.isfinite(r))
+    index = np.flatnonzero(np.isfinite(r)) if beams is None else beams
     alpha = p[2] + np.asarray(angles_body, float).reshape(-1)[index]
-    points = p[:2] + r[index, None] * np.stack((np.cos(alpha), np.sin(alpha)), axis=1)
+    points = np.empty((len(index), 2))
+    points[:, 0], points[:, 1] = np.cos(alpha), np.sin(alpha)
+    points *= r[index, None]
+    points += p[:2]
     return points, index

@@ -213,19 +213,17 @@ class ObstacleMap:
         s = self.settings
         pose = np.asarray(pose, float).reshape(3)
         ranges = np.asarray(ranges, float).reshape(-1)
-        points, beams = scan_points(pose, angles, ranges)
+        # 1. The beams to map, chosen on their ranges before any point is made.
+        beams = np.flatnonzero((ranges >= s.robot_radius) & (ranges <= s.range_max))
         r = ranges[beams]
-        keep = (r >= s.robot_radius) & (r <= s.range_max)
-        points, beams, r = points[keep], beams[keep], r[keep]
-        if not len(points):
-            return self
         sp, sh = max(float(position_std), 0.0), max(float(heading_std), 0.0)
         u = 3.0 * (s.range_noise + sp + sh * r)
         sure = u - 3.0 * s.range_noise <= s.uncertainty_limit
         if not sure.all():
-            points, beams, r, u = points[sure], beams[sure], r[sure], u[sure]
-            if not len(points):
-                return self
+            beams, r, u = beams[sure], r[sure], u[sure]
+        if not len(beams):
+            return self
+        points, _ = scan_points(pose, angles, ranges, beams)
         # 2. Explained by the modelled map.
         free = np.ones(len(points), bool)
         if len(self.modelled):
@@ -234,17 +232,21 @@ class ObstacleMap:
             if near.size:
                 gap = self._modelled_set.min_boundary_distance(points, near)
                 free = gap > u + s.explain_margin
-                if free.any():
-                    # Inside a modelled obstacle (signed distance <= 0): the crossing
-                    # rule alone, except for a point whose gap is at rounding level,
-                    # which may lie on a boundary (distance 0).
-                    candidates = points[free]
-                    inside = self._modelled_set.strictly_inside(candidates, near)
-                    edge = gap[free] <= 1e-9
+                # Inside a modelled obstacle (signed distance <= 0): the crossing rule
+                # alone, except for a point whose gap is at rounding level, which may
+                # lie on a boundary (distance 0). Only a point in an obstacle's box
+                # can be either.
+                candidates = np.flatnonzero(free)
+                if candidates.size:
+                    candidates = candidates[_in_boxes(points[candidates],
+                                                      self._modelled_set.boxes[near])]
+                if candidates.size:
+                    inside = self._modelled_set.strictly_inside(points[candidates], near)
+                    edge = gap[candidates] <= 1e-9
                     if edge.any():
                         inside[edge] |= self._modelled_set.subset(near).signed_distance(
-                            candidates[edge]).min(axis=1) <= 0.0
-                    free[np.flatnonzero(free)[inside]] = False
+                            points[candidates[edge]]).min(axis=1) <= 0.0
+                    free[candidates[inside]] = False
         if not free.any():
             return self
         points, beams, r, u = points[free], beams[free], r[free], u[free]
@@ -413,6 +415,15 @@ def _one_per_voxel(points, radius, keys) -> tuple[np.ndarray, np.ndarray]:
     reach = np.linalg.norm(points[order] - points[kept][group], axis=1) + radius[order]
     ascending = np.argsort(kept)
     return kept[ascending], np.maximum.reduceat(reach, starts)[ascending]
+
+
+def _in_boxes(points, boxes) -> np.ndarray:
+    """(P,) whether each point (P, 2) lies in one of the ``boxes`` (K, 4) [x_min, y_min,
+    x_max, y_max] widened by 1e-9 m: a point outside them (by more than rounding) is
+    neither inside nor on the boundary of their obstacles."""
+    x, y = points[:, :1], points[:, 1:]
+    return ((x >= boxes[:, 0] - 1e-9) & (x <= boxes[:, 2] + 1e-9) & (y >= boxes[:, 1] - 1e-9)
+            & (y <= boxes[:, 3] + 1e-9)).any(axis=1)
 
 
 def _overlap(a: Detection, b: Detection) -> bool:
