@@ -117,17 +117,16 @@ def cast_rays(pose, angles_body, obstacles, range_max: float,
     """
     p = np.asarray(pose, float).reshape(3)
     alpha = p[2] + np.asarray(angles_body, float).reshape(-1)
-    out = np.full(alpha.shape, np.inf)
+    first = np.full(alpha.shape, np.inf)  # each ray's first contact so far
     if not isinstance(obstacles, ObstacleSet):
         obstacles = ObstacleSet(obstacles)
     near = obstacles.near(p[:2], p[:2], margin=range_max)
     if alpha.size == 0 or near.size == 0:
-        return out
+        return first
     s, (ax, ay, ex, ey) = _prepared(obstacles, near)
     dx, dy = np.cos(alpha), np.sin(alpha)
-    first = np.full(alpha.shape, np.inf)
     if s.radii.size:
-        first = np.minimum(first, _cylinder_ranges(p, alpha, dx, dy, s.centers, s.radii))
+        _cylinder_ranges(p, alpha, dx, dy, s.centers, s.radii, first)
     if s._a.size and kernels.edge_ranges is not None:
         # The same arithmetic compiled (drake_nav.kernels), without the (E, B) arrays.
         kernels.edge_ranges(p[0], p[1], dx, dy, ax, ay, ex, ey, first)
@@ -143,7 +142,7 @@ def cast_rays(pose, angles_body, obstacles, range_max: float,
             u = (wx * dy - wy * dx) / den
         eps = 1e-12
         hit = (den != 0.0) & (u >= -eps) & (u <= 1.0 + eps) & (t >= 0.0)
-        first = np.minimum(first, np.where(hit, t, np.inf).min(axis=0))
+        np.minimum(first, np.where(hit, t, np.inf).min(axis=0), out=first)
     if s._a.size:
         # A ray from inside (or on) a polygon returns 0 (only a polygon whose box
         # holds the origin can).
@@ -151,9 +150,8 @@ def cast_rays(pose, angles_body, obstacles, range_max: float,
         polygons = boxes[~s._is_cylinder[boxes]]
         if polygons.size and s.min_signed_distance(p[:2], polygons) <= 0.0:
             first[:] = 0.0
-    ok = (first >= range_min) & (first <= range_max)
-    out[ok] = first[ok]
-    return out
+    first[~((first >= range_min) & (first <= range_max))] = np.inf
+    return first
 
 
 #: Per world (an ObstacleSet, immutable), the subsets within range last cast from.
@@ -181,18 +179,18 @@ def _prepared(obstacles: ObstacleSet, near: np.ndarray):
 DENSE_PAIRS = 20_000
 
 
-def _cylinder_ranges(p, alpha, dx, dy, centers, radii) -> np.ndarray:
-    """(B,) the first contact of each ray with the cylinders, +inf for none:
+def _cylinder_ranges(p, alpha, dx, dy, centers, radii, first) -> None:
+    """``first`` (B,) lowered to each ray's first contact with the cylinders:
     |p + t d - c|² = r², t² + 2 b t + q = 0 with b = d·(p - c), q = |p - c|² - r²."""
     ox, oy = p[0] - centers[:, 0], p[1] - centers[:, 1]
     q = ox * ox + oy * oy - radii ** 2
-    if np.any(q <= 0.0):
-        return np.zeros(len(alpha))  # the origin is inside (or on) a cylinder
+    if (q <= 0.0).any():
+        first[:] = 0.0  # the origin is inside (or on) a cylinder
+        return
     if len(alpha) * len(radii) <= DENSE_PAIRS and kernels.cylinder_ranges is not None:
         # The same arithmetic compiled (drake_nav.kernels), without the (N, B) arrays.
-        first = np.full(len(alpha), np.inf)
         kernels.cylinder_ranges(dx, dy, ox, oy, q, first)
-        return first
+        return
     if len(alpha) * len(radii) <= DENSE_PAIRS:
         # (N, B) arrays, reduced over the cylinders (axis 0: see cast_rays).
         beam, cyl = slice(None), slice(None)
@@ -222,10 +220,9 @@ def _cylinder_ranges(p, alpha, dx, dy, centers, radii) -> np.ndarray:
     near_root = -b - np.sqrt(np.maximum(disc, 0.0))
     t = np.where((disc >= 0.0) & (near_root >= 0.0), near_root, np.inf)
     if isinstance(beam, slice):
-        return t.min(axis=0)
-    out = np.full(len(alpha), np.inf)
-    np.minimum.at(out, beam, t)
-    return out
+        np.minimum(first, t.min(axis=0), out=first)
+    else:
+        np.minimum.at(first, beam, t)
 
 
 def scan_points(pose, angles_body, ranges, beams=None) -> tuple[np.ndarray, np.ndarray]:

@@ -22,10 +22,8 @@ def draw_scan(config: LidarConfig, world: ObstacleSet, seed: int, k: int, pose,
     angles = config.angles() if angles is None else angles
     ranges = cast_rays(pose, angles, world, config.range_max, config.range_min)
     if config.noise_m > 0:
-        noisy = ranges + np.random.default_rng((seed, k)).standard_normal(len(ranges)) \
-            * config.noise_m
-        ranges = np.where((noisy >= config.range_min) & (noisy <= config.range_max), noisy,
-                          np.inf)
+        ranges += np.random.default_rng((seed, k)).standard_normal(len(ranges)) * config.noise_m
+        ranges[~((ranges >= config.range_min) & (ranges <= config.range_max))] = np.inf
     return ranges
 
 
