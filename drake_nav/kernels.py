@@ -2,15 +2,17 @@
 geometry: the laser's ray casting (:func:`drake_nav.perception.lidar.cast_rays`), the
 governor's distances to the obstacles' boundaries
 (:meth:`drake_nav.geometry.ObstacleSet.min_boundary_distance`) and the boxes' prefilter
-(:meth:`~drake_nav.geometry.ObstacleSet.near`, ``containing_boxes``).
+(:meth:`~drake_nav.geometry.ObstacleSet.near`, ``containing_boxes``), and the mapper's
+one point per voxel (``drake_nav.perception.mapping._one_per_voxel``).
 
 The numpy code stays where it is, the reference and the fallback without Numba; each
 kernel here is its elementwise arithmetic in the same order (the same IEEE operations
 on the same operands: no fused multiply-adds, Numba's default, no reassociation),
 followed by the same minimum, so it gives the same numbers bit for bit (tests in
-``tests/test_lidar.py`` and ``tests/test_geometry.py``). Only the arrays numpy would
-build are not built. The trigonometric functions stay numpy's (its cos and sin may
-differ from the C library's in the last bit), computed by the callers.
+``tests/test_lidar.py``, ``tests/test_geometry.py`` and ``tests/test_obstacle_map.py``).
+Only the arrays numpy would build are not built. The trigonometric functions stay
+numpy's (its cos and sin may differ from the C library's in the last bit), computed by
+the callers.
 
 ``cache=True``: compiled once per machine (about a second each), loaded from
 ``__pycache__`` afterwards; :func:`load` loads them up front.
@@ -139,3 +141,40 @@ def load():
     for points in (np.zeros((1, 2)), np.zeros((2, 2))):
         boundary_distance(points[:, 0], points[:, 1], one + 3.0, one, one + 1.0, one + 1.0,
                           one, one, one + 1.0, one + 1.0, np.full(len(points), np.inf))
+        # The mapper's voxels: its points' and keys' columns, likewise.
+        keys = points[:, 0] + 1j * points[:, 1]
+        one_per_voxel(points[:, 0], points[:, 1], np.ones(len(points)), keys.real, keys.imag)
+
+
+def _one_per_voxel(px, py, radius, kx, ky):
+    """:func:`drake_nav.perception.mapping._one_per_voxel` on the points' and the voxel
+    keys' columns: the voxels in (kx, ky) order (stable sorts, as its lexsort), in each
+    the first point of largest radius and the greatest |p_j − p| + r_j (numpy's norm:
+    the root of dx² + dy²), returned in ascending point order."""
+    order = np.argsort(ky, kind="mergesort")
+    order = order[np.argsort(kx[order], kind="mergesort")]
+    kept = np.empty(len(order), np.int64)
+    group = np.empty(len(order), np.int64)
+    count = -1
+    for n in range(len(order)):
+        i = order[n]
+        if n == 0 or kx[i] != kx[order[n - 1]] or ky[i] != ky[order[n - 1]]:
+            count += 1
+            kept[count] = i
+        elif radius[i] > radius[kept[count]]:
+            kept[count] = i
+        group[i] = count
+    kept = kept[:count + 1]
+    reach = np.full(len(kept), -np.inf)
+    for i in range(len(order)):
+        g = group[i]
+        dx = px[i] - px[kept[g]]
+        dy = py[i] - py[kept[g]]
+        value = math.sqrt(dx * dx + dy * dy) + radius[i]
+        if value > reach[g] or value != value:  # np.maximum's (a NaN wins)
+            reach[g] = value
+    ascending = np.argsort(kept)
+    return kept[ascending], reach[ascending]
+
+
+one_per_voxel = numba.njit(cache=True)(_one_per_voxel) if numba is not None else None

@@ -5,6 +5,7 @@ import math
 import time
 
 import numpy as np
+import pytest
 import shapely
 from hypothesis import assume, given, settings
 from hypothesis import strategies as st
@@ -357,3 +358,41 @@ def test_returns_the_estimate_is_unsure_of_are_left_for_a_better_scan():
     grown = max(shapely.distance(shapely.points(np.asarray(o.shape().exterior.coords)),
                                  post.shape()).max() for o in sure.obstacles())
     assert grown <= sure.settings.growth_bound(3.7) + 1e-9
+
+
+def test_the_compiled_voxel_downsampling_is_the_numpy_one(monkeypatch):
+    """_one_per_voxel with Numba (drake_nav.kernels) keeps numpy's points and radii bit
+    for bit: random clouds with shared voxels and tied radii, and a whole map."""
+    pytest.importorskip("numba")
+    from drake_nav import kernels
+    from drake_nav.perception import mapping
+
+    compiled = kernels.one_per_voxel
+    rng = np.random.default_rng(5)
+    for trial in range(400):
+        n = int(rng.integers(1, 80))
+        points = rng.normal(size=(n, 2)) * rng.choice([0.01, 0.05, 1.0])
+        radius = rng.choice([0.01, 0.02], n) if trial % 2 else rng.uniform(0.0, 0.1, n)
+        k = np.floor(points / 0.02)
+        keys = k[:, 0] + 1j * k[:, 1]
+        monkeypatch.setattr(kernels, "one_per_voxel", compiled)
+        fast = mapping._one_per_voxel(points, radius, keys)
+        monkeypatch.setattr(kernels, "one_per_voxel", None)
+        slow = mapping._one_per_voxel(points, radius, keys)
+        np.testing.assert_array_equal(fast[0], slow[0])
+        assert fast[1].tobytes() == slow[1].tobytes()
+    wall = _rectangle(0.0, 3.0, 4.0, 0.2, 0.1)
+    angles = LIDAR.angles()
+    poses = [[x, 0.0, math.pi / 2] for x in np.linspace(-1.0, 1.0, 5)]
+    scans = [cast_rays(pose, angles, [wall], 20.0) + rng.normal(0, 0.01, len(angles))
+             for pose in poses]
+    maps = []
+    for kernel in (compiled, None):
+        monkeypatch.setattr(kernels, "one_per_voxel", kernel)
+        m = _map()
+        for pose, ranges in zip(poses, scans):
+            m = m.update(ranges, angles, pose, 0.01, 0.001)
+        maps.append(m)
+    fast, slow = ([np.asarray(p.exterior.coords).tobytes() for d in m.detections for p in d.pieces]
+                  for m in maps)
+    assert fast == slow and len(fast) > 0

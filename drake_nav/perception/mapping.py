@@ -64,6 +64,7 @@ from scipy.sparse import coo_matrix
 from scipy.sparse.csgraph import connected_components
 from scipy.spatial import cKDTree
 
+from drake_nav import kernels
 from drake_nav.geometry import ObstacleSet
 from drake_nav.perception.lidar import LidarConfig, scan_points
 
@@ -407,6 +408,8 @@ def _one_per_voxel(points, radius, keys) -> tuple[np.ndarray, np.ndarray]:
     """The index of one point per voxel ``keys`` (the one of largest ``radius``, m),
     ascending, and the radius (m) about it that covers every disk of its voxel:
     max(|p_j − p| + r_j)."""
+    if kernels.one_per_voxel is not None:  # the same compiled (drake_nav.kernels)
+        return kernels.one_per_voxel(points[:, 0], points[:, 1], radius, keys.real, keys.imag)
     order = np.lexsort((-radius, keys.imag, keys.real))
     first = np.r_[True, keys[order][1:] != keys[order][:-1]]
     starts = np.flatnonzero(first)

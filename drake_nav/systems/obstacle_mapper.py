@@ -6,6 +6,7 @@ import numpy as np
 from pydrake.common.value import AbstractValue
 from pydrake.systems.framework import EventStatus, LeafSystem
 
+from drake_nav import kernels
 from drake_nav.geometry import ObstacleSet
 from drake_nav.perception.lidar import LidarConfig
 from drake_nav.perception.mapping import MapperSettings, ObstacleMap
@@ -42,6 +43,7 @@ class ObstacleMapper(LeafSystem):
         self.config = config.check()
         self.period = config.period if period is None else float(period)
         self._angles = config.angles()
+        kernels.load()  # the compiled geometry, if any, ready now
         initial = ObstacleMap(list(modelled_obstacles),
                               MapperSettings.for_lidar(config, robot_radius, **settings))
         self._scan = self.DeclareVectorInputPort("scan", len(self._angles))
