@@ -3,7 +3,8 @@ geometry: the laser's ray casting (:func:`drake_nav.perception.lidar.cast_rays`)
 governor's distances to the obstacles' boundaries
 (:meth:`drake_nav.geometry.ObstacleSet.min_boundary_distance`) and the boxes' prefilter
 (:meth:`~drake_nav.geometry.ObstacleSet.near`, ``containing_boxes``), and the mapper's
-one point per voxel (``drake_nav.perception.mapping._one_per_voxel``).
+one point per voxel (``drake_nav.perception.mapping._one_per_voxel``) and connected
+components (scipy's, in ``ObstacleMap._with_new_points``).
 
 The numpy code stays where it is, the reference and the fallback without Numba; each
 kernel here is its elementwise arithmetic in the same order (the same IEEE operations
@@ -144,6 +145,9 @@ def load():
         # The mapper's voxels: its points' and keys' columns, likewise.
         keys = points[:, 0] + 1j * points[:, 1]
         one_per_voxel(points[:, 0], points[:, 1], np.ones(len(points)), keys.real, keys.imag)
+        # The mapper's links: the columns of its (E, 2) edges, likewise.
+        edges = np.zeros((len(points), 2), np.int64)
+        components(1, edges[:, 0], edges[:, 1])
 
 
 def _one_per_voxel(px, py, radius, kx, ky):
@@ -178,3 +182,40 @@ def _one_per_voxel(px, py, radius, kx, ky):
 
 
 one_per_voxel = numba.njit(cache=True)(_one_per_voxel) if numba is not None else None
+
+
+def _components(n, heads, tails):
+    """(n,) the connected component of each node of the undirected graph with the edges
+    (heads[e], tails[e]), numbered in the order of each component's first node, as
+    ``scipy.sparse.csgraph.connected_components(directed=False)`` numbers them (its
+    depth-first search starts from each node not yet labelled, in order): a union-find
+    whose roots are each component's smallest node."""
+    parent = np.arange(n)
+    for e in range(len(heads)):
+        a = heads[e]
+        while parent[a] != a:
+            parent[a] = parent[parent[a]]
+            a = parent[a]
+        b = tails[e]
+        while parent[b] != b:
+            parent[b] = parent[parent[b]]
+            b = parent[b]
+        if a < b:
+            parent[b] = a
+        elif b < a:
+            parent[a] = b
+    label = np.empty(n, np.int32)
+    count = 0
+    for v in range(n):
+        root = v
+        while parent[root] != root:
+            root = parent[root]
+        if root == v:
+            label[v] = count
+            count += 1
+        else:
+            label[v] = label[root]
+    return label
+
+
+components = numba.njit(cache=True)(_components) if numba is not None else None

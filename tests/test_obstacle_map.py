@@ -360,14 +360,18 @@ def test_returns_the_estimate_is_unsure_of_are_left_for_a_better_scan():
     assert grown <= sure.settings.growth_bound(3.7) + 1e-9
 
 
-def test_the_compiled_voxel_downsampling_is_the_numpy_one(monkeypatch):
-    """_one_per_voxel with Numba (drake_nav.kernels) keeps numpy's points and radii bit
-    for bit: random clouds with shared voxels and tied radii, and a whole map."""
+def test_the_compiled_mapping_is_the_numpy_one(monkeypatch):
+    """The mapper's Numba kernels (drake_nav.kernels) give the numpy and scipy results
+    bit for bit: _one_per_voxel on random clouds with shared voxels and tied radii,
+    the connected components' labels on random graphs, and a whole map."""
     pytest.importorskip("numba")
+    from scipy.sparse import coo_matrix
+    from scipy.sparse.csgraph import connected_components
+
     from drake_nav import kernels
     from drake_nav.perception import mapping
 
-    compiled = kernels.one_per_voxel
+    compiled = {name: getattr(kernels, name) for name in ("one_per_voxel", "components")}
     rng = np.random.default_rng(5)
     for trial in range(400):
         n = int(rng.integers(1, 80))
@@ -375,24 +379,31 @@ def test_the_compiled_voxel_downsampling_is_the_numpy_one(monkeypatch):
         radius = rng.choice([0.01, 0.02], n) if trial % 2 else rng.uniform(0.0, 0.1, n)
         k = np.floor(points / 0.02)
         keys = k[:, 0] + 1j * k[:, 1]
-        monkeypatch.setattr(kernels, "one_per_voxel", compiled)
         fast = mapping._one_per_voxel(points, radius, keys)
         monkeypatch.setattr(kernels, "one_per_voxel", None)
         slow = mapping._one_per_voxel(points, radius, keys)
+        monkeypatch.setattr(kernels, "one_per_voxel", compiled["one_per_voxel"])
         np.testing.assert_array_equal(fast[0], slow[0])
         assert fast[1].tobytes() == slow[1].tobytes()
+        edges = rng.integers(0, n, (int(rng.integers(1, 2 * n + 2)), 2))
+        graph = coo_matrix((np.ones(len(edges)), (edges[:, 0], edges[:, 1])), shape=(n, n))
+        labels = kernels.components(n, edges[:, 0], edges[:, 1])
+        expected = connected_components(graph, directed=False)[1]
+        assert labels.dtype == expected.dtype and np.array_equal(labels, expected)
     wall = _rectangle(0.0, 3.0, 4.0, 0.2, 0.1)
+    post = Obstacle(cylinder=Cylinder([1.5, 2.0], 0.2), modelled=False)
     angles = LIDAR.angles()
     poses = [[x, 0.0, math.pi / 2] for x in np.linspace(-1.0, 1.0, 5)]
-    scans = [cast_rays(pose, angles, [wall], 20.0) + rng.normal(0, 0.01, len(angles))
+    scans = [cast_rays(pose, angles, [wall, post], 20.0) + rng.normal(0, 0.01, len(angles))
              for pose in poses]
     maps = []
-    for kernel in (compiled, None):
-        monkeypatch.setattr(kernels, "one_per_voxel", kernel)
+    for kernel in (compiled, dict.fromkeys(compiled)):
+        for name, value in kernel.items():
+            monkeypatch.setattr(kernels, name, value)
         m = _map()
         for pose, ranges in zip(poses, scans):
             m = m.update(ranges, angles, pose, 0.01, 0.001)
         maps.append(m)
     fast, slow = ([np.asarray(p.exterior.coords).tobytes() for d in m.detections for p in d.pieces]
                   for m in maps)
-    assert fast == slow and len(fast) > 0
+    assert fast == slow and len(maps[0].detections) == 2

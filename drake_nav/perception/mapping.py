@@ -328,11 +328,16 @@ class ObstacleMap:
         chain = np.c_[same, same + 1][owner[same] >= 0]
         edges = np.concatenate([pairs, chain])
         n = len(all_points)
-        graph = coo_matrix((np.ones(len(edges)), (edges[:, 0], edges[:, 1])), shape=(n, n))
-        _, label = connected_components(graph, directed=False)
+        if kernels.components is not None:  # scipy's labels, compiled (drake_nav.kernels)
+            label = kernels.components(n, edges[:, 0], edges[:, 1])
+        else:
+            graph = coo_matrix((np.ones(len(edges)), (edges[:, 0], edges[:, 1])), shape=(n, n))
+            _, label = connected_components(graph, directed=False)
         changed_labels = np.unique(label[fresh])
-        untouched = [d for k, d in enumerate(near)
-                     if not np.isin(label[owner == k][:1], changed_labels).any()]
+        # A detection is in one component (chained): its first point's.
+        changed = set(changed_labels.tolist())
+        starts = np.cumsum([0, *(len(d.points) for d in near)])[:-1]
+        untouched = [d for d, first in zip(near, label[starts].tolist()) if first not in changed]
         next_id = self._next_id
         made = []
         all_weight = np.concatenate([*(d.weight for d in near), weight])
