@@ -55,6 +55,7 @@ a far, uncertain return grows only its own part of a detection, not the whole.
 from __future__ import annotations
 
 import dataclasses as dc
+import functools
 import math
 from collections.abc import Sequence
 
@@ -401,12 +402,20 @@ def hulls_of_disks(points, radius, parts, quad_segs: int) -> tuple:
     """For each index array of ``parts``, the convex hull (shapely polygon) of the disks
     of ``radius`` (m, per point) about those ``points`` (n, 2), each disk as the
     regular 4·``quad_segs``-gon that circumscribes it."""
+    disks = points[:, None, :] + np.asarray(radius)[:, None, None] * _unit_polygon(quad_segs)[None]
+    return tuple(shapely.convex_hull(np.array(
+        [_points(disks[i].reshape(-1, 2)) for i in parts])))
+
+
+@functools.cache
+def _unit_polygon(quad_segs: int) -> np.ndarray:
+    """(4·quad_segs, 2) the corners of the regular polygon that circumscribes the unit
+    circle, a half step off the x axis (read-only: shared by every call)."""
     corners = 4 * quad_segs
     phase = 2.0 * np.pi * (np.arange(corners) + 0.5) / corners
     unit = np.c_[np.cos(phase), np.sin(phase)] / math.cos(math.pi / corners)
-    disks = points[:, None, :] + np.asarray(radius)[:, None, None] * unit[None]
-    return tuple(shapely.convex_hull(np.array(
-        [_points(disks[i].reshape(-1, 2)) for i in parts])))
+    unit.flags.writeable = False
+    return unit
 
 
 def _one_per_voxel(points, radius, keys) -> tuple[np.ndarray, np.ndarray]:
@@ -447,7 +456,7 @@ def _split(points, link, s: MapperSettings, robot, depth, tree) -> list[np.ndarr
     index = np.arange(len(points))
     if len(points) <= 1 or depth <= 0:
         return [index]
-    mean = points.mean(axis=0)
+    mean = np.add.reduce(points, axis=0) / len(points)  # np.mean's sum and division
     centred = points - mean
     _, vectors = np.linalg.eigh(centred.T @ centred)
     local = centred @ vectors  # principal axes: column 1 the major one
@@ -489,11 +498,12 @@ def _hull_fits(local, robot, s: MapperSettings, tree, vectors, mean) -> bool:
     # Cell centres; a hull thinner than a cell is sampled along its middle line.
     gx, gy = (np.arange(lo + h / 2, hi, h) if hi - lo >= h else np.array([(lo + hi) / 2])
               for lo, hi in ((x_lo, x_hi), (y_lo, y_hi)))
-    gx, gy = np.tile(gx, len(gy)), np.repeat(gy, len(gx))
+    gx, gy = np.repeat(gx[None], len(gy), axis=0).ravel(), np.repeat(gy, len(gx))
     inside = shapely.intersects_xy(hull, gx, gy)
     if not inside.any():
         return True
-    grid = np.column_stack((gx[inside], gy[inside]))
+    grid = np.empty((np.count_nonzero(inside), 2))
+    grid[:, 0], grid[:, 1] = gx[inside], gy[inside]
     gap, _ = tree.query(grid @ vectors.T + mean, distance_upper_bound=s.split_tolerance)
     return bool(np.isfinite(gap).all())
 
