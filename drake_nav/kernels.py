@@ -3,8 +3,9 @@ geometry: the laser's ray casting (:func:`drake_nav.perception.lidar.cast_rays`)
 governor's distances to the obstacles' boundaries
 (:meth:`drake_nav.geometry.ObstacleSet.min_boundary_distance`) and the boxes' prefilter
 (:meth:`~drake_nav.geometry.ObstacleSet.near`, ``containing_boxes``), and the mapper's
-one point per voxel (``drake_nav.perception.mapping._one_per_voxel``) and connected
-components (scipy's, in ``ObstacleMap._with_new_points``).
+choice of the beams to map, one point per voxel
+(``drake_nav.perception.mapping._one_per_voxel``) and connected components (scipy's,
+in ``ObstacleMap._with_new_points``).
 
 The numpy code stays where it is, the reference and the fallback without Numba; each
 kernel here is its elementwise arithmetic in the same order (the same IEEE operations
@@ -148,6 +149,7 @@ def load():
         # The mapper's links: the columns of its (E, 2) edges, likewise.
         edges = np.zeros((len(points), 2), np.int64)
         components(1, edges[:, 0], edges[:, 1])
+    mapped_beams(np.ones(3), 0.5, 2.0, 0.01, 0.001, 0.03, 0.08)
 
 
 def _one_per_voxel(px, py, radius, kx, ky):
@@ -219,3 +221,26 @@ def _components(n, heads, tails):
 
 
 components = numba.njit(cache=True)(_components) if numba is not None else None
+
+
+def _mapped_beams(ranges, low, high, base, slope, offset, limit):
+    """``ObstacleMap.update``'s first step on a scan's ``ranges`` (B,): the beams whose
+    range r lies in [low, high] and whose uncertainty u = 3 (base + slope r), less
+    ``offset``, is at most ``limit``, as (beams, r, u)."""
+    beams = np.empty(len(ranges), np.int64)
+    r = np.empty(len(ranges))
+    u = np.empty(len(ranges))
+    count = 0
+    for b in range(len(ranges)):
+        x = ranges[b]
+        if x >= low and x <= high:
+            y = 3.0 * (base + slope * x)
+            if y - offset <= limit:
+                beams[count] = b
+                r[count] = x
+                u[count] = y
+                count += 1
+    return beams[:count], r[:count], u[:count]
+
+
+mapped_beams = numba.njit(cache=True)(_mapped_beams) if numba is not None else None

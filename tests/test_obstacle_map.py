@@ -363,7 +363,8 @@ def test_returns_the_estimate_is_unsure_of_are_left_for_a_better_scan():
 def test_the_compiled_mapping_is_the_numpy_one(monkeypatch):
     """The mapper's Numba kernels (drake_nav.kernels) give the numpy and scipy results
     bit for bit: _one_per_voxel on random clouds with shared voxels and tied radii,
-    the connected components' labels on random graphs, and a whole map."""
+    the connected components' labels on random graphs, and a whole map (its beams
+    chosen too, some of them too unsure to map)."""
     pytest.importorskip("numba")
     from scipy.sparse import coo_matrix
     from scipy.sparse.csgraph import connected_components
@@ -371,7 +372,8 @@ def test_the_compiled_mapping_is_the_numpy_one(monkeypatch):
     from drake_nav import kernels
     from drake_nav.perception import mapping
 
-    compiled = {name: getattr(kernels, name) for name in ("one_per_voxel", "components")}
+    compiled = {name: getattr(kernels, name)
+                for name in ("mapped_beams", "one_per_voxel", "components")}
     rng = np.random.default_rng(5)
     for trial in range(400):
         n = int(rng.integers(1, 80))
@@ -401,8 +403,8 @@ def test_the_compiled_mapping_is_the_numpy_one(monkeypatch):
         for name, value in kernel.items():
             monkeypatch.setattr(kernels, name, value)
         m = _map()
-        for pose, ranges in zip(poses, scans):
-            m = m.update(ranges, angles, pose, 0.01, 0.001)
+        for k, (pose, ranges) in enumerate(zip(poses, scans)):
+            m = m.update(ranges, angles, pose, 0.01, 0.004 if k % 2 else 0.001)
         maps.append(m)
     fast, slow = ([np.asarray(p.exterior.coords).tobytes() for d in m.detections for p in d.pieces]
                   for m in maps)

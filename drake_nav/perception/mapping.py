@@ -216,12 +216,16 @@ class ObstacleMap:
         pose = np.asarray(pose, float).reshape(3)
         ranges = np.asarray(ranges, float).reshape(-1)
         # 1. The beams to map, chosen on their ranges before any point is made.
-        beams = np.flatnonzero((ranges >= s.robot_radius) & (ranges <= s.range_max))
-        r = ranges[beams]
         sp, sh = max(float(position_std), 0.0), max(float(heading_std), 0.0)
-        u = 3.0 * (s.range_noise + sp + sh * r)
-        sure = u - 3.0 * s.range_noise <= s.uncertainty_limit
-        if not sure.all():
+        if kernels.mapped_beams is not None:  # the same steps compiled (drake_nav.kernels)
+            beams, r, u = kernels.mapped_beams(
+                ranges, float(s.robot_radius), float(s.range_max), s.range_noise + sp, sh,
+                3.0 * s.range_noise, float(s.uncertainty_limit))
+        else:
+            beams = np.flatnonzero((ranges >= s.robot_radius) & (ranges <= s.range_max))
+            r = ranges[beams]
+            u = 3.0 * (s.range_noise + sp + sh * r)
+            sure = u - 3.0 * s.range_noise <= s.uncertainty_limit
             beams, r, u = beams[sure], r[sure], u[sure]
         if not len(beams):
             return self
