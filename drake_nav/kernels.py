@@ -3,7 +3,7 @@ geometry: the laser's ray casting (:func:`drake_nav.perception.lidar.cast_rays`)
 governor's distances to the obstacles' boundaries
 (:meth:`drake_nav.geometry.ObstacleSet.min_boundary_distance`) and the boxes' prefilter
 (:meth:`~drake_nav.geometry.ObstacleSet.near`, ``containing_boxes``), and the mapper's
-choice of the beams to map, one point per voxel
+choice of the beams to map, their hits' radii, one point per voxel
 (``drake_nav.perception.mapping._one_per_voxel``) and connected components (scipy's,
 in ``ObstacleMap._with_new_points``).
 
@@ -149,7 +149,8 @@ def load():
         # The mapper's links: the columns of its (E, 2) edges, likewise.
         edges = np.zeros((len(points), 2), np.int64)
         components(1, edges[:, 0], edges[:, 1])
-    mapped_beams(np.ones(3), 0.5, 2.0, 0.01, 0.001, 0.03, 0.08)
+        beams, r, u = mapped_beams(np.ones(len(points)), 0.5, 2.0, 0.01, 0.001, 0.03, 0.08)
+        hit_radii(points[:, 0], points[:, 1], beams, r, u, 3.0, 0.01, 0.01, 0.001, 0.05, 0.03)
 
 
 def _one_per_voxel(px, py, radius, kx, ky):
@@ -244,3 +245,36 @@ def _mapped_beams(ranges, low, high, base, slope, offset, limit):
 
 
 mapped_beams = numba.njit(cache=True)(_mapped_beams) if numba is not None else None
+
+
+def _hit_radii(px, py, beams, r, u, factor, spacing, base, slope, floor, noise3):
+    """``ObstacleMap.update``'s link distances and radii of a scan's unexplained hits
+    (points px, py, along ``beams``, ranges r, uncertainties u): link = factor r
+    spacing + 6 (base + slope r) + floor; consecutive beams are linked when their chord
+    is at most the larger link; a hit's radius is the largest u of its links plus half
+    its longest linked chord, plus ``noise3`` where that half is positive. As (link,
+    radius)."""
+    n = len(px)
+    link = np.empty(n)
+    for i in range(n):
+        link[i] = factor * r[i] * spacing + 6.0 * (base + slope * r[i]) + floor
+    ulink = u.copy()
+    g = np.zeros(n)
+    for i in range(n - 1):
+        dx = px[i + 1] - px[i]
+        dy = py[i + 1] - py[i]
+        chord = math.sqrt(dx * dx + dy * dy)
+        linked = beams[i + 1] - beams[i] == 1 and chord <= max(link[i], link[i + 1])
+        half = chord / 2.0 if linked else 0.0
+        uu = max(u[i], u[i + 1]) if linked else 0.0
+        g[i] = max(g[i], half)
+        g[i + 1] = max(g[i + 1], half)
+        ulink[i] = max(ulink[i], uu)
+        ulink[i + 1] = max(ulink[i + 1], uu)
+    radius = np.empty(n)
+    for i in range(n):
+        radius[i] = ulink[i] + g[i] + (noise3 if g[i] > 0 else 0.0)
+    return link, radius
+
+
+hit_radii = numba.njit(cache=True)(_hit_radii) if numba is not None else None

@@ -364,7 +364,7 @@ def test_the_compiled_mapping_is_the_numpy_one(monkeypatch):
     """The mapper's Numba kernels (drake_nav.kernels) give the numpy and scipy results
     bit for bit: _one_per_voxel on random clouds with shared voxels and tied radii,
     the connected components' labels on random graphs, and a whole map (its beams
-    chosen too, some of them too unsure to map)."""
+    chosen and their radii too, some of them too unsure to map)."""
     pytest.importorskip("numba")
     from scipy.sparse import coo_matrix
     from scipy.sparse.csgraph import connected_components
@@ -373,7 +373,7 @@ def test_the_compiled_mapping_is_the_numpy_one(monkeypatch):
     from drake_nav.perception import mapping
 
     compiled = {name: getattr(kernels, name)
-                for name in ("mapped_beams", "one_per_voxel", "components")}
+                for name in ("mapped_beams", "hit_radii", "one_per_voxel", "components")}
     rng = np.random.default_rng(5)
     for trial in range(400):
         n = int(rng.integers(1, 80))

@@ -256,22 +256,28 @@ class ObstacleMap:
         if not free.any():
             return self
         points, beams, r, u = points[free], beams[free], r[free], u[free]
-        link = s.link_factor * r * s.beam_spacing + 6.0 * (s.range_noise + sp + sh * r) \
-            + s.link_floor
-        # Half the chord to each consecutive linked hit.
-        chord = np.linalg.norm(np.diff(points, axis=0), axis=1)
-        linked = (np.diff(beams) == 1) & (chord <= np.maximum(link[:-1], link[1:]))
-        half = np.where(linked, chord / 2.0, 0.0)
-        uu = np.maximum(u[:-1], u[1:])
-        g = np.zeros(len(points))
-        g[:-1] = np.maximum(g[:-1], np.where(linked, half, 0.0))
-        g[1:] = np.maximum(g[1:], np.where(linked, half, 0.0))
-        ulink = u.copy()
-        ulink[:-1] = np.maximum(ulink[:-1], np.where(linked, uu, 0.0))
-        ulink[1:] = np.maximum(ulink[1:], np.where(linked, uu, 0.0))
-        # The chord's true length exceeds the measured one by at most 2·3 σ_range
-        # (the pose error moves a whole scan rigidly).
-        weight = ulink + g + np.where(g > 0, 3.0 * s.range_noise, 0.0)
+        if kernels.hit_radii is not None:  # the same arithmetic compiled (drake_nav.kernels)
+            link, weight = kernels.hit_radii(
+                points[:, 0], points[:, 1], beams, r, u, float(s.link_factor),
+                float(s.beam_spacing), s.range_noise + sp, sh, float(s.link_floor),
+                3.0 * s.range_noise)
+        else:
+            link = s.link_factor * r * s.beam_spacing + 6.0 * (s.range_noise + sp + sh * r) \
+                + s.link_floor
+            # Half the chord to each consecutive linked hit.
+            chord = np.linalg.norm(np.diff(points, axis=0), axis=1)
+            linked = (np.diff(beams) == 1) & (chord <= np.maximum(link[:-1], link[1:]))
+            half = np.where(linked, chord / 2.0, 0.0)
+            uu = np.maximum(u[:-1], u[1:])
+            g = np.zeros(len(points))
+            g[:-1] = np.maximum(g[:-1], np.where(linked, half, 0.0))
+            g[1:] = np.maximum(g[1:], np.where(linked, half, 0.0))
+            ulink = u.copy()
+            ulink[:-1] = np.maximum(ulink[:-1], np.where(linked, uu, 0.0))
+            ulink[1:] = np.maximum(ulink[1:], np.where(linked, uu, 0.0))
+            # The chord's true length exceeds the measured one by at most 2·3 σ_range
+            # (the pose error moves a whole scan rigidly).
+            weight = ulink + g + np.where(g > 0, 3.0 * s.range_noise, 0.0)
         keys = self._voxel_keys(points)
         # One point per voxel, whose radius covers the voxel's other returns; then drop
         # those the map already holds.
