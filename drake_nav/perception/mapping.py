@@ -231,31 +231,28 @@ class ObstacleMap:
             return self
         points, _ = scan_points(pose, angles, ranges, beams)
         # 2. Explained by the modelled map.
-        free = np.ones(len(points), bool)
-        if len(self.modelled):
-            near = self._modelled_set.near(points.min(0), points.max(0),
-                                           margin=float(u.max()) + s.explain_margin)
-            if near.size:
-                gap = self._modelled_set.min_boundary_distance(points, near)
-                free = gap > u + s.explain_margin
-                # Inside a modelled obstacle (signed distance <= 0): the crossing rule
-                # alone, except for a point whose gap is at rounding level, which may
-                # lie on a boundary (distance 0). Only a point in an obstacle's box
-                # can be either.
-                candidates = np.flatnonzero(free)
-                if candidates.size:
-                    candidates = candidates[_in_boxes(points[candidates],
-                                                      self._modelled_set.boxes[near])]
-                if candidates.size:
-                    inside = self._modelled_set.strictly_inside(points[candidates], near)
-                    edge = gap[candidates] <= 1e-9
-                    if edge.any():
-                        inside[edge] |= self._modelled_set.subset(near).signed_distance(
-                            points[candidates[edge]]).min(axis=1) <= 0.0
-                    free[candidates[inside]] = False
-        if not free.any():
-            return self
-        points, beams, r, u = points[free], beams[free], r[free], u[free]
+        near = self._modelled_set.near(points.min(0), points.max(0),
+                                       margin=float(u.max()) + s.explain_margin)
+        if near.size:
+            gap = self._modelled_set.min_boundary_distance(points, near)
+            free = gap > u + s.explain_margin
+            if not free.any():
+                return self
+            # Inside a modelled obstacle (signed distance <= 0): the crossing rule alone,
+            # except for a point whose gap is at rounding level, which may lie on a
+            # boundary (distance 0). Only a point in an obstacle's box can be either.
+            candidates = np.flatnonzero(free)
+            candidates = candidates[_in_boxes(points[candidates], self._modelled_set.boxes[near])]
+            if candidates.size:
+                inside = self._modelled_set.strictly_inside(points[candidates], near)
+                edge = gap[candidates] <= 1e-9
+                if edge.any():
+                    inside[edge] |= self._modelled_set.subset(near).signed_distance(
+                        points[candidates[edge]]).min(axis=1) <= 0.0
+                free[candidates[inside]] = False
+                if not free.any():
+                    return self
+            points, beams, r, u = points[free], beams[free], r[free], u[free]
         if kernels.hit_radii is not None:  # the same arithmetic compiled (drake_nav.kernels)
             link, weight = kernels.hit_radii(
                 points[:, 0], points[:, 1], beams, r, u, float(s.link_factor),

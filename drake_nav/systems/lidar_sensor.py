@@ -53,7 +53,7 @@ class LidarSensor(LeafSystem):
         self._angles = config.angles()
         self._angles.flags.writeable = False
         kernels.load()  # the compiled ray casting, if any, ready now
-        self.DeclareVectorInputPort("pose", 3)
+        self._pose = self.DeclareVectorInputPort("pose", 3)
         self._scan = self.DeclareDiscreteState(BasicVector(np.full(len(self._angles), np.inf)))
         self._time = self.DeclareDiscreteState(BasicVector([-np.inf]))
         self._count = self.DeclareDiscreteState(1)  # scans taken so far
@@ -67,7 +67,7 @@ class LidarSensor(LeafSystem):
 
     def _sample(self, context, discrete_state):
         k = int(context.get_discrete_state(self._count).GetAtIndex(0))
-        pose = self.get_input_port(0).Eval(context)
+        pose = self._pose.Eval(context)
         discrete_state.get_mutable_vector(self._count).SetAtIndex(0, k + 1)
         discrete_state.get_mutable_vector(self._scan).SetFromVector(
             draw_scan(self.config, self.world, self.seed, k, pose, self._angles))
