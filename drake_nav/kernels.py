@@ -1,6 +1,6 @@
 """Loops compiled with Numba (when it is installed) for the per-scan and per-update
 geometry: the laser's ray casting (:func:`drake_nav.perception.lidar.cast_rays`), the
-governor's distances to the obstacles' boundaries
+range limits of its returns, the governor's distances to the obstacles' boundaries
 (:meth:`drake_nav.geometry.ObstacleSet.min_boundary_distance`) and the boxes' prefilter
 (:meth:`~drake_nav.geometry.ObstacleSet.near`, ``containing_boxes``), and the mapper's
 choice of the beams to map, their hits' radii, one point per voxel
@@ -138,6 +138,7 @@ def load():
     boxes_near(one, one, one, one, 0.0, 0.0, 0.0, 0.0)
     edge_ranges(0.0, 0.0, one + 1.0, one, one + 1.0, one - 1.0, one, one + 2.0, out)
     cylinder_ranges(one + 1.0, one, one - 2.0, one, one + 3.0, out)
+    keep_within(out, 0.0, 1.0)
     # min_boundary_distance passes its points' columns: strided, or for one point
     # contiguous (two compiled versions).
     for points in (np.zeros((1, 2)), np.zeros((2, 2))):
@@ -278,3 +279,14 @@ def _hit_radii(px, py, beams, r, u, factor, spacing, base, slope, floor, noise3)
 
 
 hit_radii = numba.njit(cache=True)(_hit_radii) if numba is not None else None
+
+
+def _keep_within(ranges, low, high):
+    """``ranges`` (B,) outside [low, high] (or NaN) set to ``inf``, in place:
+    ``ranges[~((ranges >= low) & (ranges <= high))] = inf``."""
+    for b in range(len(ranges)):
+        if not (ranges[b] >= low and ranges[b] <= high):
+            ranges[b] = math.inf
+
+
+keep_within = numba.njit(cache=True)(_keep_within) if numba is not None else None

@@ -184,11 +184,13 @@ def test_a_world_cast_from_again_gives_the_same_ranges():
 
 def test_the_compiled_ray_casting_is_the_numpy_one(monkeypatch):
     """cast_rays with Numba (drake_nav.kernels) gives numpy's ranges bit for bit:
-    random worlds of cylinders and polygons, poses inside and outside, every beam."""
+    random worlds of cylinders and polygons, poses inside and outside, every beam,
+    within its range limits."""
     pytest.importorskip("numba")
     from drake_nav import kernels
 
-    compiled = {name: getattr(kernels, name) for name in ("edge_ranges", "cylinder_ranges")}
+    compiled = {name: getattr(kernels, name)
+                for name in ("edge_ranges", "cylinder_ranges", "keep_within")}
     rng = np.random.default_rng(12)
     angles = LidarConfig().angles()
     hits = 0

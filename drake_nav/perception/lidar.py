@@ -150,8 +150,17 @@ def cast_rays(pose, angles_body, obstacles, range_max: float,
         polygons = boxes[~s._is_cylinder[boxes]]
         if polygons.size and s.min_signed_distance(p[:2], polygons) <= 0.0:
             first[:] = 0.0
-    first[~((first >= range_min) & (first <= range_max))] = np.inf
+    keep_within(first, range_min, range_max)
     return first
+
+
+def keep_within(ranges, range_min: float, range_max: float) -> None:
+    """Sets the ``ranges`` (B,) (m) outside [range_min, range_max] to ``inf`` (no
+    return), in place."""
+    if kernels.keep_within is not None:  # the same test compiled (drake_nav.kernels)
+        kernels.keep_within(ranges, float(range_min), float(range_max))
+    else:
+        ranges[~((ranges >= range_min) & (ranges <= range_max))] = np.inf
 
 
 #: Per world (an ObstacleSet, immutable), the subsets within range last cast from.

@@ -8,7 +8,7 @@ from pydrake.systems.framework import BasicVector, EventStatus, LeafSystem
 from drake_nav import kernels
 from drake_nav.geometry import ObstacleSet
 from drake_nav.options import check_seed
-from drake_nav.perception.lidar import LidarConfig, cast_rays
+from drake_nav.perception.lidar import LidarConfig, cast_rays, keep_within
 
 
 def draw_scan(config: LidarConfig, world: ObstacleSet, seed: int, k: int, pose,
@@ -23,7 +23,7 @@ def draw_scan(config: LidarConfig, world: ObstacleSet, seed: int, k: int, pose,
     ranges = cast_rays(pose, angles, world, config.range_max, config.range_min)
     if config.noise_m > 0:
         ranges += np.random.default_rng((seed, k)).standard_normal(len(ranges)) * config.noise_m
-        ranges[~((ranges >= config.range_min) & (ranges <= config.range_max))] = np.inf
+        keep_within(ranges, config.range_min, config.range_max)
     return ranges
 
 
