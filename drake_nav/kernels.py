@@ -137,7 +137,11 @@ def load():
     one, out = np.zeros(1), np.full(1, np.inf)
     boxes_near(one, one, one, one, 0.0, 0.0, 0.0, 0.0)
     edge_ranges(0.0, 0.0, one + 1.0, one, one + 1.0, one - 1.0, one, one + 2.0, out)
-    cylinder_ranges(one + 1.0, one, one - 2.0, one, one + 3.0, out)
+    # The cylinders' centres: columns of an (N, 2) array, strided, or for one
+    # contiguous.
+    for centers in (np.full((1, 2), 2.0), np.full((2, 2), 2.0)):
+        cylinder_contacts(0.0, 0.0, one + 1.0, one, centers[:, 0], centers[:, 1],
+                          np.ones(len(centers)), out)
     keep_within(out, 0.0, 1.0)
     # min_boundary_distance passes its points' columns: strided, or for one point
     # contiguous (two compiled versions).
@@ -290,3 +294,20 @@ def _keep_within(ranges, low, high):
 
 
 keep_within = numba.njit(cache=True)(_keep_within) if numba is not None else None
+
+
+def _cylinder_contacts(px, py, dx, dy, cx, cy, radius, first):
+    """``first`` (B,) lowered to each ray's first contact with the cylinders (centres
+    cx, cy): o = p − c and q = |o|² − r² as ``_cylinder_ranges`` computes them, then
+    :func:`cylinder_ranges`; 0 for every ray from inside (or on) a cylinder (q ≤ 0)."""
+    ox = px - cx
+    oy = py - cy
+    q = ox * ox + oy * oy - radius * radius
+    for n in range(len(q)):
+        if q[n] <= 0.0:
+            first[:] = 0.0
+            return
+    cylinder_ranges(dx, dy, ox, oy, q, first)
+
+
+cylinder_contacts = numba.njit(cache=True)(_cylinder_contacts) if numba is not None else None

@@ -190,7 +190,7 @@ def test_the_compiled_ray_casting_is_the_numpy_one(monkeypatch):
     from drake_nav import kernels
 
     compiled = {name: getattr(kernels, name)
-                for name in ("edge_ranges", "cylinder_ranges", "keep_within")}
+                for name in ("edge_ranges", "cylinder_contacts", "keep_within")}
     rng = np.random.default_rng(12)
     angles = LidarConfig().angles()
     hits = 0

@@ -147,9 +147,10 @@ def cast_rays(pose, angles_body, obstacles, range_max: float,
         # A ray from inside (or on) a polygon returns 0 (only a polygon whose box
         # holds the origin can).
         boxes = s.containing_boxes(p[:2])
-        polygons = boxes[~s._is_cylinder[boxes]]
-        if polygons.size and s.min_signed_distance(p[:2], polygons) <= 0.0:
-            first[:] = 0.0
+        if boxes.size:
+            polygons = boxes[~s._is_cylinder[boxes]]
+            if polygons.size and s.min_signed_distance(p[:2], polygons) <= 0.0:
+                first[:] = 0.0
     keep_within(first, range_min, range_max)
     return first
 
@@ -191,14 +192,15 @@ DENSE_PAIRS = 20_000
 def _cylinder_ranges(p, alpha, dx, dy, centers, radii, first) -> None:
     """``first`` (B,) lowered to each ray's first contact with the cylinders:
     |p + t d - c|² = r², t² + 2 b t + q = 0 with b = d·(p - c), q = |p - c|² - r²."""
+    if len(alpha) * len(radii) <= DENSE_PAIRS and kernels.cylinder_contacts is not None:
+        # The same arithmetic compiled (drake_nav.kernels), without the (N, B) arrays.
+        kernels.cylinder_contacts(p[0], p[1], dx, dy, centers[:, 0], centers[:, 1], radii,
+                                  first)
+        return
     ox, oy = p[0] - centers[:, 0], p[1] - centers[:, 1]
     q = ox * ox + oy * oy - radii ** 2
     if (q <= 0.0).any():
         first[:] = 0.0  # the origin is inside (or on) a cylinder
-        return
-    if len(alpha) * len(radii) <= DENSE_PAIRS and kernels.cylinder_ranges is not None:
-        # The same arithmetic compiled (drake_nav.kernels), without the (N, B) arrays.
-        kernels.cylinder_ranges(dx, dy, ox, oy, q, first)
         return
     if len(alpha) * len(radii) <= DENSE_PAIRS:
         # (N, B) arrays, reduced over the cylinders (axis 0: see cast_rays).
