@@ -1,16 +1,20 @@
 """Loops compiled with Numba (when it is installed) for the per-scan and per-update
 geometry: the laser's ray casting (:func:`drake_nav.perception.lidar.cast_rays`), the
-governor's distances to the obstacles' boundaries
+range limits of its returns, the governor's distances to the obstacles' boundaries
 (:meth:`drake_nav.geometry.ObstacleSet.min_boundary_distance`) and the boxes' prefilter
-(:meth:`~drake_nav.geometry.ObstacleSet.near`, ``containing_boxes``).
+(:meth:`~drake_nav.geometry.ObstacleSet.near`, ``containing_boxes``), and the mapper's
+choice of the beams to map, their hits' radii, one point per voxel
+(``drake_nav.perception.mapping._one_per_voxel``) and connected components (scipy's,
+in ``ObstacleMap._with_new_points``).
 
 The numpy code stays where it is, the reference and the fallback without Numba; each
 kernel here is its elementwise arithmetic in the same order (the same IEEE operations
 on the same operands: no fused multiply-adds, Numba's default, no reassociation),
 followed by the same minimum, so it gives the same numbers bit for bit (tests in
-``tests/test_lidar.py`` and ``tests/test_geometry.py``). Only the arrays numpy would
-build are not built. The trigonometric functions stay numpy's (its cos and sin may
-differ from the C library's in the last bit), computed by the callers.
+``tests/test_lidar.py``, ``tests/test_geometry.py`` and ``tests/test_obstacle_map.py``).
+Only the arrays numpy would build are not built. The trigonometric functions stay
+numpy's (its cos and sin may differ from the C library's in the last bit), computed by
+the callers.
 
 ``cache=True``: compiled once per machine (about a second each), loaded from
 ``__pycache__`` afterwards; :func:`load` loads them up front.
@@ -133,9 +137,177 @@ def load():
     one, out = np.zeros(1), np.full(1, np.inf)
     boxes_near(one, one, one, one, 0.0, 0.0, 0.0, 0.0)
     edge_ranges(0.0, 0.0, one + 1.0, one, one + 1.0, one - 1.0, one, one + 2.0, out)
-    cylinder_ranges(one + 1.0, one, one - 2.0, one, one + 3.0, out)
+    # The cylinders' centres: columns of an (N, 2) array, strided, or for one
+    # contiguous.
+    for centers in (np.full((1, 2), 2.0), np.full((2, 2), 2.0)):
+        cylinder_contacts(0.0, 0.0, one + 1.0, one, centers[:, 0], centers[:, 1],
+                          np.ones(len(centers)), out)
+    keep_within(out, 0.0, 1.0)
     # min_boundary_distance passes its points' columns: strided, or for one point
     # contiguous (two compiled versions).
     for points in (np.zeros((1, 2)), np.zeros((2, 2))):
         boundary_distance(points[:, 0], points[:, 1], one + 3.0, one, one + 1.0, one + 1.0,
                           one, one, one + 1.0, one + 1.0, np.full(len(points), np.inf))
+        # The mapper's voxels: its points' and keys' columns, likewise.
+        keys = points[:, 0] + 1j * points[:, 1]
+        one_per_voxel(points[:, 0], points[:, 1], np.ones(len(points)), keys.real, keys.imag)
+        # The mapper's links: the columns of its (E, 2) edges, likewise.
+        edges = np.zeros((len(points), 2), np.int64)
+        components(1, edges[:, 0], edges[:, 1])
+        beams, r, u = mapped_beams(np.ones(len(points)), 0.5, 2.0, 0.01, 0.001, 0.03, 0.08)
+        hit_radii(points[:, 0], points[:, 1], beams, r, u, 3.0, 0.01, 0.01, 0.001, 0.05, 0.03)
+
+
+def _one_per_voxel(px, py, radius, kx, ky):
+    """:func:`drake_nav.perception.mapping._one_per_voxel` on the points' and the voxel
+    keys' columns: the voxels in (kx, ky) order (stable sorts, as its lexsort), in each
+    the first point of largest radius and the greatest |p_j − p| + r_j (numpy's norm:
+    the root of dx² + dy²), returned in ascending point order."""
+    order = np.argsort(ky, kind="mergesort")
+    order = order[np.argsort(kx[order], kind="mergesort")]
+    kept = np.empty(len(order), np.int64)
+    group = np.empty(len(order), np.int64)
+    count = -1
+    for n in range(len(order)):
+        i = order[n]
+        if n == 0 or kx[i] != kx[order[n - 1]] or ky[i] != ky[order[n - 1]]:
+            count += 1
+            kept[count] = i
+        elif radius[i] > radius[kept[count]]:
+            kept[count] = i
+        group[i] = count
+    kept = kept[:count + 1]
+    reach = np.full(len(kept), -np.inf)
+    for i in range(len(order)):
+        g = group[i]
+        dx = px[i] - px[kept[g]]
+        dy = py[i] - py[kept[g]]
+        value = math.sqrt(dx * dx + dy * dy) + radius[i]
+        if value > reach[g] or value != value:  # np.maximum's (a NaN wins)
+            reach[g] = value
+    ascending = np.argsort(kept)
+    return kept[ascending], reach[ascending]
+
+
+one_per_voxel = numba.njit(cache=True)(_one_per_voxel) if numba is not None else None
+
+
+def _components(n, heads, tails):
+    """(n,) the connected component of each node of the undirected graph with the edges
+    (heads[e], tails[e]), numbered in the order of each component's first node, as
+    ``scipy.sparse.csgraph.connected_components(directed=False)`` numbers them (its
+    depth-first search starts from each node not yet labelled, in order): a union-find
+    whose roots are each component's smallest node."""
+    parent = np.arange(n)
+    for e in range(len(heads)):
+        a = heads[e]
+        while parent[a] != a:
+            parent[a] = parent[parent[a]]
+            a = parent[a]
+        b = tails[e]
+        while parent[b] != b:
+            parent[b] = parent[parent[b]]
+            b = parent[b]
+        if a < b:
+            parent[b] = a
+        elif b < a:
+            parent[a] = b
+    label = np.empty(n, np.int32)
+    count = 0
+    for v in range(n):
+        root = v
+        while parent[root] != root:
+            root = parent[root]
+        if root == v:
+            label[v] = count
+            count += 1
+        else:
+            label[v] = label[root]
+    return label
+
+
+components = numba.njit(cache=True)(_components) if numba is not None else None
+
+
+def _mapped_beams(ranges, low, high, base, slope, offset, limit):
+    """``ObstacleMap.update``'s first step on a scan's ``ranges`` (B,): the beams whose
+    range r lies in [low, high] and whose uncertainty u = 3 (base + slope r), less
+    ``offset``, is at most ``limit``, as (beams, r, u)."""
+    beams = np.empty(len(ranges), np.int64)
+    r = np.empty(len(ranges))
+    u = np.empty(len(ranges))
+    count = 0
+    for b in range(len(ranges)):
+        x = ranges[b]
+        if x >= low and x <= high:
+            y = 3.0 * (base + slope * x)
+            if y - offset <= limit:
+                beams[count] = b
+                r[count] = x
+                u[count] = y
+                count += 1
+    return beams[:count], r[:count], u[:count]
+
+
+mapped_beams = numba.njit(cache=True)(_mapped_beams) if numba is not None else None
+
+
+def _hit_radii(px, py, beams, r, u, factor, spacing, base, slope, floor, noise3):
+    """``ObstacleMap.update``'s link distances and radii of a scan's unexplained hits
+    (points px, py, along ``beams``, ranges r, uncertainties u): link = factor r
+    spacing + 6 (base + slope r) + floor; consecutive beams are linked when their chord
+    is at most the larger link; a hit's radius is the largest u of its links plus half
+    its longest linked chord, plus ``noise3`` where that half is positive. As (link,
+    radius)."""
+    n = len(px)
+    link = np.empty(n)
+    for i in range(n):
+        link[i] = factor * r[i] * spacing + 6.0 * (base + slope * r[i]) + floor
+    ulink = u.copy()
+    g = np.zeros(n)
+    for i in range(n - 1):
+        dx = px[i + 1] - px[i]
+        dy = py[i + 1] - py[i]
+        chord = math.sqrt(dx * dx + dy * dy)
+        linked = beams[i + 1] - beams[i] == 1 and chord <= max(link[i], link[i + 1])
+        half = chord / 2.0 if linked else 0.0
+        uu = max(u[i], u[i + 1]) if linked else 0.0
+        g[i] = max(g[i], half)
+        g[i + 1] = max(g[i + 1], half)
+        ulink[i] = max(ulink[i], uu)
+        ulink[i + 1] = max(ulink[i + 1], uu)
+    radius = np.empty(n)
+    for i in range(n):
+        radius[i] = ulink[i] + g[i] + (noise3 if g[i] > 0 else 0.0)
+    return link, radius
+
+
+hit_radii = numba.njit(cache=True)(_hit_radii) if numba is not None else None
+
+
+def _keep_within(ranges, low, high):
+    """``ranges`` (B,) outside [low, high] (or NaN) set to ``inf``, in place:
+    ``ranges[~((ranges >= low) & (ranges <= high))] = inf``."""
+    for b in range(len(ranges)):
+        if not (ranges[b] >= low and ranges[b] <= high):
+            ranges[b] = math.inf
+
+
+keep_within = numba.njit(cache=True)(_keep_within) if numba is not None else None
+
+
+def _cylinder_contacts(px, py, dx, dy, cx, cy, radius, first):
+    """``first`` (B,) lowered to each ray's first contact with the cylinders (centres
+    cx, cy): o = p − c and q = |o|² − r² as ``_cylinder_ranges`` computes them, then
+    :func:`cylinder_ranges`; 0 for every ray from inside (or on) a cylinder (q ≤ 0)."""
+    ox = px - cx
+    oy = py - cy
+    q = ox * ox + oy * oy - radius * radius
+    for n in range(len(q)):
+        if q[n] <= 0.0:
+            first[:] = 0.0
+            return
+    cylinder_ranges(dx, dy, ox, oy, q, first)
+
+
+cylinder_contacts = numba.njit(cache=True)(_cylinder_contacts) if numba is not None else None
