@@ -55,6 +55,7 @@ a far, uncertain return grows only its own part of a detection, not the whole.
 from __future__ import annotations
 
 import dataclasses as dc
+import functools
 import math
 from collections.abc import Sequence
 
@@ -64,6 +65,7 @@ from scipy.sparse import coo_matrix
 from scipy.sparse.csgraph import connected_components
 from scipy.spatial import cKDTree
 
+from drake_nav import kernels
 from drake_nav.geometry import ObstacleSet
 from drake_nav.perception.lidar import LidarConfig, scan_points
 
@@ -213,57 +215,66 @@ class ObstacleMap:
         s = self.settings
         pose = np.asarray(pose, float).reshape(3)
         ranges = np.asarray(ranges, float).reshape(-1)
-        points, beams = scan_points(pose, angles, ranges)
-        r = ranges[beams]
-        keep = (r >= s.robot_radius) & (r <= s.range_max)
-        points, beams, r = points[keep], beams[keep], r[keep]
-        if not len(points):
-            return self
+        # 1. The beams to map, chosen on their ranges before any point is made.
         sp, sh = max(float(position_std), 0.0), max(float(heading_std), 0.0)
-        u = 3.0 * (s.range_noise + sp + sh * r)
-        sure = u - 3.0 * s.range_noise <= s.uncertainty_limit
-        if not sure.all():
-            points, beams, r, u = points[sure], beams[sure], r[sure], u[sure]
-            if not len(points):
-                return self
-        # 2. Explained by the modelled map.
-        free = np.ones(len(points), bool)
-        if len(self.modelled):
-            near = self._modelled_set.near(points.min(0), points.max(0),
-                                           margin=float(u.max()) + s.explain_margin)
-            if near.size:
-                gap = self._modelled_set.min_boundary_distance(points, near)
-                free = gap > u + s.explain_margin
-                if free.any():
-                    # Inside a modelled obstacle (signed distance <= 0): the crossing
-                    # rule alone, except for a point whose gap is at rounding level,
-                    # which may lie on a boundary (distance 0).
-                    candidates = points[free]
-                    inside = self._modelled_set.strictly_inside(candidates, near)
-                    edge = gap[free] <= 1e-9
-                    if edge.any():
-                        inside[edge] |= self._modelled_set.subset(near).signed_distance(
-                            candidates[edge]).min(axis=1) <= 0.0
-                    free[np.flatnonzero(free)[inside]] = False
-        if not free.any():
+        if kernels.mapped_beams is not None:  # the same steps compiled (drake_nav.kernels)
+            beams, r, u = kernels.mapped_beams(
+                ranges, float(s.robot_radius), float(s.range_max), s.range_noise + sp, sh,
+                3.0 * s.range_noise, float(s.uncertainty_limit))
+        else:
+            beams = np.flatnonzero((ranges >= s.robot_radius) & (ranges <= s.range_max))
+            r = ranges[beams]
+            u = 3.0 * (s.range_noise + sp + sh * r)
+            sure = u - 3.0 * s.range_noise <= s.uncertainty_limit
+            beams, r, u = beams[sure], r[sure], u[sure]
+        if not len(beams):
             return self
-        points, beams, r, u = points[free], beams[free], r[free], u[free]
-        link = s.link_factor * r * s.beam_spacing + 6.0 * (s.range_noise + sp + sh * r) \
-            + s.link_floor
-        # Half the chord to each consecutive linked hit.
-        chord = np.linalg.norm(np.diff(points, axis=0), axis=1)
-        linked = (np.diff(beams) == 1) & (chord <= np.maximum(link[:-1], link[1:]))
-        half = np.where(linked, chord / 2.0, 0.0)
-        uu = np.maximum(u[:-1], u[1:])
-        g = np.zeros(len(points))
-        g[:-1] = np.maximum(g[:-1], np.where(linked, half, 0.0))
-        g[1:] = np.maximum(g[1:], np.where(linked, half, 0.0))
-        ulink = u.copy()
-        ulink[:-1] = np.maximum(ulink[:-1], np.where(linked, uu, 0.0))
-        ulink[1:] = np.maximum(ulink[1:], np.where(linked, uu, 0.0))
-        # The chord's true length exceeds the measured one by at most 2·3 σ_range
-        # (the pose error moves a whole scan rigidly).
-        weight = ulink + g + np.where(g > 0, 3.0 * s.range_noise, 0.0)
+        points, _ = scan_points(pose, angles, ranges, beams)
+        # 2. Explained by the modelled map.
+        near = self._modelled_set.near(points.min(0), points.max(0),
+                                       margin=float(u.max()) + s.explain_margin)
+        if near.size:
+            gap = self._modelled_set.min_boundary_distance(points, near)
+            free = gap > u + s.explain_margin
+            if not free.any():
+                return self
+            # Inside a modelled obstacle (signed distance <= 0): the crossing rule alone,
+            # except for a point whose gap is at rounding level, which may lie on a
+            # boundary (distance 0). Only a point in an obstacle's box can be either.
+            candidates = np.flatnonzero(free)
+            candidates = candidates[_in_boxes(points[candidates], self._modelled_set.boxes[near])]
+            if candidates.size:
+                inside = self._modelled_set.strictly_inside(points[candidates], near)
+                edge = gap[candidates] <= 1e-9
+                if edge.any():
+                    inside[edge] |= self._modelled_set.subset(near).signed_distance(
+                        points[candidates[edge]]).min(axis=1) <= 0.0
+                free[candidates[inside]] = False
+                if not free.any():
+                    return self
+            points, beams, r, u = points[free], beams[free], r[free], u[free]
+        if kernels.hit_radii is not None:  # the same arithmetic compiled (drake_nav.kernels)
+            link, weight = kernels.hit_radii(
+                points[:, 0], points[:, 1], beams, r, u, float(s.link_factor),
+                float(s.beam_spacing), s.range_noise + sp, sh, float(s.link_floor),
+                3.0 * s.range_noise)
+        else:
+            link = s.link_factor * r * s.beam_spacing + 6.0 * (s.range_noise + sp + sh * r) \
+                + s.link_floor
+            # Half the chord to each consecutive linked hit.
+            chord = np.linalg.norm(np.diff(points, axis=0), axis=1)
+            linked = (np.diff(beams) == 1) & (chord <= np.maximum(link[:-1], link[1:]))
+            half = np.where(linked, chord / 2.0, 0.0)
+            uu = np.maximum(u[:-1], u[1:])
+            g = np.zeros(len(points))
+            g[:-1] = np.maximum(g[:-1], np.where(linked, half, 0.0))
+            g[1:] = np.maximum(g[1:], np.where(linked, half, 0.0))
+            ulink = u.copy()
+            ulink[:-1] = np.maximum(ulink[:-1], np.where(linked, uu, 0.0))
+            ulink[1:] = np.maximum(ulink[1:], np.where(linked, uu, 0.0))
+            # The chord's true length exceeds the measured one by at most 2·3 σ_range
+            # (the pose error moves a whole scan rigidly).
+            weight = ulink + g + np.where(g > 0, 3.0 * s.range_noise, 0.0)
         keys = self._voxel_keys(points)
         # One point per voxel, whose radius covers the voxel's other returns; then drop
         # those the map already holds.
@@ -325,11 +336,16 @@ class ObstacleMap:
         chain = np.c_[same, same + 1][owner[same] >= 0]
         edges = np.concatenate([pairs, chain])
         n = len(all_points)
-        graph = coo_matrix((np.ones(len(edges)), (edges[:, 0], edges[:, 1])), shape=(n, n))
-        _, label = connected_components(graph, directed=False)
+        if kernels.components is not None:  # scipy's labels, compiled (drake_nav.kernels)
+            label = kernels.components(n, edges[:, 0], edges[:, 1])
+        else:
+            graph = coo_matrix((np.ones(len(edges)), (edges[:, 0], edges[:, 1])), shape=(n, n))
+            _, label = connected_components(graph, directed=False)
         changed_labels = np.unique(label[fresh])
-        untouched = [d for k, d in enumerate(near)
-                     if not np.isin(label[owner == k][:1], changed_labels).any()]
+        # A detection is in one component (chained): its first point's.
+        changed = set(changed_labels.tolist())
+        starts = np.cumsum([0, *(len(d.points) for d in near)])[:-1]
+        untouched = [d for d, first in zip(near, label[starts].tolist()) if first not in changed]
         next_id = self._next_id
         made = []
         all_weight = np.concatenate([*(d.weight for d in near), weight])
@@ -393,18 +409,28 @@ def hulls_of_disks(points, radius, parts, quad_segs: int) -> tuple:
     """For each index array of ``parts``, the convex hull (shapely polygon) of the disks
     of ``radius`` (m, per point) about those ``points`` (n, 2), each disk as the
     regular 4·``quad_segs``-gon that circumscribes it."""
+    disks = points[:, None, :] + np.asarray(radius)[:, None, None] * _unit_polygon(quad_segs)[None]
+    return tuple(shapely.convex_hull(np.array(
+        [_points(disks[i].reshape(-1, 2)) for i in parts])))
+
+
+@functools.cache
+def _unit_polygon(quad_segs: int) -> np.ndarray:
+    """(4·quad_segs, 2) the corners of the regular polygon that circumscribes the unit
+    circle, a half step off the x axis (read-only: shared by every call)."""
     corners = 4 * quad_segs
     phase = 2.0 * np.pi * (np.arange(corners) + 0.5) / corners
     unit = np.c_[np.cos(phase), np.sin(phase)] / math.cos(math.pi / corners)
-    disks = points[:, None, :] + np.asarray(radius)[:, None, None] * unit[None]
-    return tuple(shapely.convex_hull(np.array(
-        [_points(disks[i].reshape(-1, 2)) for i in parts])))
+    unit.flags.writeable = False
+    return unit
 
 
 def _one_per_voxel(points, radius, keys) -> tuple[np.ndarray, np.ndarray]:
     """The index of one point per voxel ``keys`` (the one of largest ``radius``, m),
     ascending, and the radius (m) about it that covers every disk of its voxel:
     max(|p_j − p| + r_j)."""
+    if kernels.one_per_voxel is not None:  # the same compiled (drake_nav.kernels)
+        return kernels.one_per_voxel(points[:, 0], points[:, 1], radius, keys.real, keys.imag)
     order = np.lexsort((-radius, keys.imag, keys.real))
     first = np.r_[True, keys[order][1:] != keys[order][:-1]]
     starts = np.flatnonzero(first)
@@ -413,6 +439,15 @@ def _one_per_voxel(points, radius, keys) -> tuple[np.ndarray, np.ndarray]:
     reach = np.linalg.norm(points[order] - points[kept][group], axis=1) + radius[order]
     ascending = np.argsort(kept)
     return kept[ascending], np.maximum.reduceat(reach, starts)[ascending]
+
+
+def _in_boxes(points, boxes) -> np.ndarray:
+    """(P,) whether each point (P, 2) lies in one of the ``boxes`` (K, 4) [x_min, y_min,
+    x_max, y_max] widened by 1e-9 m: a point outside them (by more than rounding) is
+    neither inside nor on the boundary of their obstacles."""
+    x, y = points[:, :1], points[:, 1:]
+    return ((x >= boxes[:, 0] - 1e-9) & (x <= boxes[:, 2] + 1e-9) & (y >= boxes[:, 1] - 1e-9)
+            & (y <= boxes[:, 3] + 1e-9)).any(axis=1)
 
 
 def _overlap(a: Detection, b: Detection) -> bool:
@@ -428,7 +463,7 @@ def _split(points, link, s: MapperSettings, robot, depth, tree) -> list[np.ndarr
     index = np.arange(len(points))
     if len(points) <= 1 or depth <= 0:
         return [index]
-    mean = points.mean(axis=0)
+    mean = np.add.reduce(points, axis=0) / len(points)  # np.mean's sum and division
     centred = points - mean
     _, vectors = np.linalg.eigh(centred.T @ centred)
     local = centred @ vectors  # principal axes: column 1 the major one
@@ -470,11 +505,12 @@ def _hull_fits(local, robot, s: MapperSettings, tree, vectors, mean) -> bool:
     # Cell centres; a hull thinner than a cell is sampled along its middle line.
     gx, gy = (np.arange(lo + h / 2, hi, h) if hi - lo >= h else np.array([(lo + hi) / 2])
               for lo, hi in ((x_lo, x_hi), (y_lo, y_hi)))
-    gx, gy = np.tile(gx, len(gy)), np.repeat(gy, len(gx))
+    gx, gy = np.repeat(gx[None], len(gy), axis=0).ravel(), np.repeat(gy, len(gx))
     inside = shapely.intersects_xy(hull, gx, gy)
     if not inside.any():
         return True
-    grid = np.column_stack((gx[inside], gy[inside]))
+    grid = np.empty((np.count_nonzero(inside), 2))
+    grid[:, 0], grid[:, 1] = gx[inside], gy[inside]
     gap, _ = tree.query(grid @ vectors.T + mean, distance_upper_bound=s.split_tolerance)
     return bool(np.isfinite(gap).all())
 

@@ -8,7 +8,7 @@ from pydrake.systems.framework import BasicVector, EventStatus, LeafSystem
 from drake_nav import kernels
 from drake_nav.geometry import ObstacleSet
 from drake_nav.options import check_seed
-from drake_nav.perception.lidar import LidarConfig, cast_rays
+from drake_nav.perception.lidar import LidarConfig, cast_rays, keep_within
 
 
 def draw_scan(config: LidarConfig, world: ObstacleSet, seed: int, k: int, pose,
@@ -22,10 +22,8 @@ def draw_scan(config: LidarConfig, world: ObstacleSet, seed: int, k: int, pose,
     angles = config.angles() if angles is None else angles
     ranges = cast_rays(pose, angles, world, config.range_max, config.range_min)
     if config.noise_m > 0:
-        noisy = ranges + np.random.default_rng((seed, k)).standard_normal(len(ranges)) \
-            * config.noise_m
-        ranges = np.where((noisy >= config.range_min) & (noisy <= config.range_max), noisy,
-                          np.inf)
+        ranges += np.random.default_rng((seed, k)).standard_normal(len(ranges)) * config.noise_m
+        keep_within(ranges, config.range_min, config.range_max)
     return ranges
 
 
@@ -55,7 +53,7 @@ class LidarSensor(LeafSystem):
         self._angles = config.angles()
         self._angles.flags.writeable = False
         kernels.load()  # the compiled ray casting, if any, ready now
-        self.DeclareVectorInputPort("pose", 3)
+        self._pose = self.DeclareVectorInputPort("pose", 3)
         self._scan = self.DeclareDiscreteState(BasicVector(np.full(len(self._angles), np.inf)))
         self._time = self.DeclareDiscreteState(BasicVector([-np.inf]))
         self._count = self.DeclareDiscreteState(1)  # scans taken so far
@@ -69,7 +67,7 @@ class LidarSensor(LeafSystem):
 
     def _sample(self, context, discrete_state):
         k = int(context.get_discrete_state(self._count).GetAtIndex(0))
-        pose = self.get_input_port(0).Eval(context)
+        pose = self._pose.Eval(context)
         discrete_state.get_mutable_vector(self._count).SetAtIndex(0, k + 1)
         discrete_state.get_mutable_vector(self._scan).SetFromVector(
             draw_scan(self.config, self.world, self.seed, k, pose, self._angles))
