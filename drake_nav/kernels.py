@@ -382,7 +382,7 @@ else:
 
 def load_governor():
     """:func:`load` for this section's kernels."""
-    if numba is None or polygon_normal.signatures:
+    if polygon_normal is None or polygon_normal.signatures:
         return
     polygon_normal(0.0, 0.0, np.ones((1, 5)))
     one, start = np.ones(1), np.array([0, 1])
