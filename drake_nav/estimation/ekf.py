@@ -51,7 +51,7 @@ from scipy.stats import chi2
 from drake_nav.control import wrap_angle
 
 #: Added to the diagonal of every measurement covariance (m², m², rad²).
-MEASUREMENT_VARIANCE_FLOOR = np.array([1e-6, 1e-6, 1e-6])
+MEASUREMENT_VARIANCE_FLOOR = (1e-6, 1e-6, 1e-6)
 DEFAULT_GATE_PROBABILITY = 0.999
 
 
@@ -97,32 +97,43 @@ def unicycle_step(q: np.ndarray, u, dt: float) -> tuple[np.ndarray, np.ndarray]:
     x, y, theta = q
     q_next, dx, dy = _arc(x, y, theta, float(u[0]), float(u[1]), dt)
     jacobian = np.array([[1.0, 0.0, -dy], [0.0, 1.0, dx], [0.0, 0.0, 1.0]])
-    return q_next, jacobian
+    return np.array(q_next), jacobian
 
 
 def _arc(x, y, theta, v, omega, dt):
     """(q⁺, dx, dy): the pose after ``dt`` s along the arc of constant (v, ω) from
-    [x, y, θ] (θ wrapped), and its translation (m), which F's last column holds."""
+    [x, y, θ] (a list, θ wrapped), and its translation (m), which F's last column holds."""
     half = 0.5 * omega * dt
     sinc = math.sin(half) / half if abs(half) > 1e-6 else 1.0 - half * half / 6.0
     chord = v * dt * sinc
     mid = theta + half
     dx, dy = chord * math.cos(mid), chord * math.sin(mid)
-    return np.array([x + dx, y + dy, wrap_angle(theta + 2.0 * half)]), dx, dy
+    return [x + dx, y + dy, wrap_angle(theta + 2.0 * half)], dx, dy
 
 
 def predict(q, P, u, dt: float, noise: ProcessNoise = ProcessNoise()):
-    """(q, P) propagated over ``dt`` ≥ 0 s with the applied velocities u = [v, ω].
+    """(q, P) propagated over ``dt`` ≥ 0 s with the applied velocities u = [v, ω]
+    (:func:`predict_floats` on arrays)."""
+    q_next, p_next = predict_floats(np.asarray(q, float).tolist(),
+                                    np.asarray(P, float).ravel().tolist(),
+                                    float(u[0]), float(u[1]), dt, noise)
+    return np.array(q_next), np.array(p_next).reshape(3, 3)
+
+
+def predict_floats(q: list, p: list, v: float, omega: float, dt: float,
+                   noise: ProcessNoise) -> tuple[list, list]:
+    """:func:`predict` on Python floats: q [x, y, θ] and P row-major (9) as lists,
+    u = (v, ω); returns (q⁺, P⁺) as lists (``q`` and ``p`` themselves if ``dt`` ≤ 0).
 
     Scalar arithmetic (numpy's per-call cost dominates on 3×3 arrays): the step of
     :func:`unicycle_step` and F P Fᵀ + Q written out for F's structure (the products
     with F's zeros and ones dropped), the same numbers as the matrix products up to
     their rounding (``tests/test_ekf_core.py``)."""
     if dt <= 0.0:
-        return np.asarray(q, float), np.asarray(P, float)
-    theta = float(q[2])
-    q_next, dx, dy = _arc(float(q[0]), float(q[1]), theta, float(u[0]), float(u[1]), dt)
-    p00, p01, p02, p10, p11, p12, p20, p21, p22 = np.asarray(P, float).ravel().tolist()
+        return q, p
+    x, y, theta = q
+    q_next, dx, dy = _arc(x, y, theta, v, omega, dt)
+    p00, p01, p02, p10, p11, p12, p20, p21, p22 = p
     # M = F P with F = [[1, 0, −dy], [0, 1, dx], [0, 0, 1]]; N = M Fᵀ.
     a, b = -dy, dx
     m00, m01, m02 = p00 + a * p20, p01 + a * p21, p02 + a * p22
@@ -139,7 +150,7 @@ def predict(q, P, u, dt: float, noise: ProcessNoise = ProcessNoise()):
     n11 += dt * (qv * s * s + qp)
     n22 += dt * qw
     o01, o02, o12 = 0.5 * (n01 + n10), 0.5 * (n02 + n20), 0.5 * (n12 + n21)
-    return q_next, np.array([[n00, o01, o02], [o01, n11, o12], [o02, o12, n22]])
+    return q_next, [n00, o01, o02, o01, n11, o12, o02, o12, n22]
 
 
 def innovation(q, z) -> np.ndarray:
@@ -152,80 +163,98 @@ def innovation(q, z) -> np.ndarray:
 def correct(q, P, z, R, threshold: float):
     """(q, P, outcome) after the measurement z = [x, y, θ] with covariance R (3×3):
     unchanged unless the outcome is ``Outcome.ACCEPTED``. ``threshold`` is the gate on
-    the squared Mahalanobis distance (:func:`gate_threshold`).
+    the squared Mahalanobis distance (:func:`gate_threshold`). :func:`correct_floats`
+    on arrays."""
+    q_next, p_next, outcome = correct_floats(
+        np.asarray(q, float).tolist(), np.asarray(P, float).reshape(9).tolist(),
+        np.asarray(z, float)[:3].tolist(), np.asarray(R, float).reshape(9).tolist(), threshold)
+    if outcome is not Outcome.ACCEPTED:
+        return q, P, outcome
+    return np.array(q_next), np.array(p_next).reshape(3, 3), outcome
+
+
+def correct_floats(q: list, p: list, z: list, r: list, threshold: float):
+    """:func:`correct` on Python floats: q and z [x, y, θ], P and R row-major (9) as
+    lists; returns (q⁺, P⁺, outcome), q⁺ and P⁺ lists (``q`` and ``p`` themselves
+    unless the outcome is ``Outcome.ACCEPTED``).
 
     Scalar arithmetic for the 3×3 algebra (numpy's per-call cost dominates): S's
     Cholesky factor L (S not positive definite, or not finite, when a pivot is not
     > 0, as LAPACK's test), d² = |L⁻¹ν|², K = P S⁻¹ by the two triangular solves, the
     Joseph form written out; the same numbers as numpy's up to rounding
     (``tests/test_ekf_core.py``)."""
-    zs = np.asarray(z, float)[:3].tolist()
-    r = np.asarray(R, float).reshape(9).tolist()
-    if not all(map(math.isfinite, zs)) or not all(map(math.isfinite, r)):
-        return q, P, Outcome.INVALID
-    floor = MEASUREMENT_VARIANCE_FLOOR.tolist()
+    if not all(map(math.isfinite, z)) or not all(map(math.isfinite, r)):
+        return q, p, Outcome.INVALID
+    f0, f1, f2 = MEASUREMENT_VARIANCE_FLOOR
     # R ← ½(R + Rᵀ) + diag(floor).
-    r00, r11, r22 = r[0] + floor[0], r[4] + floor[1], r[8] + floor[2]
+    r00, r11, r22 = r[0] + f0, r[4] + f1, r[8] + f2
     r01, r02, r12 = 0.5 * (r[1] + r[3]), 0.5 * (r[2] + r[6]), 0.5 * (r[5] + r[7])
-    qs = np.asarray(q, float).tolist()
-    nu0, nu1 = zs[0] - qs[0], zs[1] - qs[1]
-    nu2 = wrap_angle(zs[2] - qs[2])
-    p = np.asarray(P, float).reshape(9).tolist()
-    p00, p01, p02, p11, p12, p22 = p[0], p[1], p[2], p[4], p[5], p[8]
+    q0, q1, q2 = q
+    nu0, nu1 = z[0] - q0, z[1] - q1
+    nu2 = wrap_angle(z[2] - q2)
+    p00, p01, p02, _, p11, p12, _, _, p22 = p
     s00, s01, s02, s11, s12, s22 = p00 + r00, p01 + r01, p02 + r02, p11 + r11, p12 + r12, \
         p22 + r22
     # S = L Lᵀ (the lower triangle).
     if not s00 > 0.0:
-        return q, P, Outcome.INVALID
+        return q, p, Outcome.INVALID
     l00 = math.sqrt(s00)
     l10, l20 = s01 / l00, s02 / l00
     d = s11 - l10 * l10
     if not d > 0.0:
-        return q, P, Outcome.INVALID
+        return q, p, Outcome.INVALID
     l11 = math.sqrt(d)
     l21 = (s12 - l20 * l10) / l11
     d = s22 - l20 * l20 - l21 * l21
     if not d > 0.0:
-        return q, P, Outcome.INVALID
+        return q, p, Outcome.INVALID
     l22 = math.sqrt(d)
     w0 = nu0 / l00
     w1 = (nu1 - l10 * w0) / l11
     w2 = (nu2 - l20 * w0 - l21 * w1) / l22
     if not w0 * w0 + w1 * w1 + w2 * w2 <= threshold:  # also rejects NaN
-        return q, P, Outcome.GATED
-    # K = P S⁻¹: row i of K solves S k = P's row i (P and S symmetric).
-    rows = []
-    for b0, b1, b2 in ((p00, p01, p02), (p01, p11, p12), (p02, p12, p22)):
+        return q, p, Outcome.GATED
+
+    def solve(b0, b1, b2):
+        """Row of K = P S⁻¹: solves S k = b (P's row; P and S symmetric)."""
         y0 = b0 / l00
         y1 = (b1 - l10 * y0) / l11
         y2 = (b2 - l20 * y0 - l21 * y1) / l22
         x2 = y2 / l22
         x1 = (y1 - l21 * x2) / l11
-        x0 = (y0 - l10 * x1 - l20 * x2) / l00
-        rows.append((x0, x1, x2))
-    (k00, k01, k02), (k10, k11, k12), (k20, k21, k22) = rows
-    q_next = np.array([qs[0] + (k00 * nu0 + k01 * nu1 + k02 * nu2),
-                       qs[1] + (k10 * nu0 + k11 * nu1 + k12 * nu2),
-                       wrap_angle(qs[2] + (k20 * nu0 + k21 * nu1 + k22 * nu2))])
-    # P ← A P Aᵀ + K R Kᵀ with A = I − K.
-    a = ((1.0 - k00, -k01, -k02), (-k10, 1.0 - k11, -k12), (-k20, -k21, 1.0 - k22))
-    pm = ((p00, p01, p02), (p01, p11, p12), (p02, p12, p22))
-    rm = ((r00, r01, r02), (r01, r11, r12), (r02, r12, r22))
-    joseph = [[0.0] * 3 for _ in range(3)]
-    for i in range(3):
-        ai, ki = a[i], rows[i]
-        ap = [ai[0] * pm[0][j] + ai[1] * pm[1][j] + ai[2] * pm[2][j] for j in range(3)]
-        kr = [ki[0] * rm[0][j] + ki[1] * rm[1][j] + ki[2] * rm[2][j] for j in range(3)]
-        for j in range(i, 3):
-            aj, kj = a[j], rows[j]
-            joseph[i][j] = (ap[0] * aj[0] + ap[1] * aj[1] + ap[2] * aj[2]) + (
-                kr[0] * kj[0] + kr[1] * kj[1] + kr[2] * kj[2])
-    # The symmetric part: the lower triangle would be the same products in another
-    # order; the upper one is used for both.
-    j00, j01, j02, j11, j12, j22 = (joseph[0][0], joseph[0][1], joseph[0][2],
-                                    joseph[1][1], joseph[1][2], joseph[2][2])
-    return q_next, np.array([[j00, j01, j02], [j01, j11, j12], [j02, j12, j22]]), \
-        Outcome.ACCEPTED
+        return (y0 - l10 * x1 - l20 * x2) / l00, x1, x2
+
+    k00, k01, k02 = solve(p00, p01, p02)
+    k10, k11, k12 = solve(p01, p11, p12)
+    k20, k21, k22 = solve(p02, p12, p22)
+    q_next = [q0 + (k00 * nu0 + k01 * nu1 + k02 * nu2),
+              q1 + (k10 * nu0 + k11 * nu1 + k12 * nu2),
+              wrap_angle(q2 + (k20 * nu0 + k21 * nu1 + k22 * nu2))]
+    # P ← A P Aᵀ + K R Kᵀ with A = I − K: the rows of A P and K R (P, R symmetric) ...
+    a00, a01, a02 = 1.0 - k00, -k01, -k02
+    a10, a11, a12 = -k10, 1.0 - k11, -k12
+    a20, a21, a22 = -k20, -k21, 1.0 - k22
+    ap00, ap01, ap02 = (a00 * p00 + a01 * p01 + a02 * p02, a00 * p01 + a01 * p11 + a02 * p12,
+                        a00 * p02 + a01 * p12 + a02 * p22)
+    ap10, ap11, ap12 = (a10 * p00 + a11 * p01 + a12 * p02, a10 * p01 + a11 * p11 + a12 * p12,
+                        a10 * p02 + a11 * p12 + a12 * p22)
+    ap20, ap21, ap22 = (a20 * p00 + a21 * p01 + a22 * p02, a20 * p01 + a21 * p11 + a22 * p12,
+                        a20 * p02 + a21 * p12 + a22 * p22)
+    kr00, kr01, kr02 = (k00 * r00 + k01 * r01 + k02 * r02, k00 * r01 + k01 * r11 + k02 * r12,
+                        k00 * r02 + k01 * r12 + k02 * r22)
+    kr10, kr11, kr12 = (k10 * r00 + k11 * r01 + k12 * r02, k10 * r01 + k11 * r11 + k12 * r12,
+                        k10 * r02 + k11 * r12 + k12 * r22)
+    kr20, kr21, kr22 = (k20 * r00 + k21 * r01 + k22 * r02, k20 * r01 + k21 * r11 + k22 * r12,
+                        k20 * r02 + k21 * r12 + k22 * r22)
+    # ... times the columns of Aᵀ and Kᵀ, the upper triangle (the lower one would be the
+    # same products in another order; the upper one is used for both).
+    j00 = (ap00 * a00 + ap01 * a01 + ap02 * a02) + (kr00 * k00 + kr01 * k01 + kr02 * k02)
+    j01 = (ap00 * a10 + ap01 * a11 + ap02 * a12) + (kr00 * k10 + kr01 * k11 + kr02 * k12)
+    j02 = (ap00 * a20 + ap01 * a21 + ap02 * a22) + (kr00 * k20 + kr01 * k21 + kr02 * k22)
+    j11 = (ap10 * a10 + ap11 * a11 + ap12 * a12) + (kr10 * k10 + kr11 * k11 + kr12 * k12)
+    j12 = (ap10 * a20 + ap11 * a21 + ap12 * a22) + (kr10 * k20 + kr11 * k21 + kr12 * k22)
+    j22 = (ap20 * a20 + ap21 * a21 + ap22 * a22) + (kr20 * k20 + kr21 * k21 + kr22 * k22)
+    return q_next, [j00, j01, j02, j01, j11, j12, j02, j12, j22], Outcome.ACCEPTED
 
 
 def position_std(P) -> float:
@@ -258,7 +287,7 @@ def resting_position_std(noise_xy_m: float, interval: float,
     ``interval`` s: the scalar Riccati recursion along the worse axis (the heading's,
     where σ_v adds to the random walk)."""
     q = (noise.velocity ** 2 + noise.position ** 2) * interval
-    r = noise_xy_m ** 2 + float(MEASUREMENT_VARIANCE_FLOOR[0])
+    r = noise_xy_m ** 2 + MEASUREMENT_VARIANCE_FLOOR[0]
     posterior = prior = r
     for _ in range(500):
         prior = posterior + q
