@@ -11,10 +11,10 @@ from drake_nav.estimation.ekf import (
     DEFAULT_GATE_PROBABILITY,
     Outcome,
     ProcessNoise,
-    correct,
+    correct_floats,
     gate_threshold,
     position_std,
-    predict,
+    predict_floats,
 )
 from drake_nav.control import wrap_angle
 
@@ -107,28 +107,33 @@ class IntermittentEkf(LeafSystem):
         return EventStatus.Succeeded()
 
     def _update(self, context, discrete_state):
-        t = context.get_time()
-        q, P = self._get(context, self._q), self._get(context, self._P).reshape(3, 3)
-        t_filter, t_seen = self._get(context, self._clock).tolist()
-        counts = self._get(context, self._counts)
+        # Python floats for the filter's scalar math (predict_floats, correct_floats);
+        # discrete_state comes holding the current values (LeafSystem initialises it from
+        # the context), so unchanged groups are not written.
+        t, current = context.get_time(), context.get_discrete_state()
+        q, p = current.value(self._q).tolist(), current.value(self._P).tolist()
+        t_filter, t_seen = current.value(self._clock).tolist()
         u = self._velocity_port.Eval(context)
-        if not all(map(math.isfinite, u.tolist())):
-            u = self._get(context, self._u)
-        z = self._measurement_port.Eval(context)
+        v, omega = u.tolist()
+        if math.isfinite(v) and math.isfinite(omega):
+            discrete_state.set_value(self._u, u)
+        else:
+            v, omega = current.value(self._u).tolist()
+        z = self._measurement_port.Eval(context).tolist()
         if z[3] > t_seen:  # a new sample (NaN never is)
             t_seen = z[3]
             t_correct = min(max(t_seen, t_filter), t)
-            q, P = predict(q, P, u, t_correct - t_filter, self.process_noise)
+            q, p = predict_floats(q, p, v, omega, t_correct - t_filter, self.process_noise)
             t_filter = t_correct
             outcome = Outcome.INVALID
             if z[4] == 1.0:
-                R = self._covariance_port.Eval(context)
-                q, P, outcome = correct(q, P, z[:3], R, self.gate)
-            counts[outcome] += 1
-        q, P = predict(q, P, u, t - t_filter, self.process_noise)
-        for index, value in ((self._q, q), (self._P, P.ravel()), (self._u, u),
-                             (self._clock, [t, t_seen]), (self._counts, counts)):
-            discrete_state.get_mutable_vector(index).SetFromVector(value)
+                r = self._covariance_port.Eval(context).tolist()
+                q, p, outcome = correct_floats(q, p, z[:3], r, self.gate)
+            discrete_state.get_mutable_value(self._counts)[outcome] += 1
+        q, p = predict_floats(q, p, v, omega, t - t_filter, self.process_noise)
+        discrete_state.set_value(self._q, np.array(q))
+        discrete_state.set_value(self._P, np.array(p))
+        discrete_state.set_value(self._clock, np.array([t, t_seen]))
         return EventStatus.Succeeded()
 
     def _calc_velocity(self, context, output):
