@@ -54,16 +54,12 @@ def UnicyclePlant_(T):
         def DoCalcTimeDerivatives(self, context, derivatives):
             # applied_velocity's numbers, without its array (twice per integrator step).
             theta = context.get_continuous_state_vector().GetAtIndex(2)
-            v, omega = self._command.Eval(context)
+            v, omega = self._command.Eval(context).tolist()
             v, omega = _clip(v, self._limits[0]), _clip(omega, self._limits[1])
             if T is float:  # Python floats and math (numpy scalars cost more)
-                v, omega = float(v), float(omega)
-                derivatives.get_mutable_vector().SetFromVector(
-                    [v * math.cos(theta), v * math.sin(theta), omega])
+                derivatives.SetFromVector([v * math.cos(theta), v * math.sin(theta), omega])
                 return
-            derivatives.get_mutable_vector().SetFromVector(
-                np.array([v * np.cos(theta), v * np.sin(theta), omega])
-            )
+            derivatives.SetFromVector(np.array([v * np.cos(theta), v * np.sin(theta), omega]))
 
         def _calc_velocity(self, context, output):
             output.SetFromVector(self.applied_velocity(context))
