@@ -23,7 +23,7 @@ class LaggedUnicyclePlant(LeafSystem):
     def __init__(self, robot, initial_pose=(0.0, 0.0, 0.0)):
         super().__init__()
         self.robot = robot
-        self.DeclareVectorInputPort("command", 2)
+        self._command = self.DeclareVectorInputPort("command", 2)
         self.DeclareContinuousState(BasicVector(np.r_[np.asarray(initial_pose, float), 0, 0]))
         self.DeclareVectorOutputPort("pose", 3, self._calc_pose, {self.xc_ticket()})
         self.DeclareVectorOutputPort("velocity", 2, self._calc_velocity, {self.xc_ticket()})
@@ -34,13 +34,13 @@ class LaggedUnicyclePlant(LeafSystem):
         return context.get_continuous_state_vector().CopyToVector()
 
     def DoCalcTimeDerivatives(self, context, derivatives):
-        x, y, theta, v, omega = self._state(context)
-        v_cmd, omega_cmd = self.get_input_port(0).Eval(context)
+        # Python floats (numpy scalars cost more); the trigonometry stays numpy's.
+        _, _, theta, v, omega = context.get_continuous_state_vector().value().tolist()
+        v_cmd, omega_cmd = self._command.Eval(context).tolist()
         robot, tau = self.robot, self.robot.velocity_lag
         v_dot = _clip((_clip(v_cmd, robot.v_max) - v) / tau, robot.accel_max)
         omega_dot = _clip((_clip(omega_cmd, robot.omega_max) - omega) / tau, robot.alpha_max)
-        derivatives.get_mutable_vector().SetFromVector(
-            [v * np.cos(theta), v * np.sin(theta), omega, v_dot, omega_dot])
+        derivatives.SetFromVector([v * np.cos(theta), v * np.sin(theta), omega, v_dot, omega_dot])
 
     def _calc_pose(self, context, output):
         output.SetFromVector(self._state(context)[:3])
