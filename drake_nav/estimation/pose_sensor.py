@@ -79,7 +79,7 @@ class PoseSensor(LeafSystem):
         self.seed = check_seed(seed)
         self.period = 1.0 / config.rate_hz
         self._covariance = measurement_covariance(config).ravel()
-        self.DeclareVectorInputPort("pose", 3)
+        self._pose = self.DeclareVectorInputPort("pose", 3)
         self._measurement = self.DeclareDiscreteState(BasicVector(np.array(NO_MEASUREMENT)))
         self._count = self.DeclareDiscreteState(1)  # samples taken so far
         self.DeclarePeriodicDiscreteUpdateEvent(self.period, 0.0, self._sample)
@@ -91,11 +91,14 @@ class PoseSensor(LeafSystem):
         )
 
     def _sample(self, context, discrete_state):
-        k = int(context.get_discrete_state(self._count).GetAtIndex(0))
-        discrete_state.get_mutable_vector(self._count).SetAtIndex(0, k + 1)
-        z = draw_pose_sample(self.config, self.seed, k, self.get_input_port(0).Eval(context))
+        # discrete_state comes holding the current values (LeafSystem initialises it
+        # from the context).
+        count = discrete_state.get_mutable_value(self._count)
+        k = int(count[0])
+        count[0] = k + 1
+        z = draw_pose_sample(self.config, self.seed, k, self._pose.Eval(context))
         if z is None:
             return EventStatus.Succeeded()  # lost: the last sample stays
-        discrete_state.get_mutable_vector(self._measurement).SetFromVector(
-            [*z, context.get_time(), 1.0])
+        discrete_state.set_value(self._measurement,
+                                 np.array([*z.tolist(), context.get_time(), 1.0]))
         return EventStatus.Succeeded()
