@@ -1,5 +1,7 @@
 """The mission: the scenario's goals, visited in order."""
 
+import math
+
 import numpy as np
 from pydrake.systems.framework import EventStatus, LeafSystem
 
@@ -17,7 +19,7 @@ class GoalSequencer(LeafSystem):
         super().__init__()
         self.goals = np.array(goals, dtype=float).reshape(-1, 2)
         self.tolerance = float(tolerance)
-        self.DeclareVectorInputPort("pose", 3)
+        self._pose = self.DeclareVectorInputPort("pose", 3)
         self._index = self.DeclareDiscreteState(1)
         self.DeclarePeriodicDiscreteUpdateEvent(period, 0.0, self._advance)
         self.DeclareVectorOutputPort("goal", 2, self._calc_goal,
@@ -34,8 +36,8 @@ class GoalSequencer(LeafSystem):
         k = self.goals_reached(context)
         if k >= len(self.goals):
             return EventStatus.DidNothing()
-        position = self.get_input_port(0).Eval(context)[:2]
-        if np.linalg.norm(position - self.goals[k]) <= self.tolerance:
+        offset = self._pose.Eval(context)[:2] - self.goals[k]
+        if math.sqrt(offset.dot(offset)) <= self.tolerance:  # np.linalg.norm's arithmetic
             discrete_state.get_mutable_vector(self._index).SetAtIndex(0, k + 1)
             return EventStatus.Succeeded()
         return EventStatus.DidNothing()
