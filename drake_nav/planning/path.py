@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import dataclasses as dc
+import functools
 
 import numpy as np
 
@@ -50,6 +51,18 @@ class Path:
         step = np.diff(self.waypoints, axis=0)
         step = step[np.any(step != 0.0, axis=1)]
         return float(np.sum(heading_changes(np.arctan2(step[:, 1], step[:, 0]))))
+
+    @functools.cached_property
+    def bisectors(self) -> np.ndarray:
+        """(N − 2, 2): at each interior waypoint, the sum of the unit directions of the
+        segments arriving and leaving it (a zero-length one counts as zero), the normal
+        of the line that halves the turn there; computed once (read-only)."""
+        step = np.diff(self.waypoints, axis=0)
+        length = np.hypot(step[:, 0], step[:, 1])[:, None]
+        unit = np.divide(step, length, out=np.zeros_like(step), where=length > 0)
+        bisectors = unit[:-1] + unit[1:]
+        bisectors.setflags(write=False)
+        return bisectors
 
     def __eq__(self, other) -> bool:
         return other is self or (isinstance(other, Path)

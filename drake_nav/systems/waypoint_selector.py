@@ -1,12 +1,23 @@
 """Feeds a path to the local controller one waypoint at a time (docs/design.md)."""
 
 import math
+from typing import NamedTuple
 
 import numpy as np
 from pydrake.common.value import AbstractValue
 from pydrake.systems.framework import EventStatus, LeafSystem
 
 from drake_nav.planning import Path
+
+
+class Selection(NamedTuple):
+    """The selector's state: the path and the index of its current waypoint."""
+
+    path: Path
+    index: int
+
+    def __deepcopy__(self, memo) -> "Selection":
+        return self  # immutable: pydrake copies abstract state at every update
 
 
 class WaypointSelector(LeafSystem):
@@ -44,16 +55,15 @@ class WaypointSelector(LeafSystem):
             "path", AbstractValue.Make(Path(np.zeros((1, 2))))
         )
         self._tracked = self.DeclareVectorInputPort("tracked_pose", 3)
-        # State: (path, index of the current waypoint).
         self._state = self.DeclareAbstractState(
-            AbstractValue.Make((Path(np.zeros((1, 2))), 0)))
+            AbstractValue.Make(Selection(Path(np.zeros((1, 2))), 0)))
         self.DeclareInitializationUnrestrictedUpdateEvent(self._update)
         self.DeclarePeriodicUnrestrictedUpdateEvent(period, 0.0, self._update)
         self.DeclareVectorOutputPort(
             "local_goal", 3, self._calc_local_goal,
             prerequisites_of_calc={self.abstract_state_ticket(self._state), self._tracked.ticket()})
 
-    def current(self, context) -> tuple[Path, int]:
+    def current(self, context) -> Selection:
         """(path, index of the current waypoint)."""
         return context.get_abstract_state(self._state).get_value()
 
@@ -63,11 +73,11 @@ class WaypointSelector(LeafSystem):
         if new_path != path:
             path, index = new_path, self._first(new_path.waypoints)
         elif index < len(path.waypoints) - 1 and self._reached(
-                path.waypoints, index, self._tracked.Eval(context)[:2]):
+                path, index, self._tracked.Eval(context)[:2]):
             index += 1
         else:
             return EventStatus.DidNothing()
-        state.get_mutable_abstract_state(self._state).set_value((path, index))
+        state.get_mutable_abstract_state(self._state).set_value(Selection(path, index))
         return EventStatus.Succeeded()
 
     def _first(self, waypoints) -> int:
@@ -76,17 +86,16 @@ class WaypointSelector(LeafSystem):
         far = np.hypot(*(waypoints[1:] - waypoints[0]).T) > self.skip_radius
         return 1 + int(np.argmax(far)) if far.any() else len(waypoints) - 1
 
-    def _reached(self, waypoints, index, tracked) -> bool:
+    def _reached(self, path, index, tracked) -> bool:
         """Whether the tracked position has reached waypoint ``index`` (an
         intermediate one): within the tolerance, or past its bisector plane."""
-        offset = tracked - waypoints[index]
+        offset = tracked - path.waypoints[index]
         if np.hypot(*offset) <= self.tolerance:
             return True
         if not self.pass_plane:
             return False
-        normal = (_direction(waypoints[index] - waypoints[index - 1])
-                  + _direction(waypoints[index + 1] - waypoints[index]))
-        return bool(normal.any()) and float(offset @ normal) >= 0.0
+        normal = path.bisectors[index - 1]
+        return any(normal.tolist()) and float(offset @ normal) >= 0.0
 
     def _calc_local_goal(self, context, output):
         path, index = self.current(context)
@@ -99,8 +108,3 @@ class WaypointSelector(LeafSystem):
                 break
         output.SetFromVector([*waypoints[index], heading])
 
-
-def _direction(vector) -> np.ndarray:
-    """The unit vector along ``vector`` (zero for a zero vector)."""
-    norm = np.hypot(*vector)
-    return vector / norm if norm > 0 else np.zeros(2)
