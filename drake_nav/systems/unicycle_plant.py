@@ -49,7 +49,7 @@ def UnicyclePlant_(T):
 
         def applied_velocity(self, context):
             """[v, ω] after saturation, for the command on the input port."""
-            return saturate(self.robot, *self.get_input_port(0).Eval(context))
+            return saturate(self.robot, *self._command.Eval(context).tolist())
 
         def DoCalcTimeDerivatives(self, context, derivatives):
             # applied_velocity's numbers, without its array (twice per integrator step).
