@@ -139,24 +139,29 @@ class PlannerSystem(LeafSystem):
     def _update(self, context, state):
         memory = self.memory(context)
         goal = tuple(self._goal.Eval(context).tolist())
-        # The first plan starts at the estimate: q_v is initialised at it in the same
-        # initialization, perhaps after this event.
-        use_start = self._start.HasValue(context) and memory.goal is not None
-        start = (self._start if use_start else self._pose).Eval(context)
         detections = (tuple(self._detections.Eval(context))
                       if self._detections.HasValue(context) else ())
         if goal == memory.goal and self._widen_due(context, memory):
+            start = self._start_xy(context, memory)
             memory = dc.replace(memory, narrowest=memory.clearance,
                                 widened=context.get_time())
-            new = self._plan(memory, goal, start[:2], detections)
+            new = self._plan(memory, goal, start, detections)
         elif goal == memory.goal and (detections == memory.detections or memory.blocked):
             return EventStatus.DidNothing()  # the map only grows: blocked stays blocked
-        elif goal == memory.goal and not self._blocks(memory.paths[-1], start, detections):
+        elif goal == memory.goal and not self._blocks(
+                memory.paths[-1], self._start_xy(context, memory), detections):
             new = dc.replace(memory, detections=detections)
         else:
-            new = self._plan(memory, goal, start[:2], detections)
+            new = self._plan(memory, goal, self._start_xy(context, memory), detections)
         state.get_mutable_abstract_state(self._state).set_value(new)
         return EventStatus.Succeeded()
+
+    def _start_xy(self, context, memory) -> np.ndarray:
+        """Where a new path starts, [x, y] (m): ``start``, or the estimate when that is
+        unconnected or for the first plan (q_v is initialised at the estimate in the
+        same initialization, perhaps after this event)."""
+        use_start = self._start.HasValue(context) and memory.goal is not None
+        return (self._start if use_start else self._pose).Eval(context)[:2]
 
     def _plan(self, memory, goal, start, detections) -> PlannerState:
         replan = goal == memory.goal
@@ -190,7 +195,7 @@ class PlannerSystem(LeafSystem):
         ``blocking_radius`` of a detection."""
         if not detections or len(path.waypoints) < 2:
             return False
-        return remaining_path_blocked(path.waypoints, start[:2], detections,
+        return remaining_path_blocked(path.waypoints, start, detections,
                                       self.blocking_radius)
 
     def _calc_path(self, context, output):
