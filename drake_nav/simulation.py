@@ -203,6 +203,7 @@ def simulate(
     station_context = station.GetMyContextFromRoot(context)
     obstacles = ObstacleSet(scenario.obstacles)
     referee = {"next_goal": 0}
+    carry_on = EventStatus.DidNothing()  # returned by value: one object serves every step
 
     def monitor(root_context):
         if stop_on_collision or stop_when_reached:
@@ -224,7 +225,7 @@ def simulate(
                 handover is not None and handover.pending(handover_context)) and not (
                 planner.pending(planner_context)):
             return EventStatus.ReachedTermination(governor, "the governor is stuck")
-        return EventStatus.DidNothing()
+        return carry_on
 
     simulator.set_monitor(monitor)
     with recording(meshcat, navigation, context), _single_threaded_blas():

@@ -27,7 +27,7 @@ class GoalSequencer(LeafSystem):
         self.DeclareStateOutputPort("goals_reached", self._index)
 
     def goals_reached(self, context) -> int:
-        return int(context.get_discrete_state(self._index).GetAtIndex(0))
+        return int(context.get_discrete_state_vector()[0])  # the only group: the index
 
     def mission_complete(self, context) -> bool:
         return self.goals_reached(context) >= len(self.goals)
