@@ -257,6 +257,32 @@ def test_path_turning_is_the_sum_of_its_heading_changes():
     assert Path([[0, 0], [1, 0]]).turning == 0.0
 
 
+def test_path_bisectors_and_arrival_headings_are_those_of_its_segments():
+    """Computed once per path for the waypoint selector: per interior waypoint the sum of
+    the unit directions arriving and leaving, per waypoint the heading of the last
+    segment of non-zero length up to it, the same numbers as segment by segment."""
+    rng = np.random.default_rng(3)
+    waypoints = rng.normal(size=(12, 2)) * 7.0 + 4e5
+    waypoints[4] = waypoints[3]  # a repeated point: a zero-length segment
+    path = Path(np.vstack([waypoints[:1], waypoints]))  # a repeated start too
+    w = path.waypoints
+
+    def unit(vector):
+        norm = np.hypot(*vector)
+        return vector / norm if norm > 0 else np.zeros(2)
+
+    for k in range(1, len(w) - 1):
+        expected = unit(w[k] - w[k - 1]) + unit(w[k + 1] - w[k])
+        assert path.bisectors[k - 1].tobytes() == expected.tobytes()
+    assert path.arrival_headings[:2] == (None, None)
+    for k in range(2, len(w)):
+        last = max(j for j in range(1, k + 1) if (w[j] != w[j - 1]).any())
+        dx, dy = w[last] - w[last - 1]
+        assert path.arrival_headings[k] == math.atan2(dy, dx)
+    assert Path([[1.0, 2.0]]).arrival_headings == (None,)
+    assert Path([[1.0, 2.0]]).bisectors.shape == (0, 2)
+
+
 def test_with_a_speed_the_fallback_planner_keeps_the_widest_clearance_of_a_route():
     """One route at every clearance (each path only longer by its arc): the widest,
     after planning only the widest and the narrowest."""

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import dataclasses as dc
 import functools
+import math
 
 import numpy as np
 
@@ -63,6 +64,17 @@ class Path:
         bisectors = unit[:-1] + unit[1:]
         bisectors.setflags(write=False)
         return bisectors
+
+    @functools.cached_property
+    def arrival_headings(self) -> tuple:
+        """Per waypoint, the heading (rad, world frame) of the last segment of non-zero
+        length that ends at it or before it (None if there is none); computed once."""
+        headings, heading = [None], None
+        for dx, dy in np.diff(self.waypoints, axis=0).tolist():
+            if dx or dy:
+                heading = math.atan2(dy, dx)
+            headings.append(heading)
+        return tuple(headings)
 
     def __eq__(self, other) -> bool:
         return other is self or (isinstance(other, Path)

@@ -1,6 +1,5 @@
 """Feeds a path to the local controller one waypoint at a time (docs/design.md)."""
 
-import math
 from typing import NamedTuple
 
 import numpy as np
@@ -99,12 +98,8 @@ class WaypointSelector(LeafSystem):
 
     def _calc_local_goal(self, context, output):
         path, index = self.current(context)
-        waypoints = path.waypoints
-        heading = self._tracked.Eval(context)[2]  # no segment: keep heading
-        for k in range(index, 0, -1):  # the last segment of non-zero length up to here
-            dx, dy = waypoints[k] - waypoints[k - 1]
-            if dx or dy:
-                heading = math.atan2(dy, dx)
-                break
-        output.SetFromVector([*waypoints[index], heading])
+        heading = path.arrival_headings[index]
+        if heading is None:  # no segment: keep heading
+            heading = self._tracked.Eval(context)[2]
+        output.SetFromVector([*path.waypoints[index].tolist(), heading])
 
