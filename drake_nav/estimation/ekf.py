@@ -260,8 +260,7 @@ def correct_floats(q: list, p: list, z: list, r: list, threshold: float):
 def position_std(P) -> float:
     """√ of the largest eigenvalue of P's xy block (m): the position error's standard
     deviation along its worst direction."""
-    P = np.asarray(P, float).reshape(3, 3)
-    a, b, c = P[0, 0], P[0, 1], P[1, 1]
+    a, b, _, _, c = np.asarray(P, float).reshape(9)[:5].tolist()  # Python floats
     largest = 0.5 * (a + c) + math.hypot(0.5 * (a - c), b)
     return math.sqrt(max(largest, 0.0))
 
