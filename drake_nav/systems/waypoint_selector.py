@@ -89,7 +89,7 @@ class WaypointSelector(LeafSystem):
         """Whether the tracked position has reached waypoint ``index`` (an
         intermediate one): within the tolerance, or past its bisector plane."""
         offset = tracked - path.waypoints[index]
-        if np.hypot(*offset) <= self.tolerance:
+        if np.hypot(*offset.tolist()) <= self.tolerance:
             return True
         if not self.pass_plane:
             return False
