@@ -286,10 +286,9 @@ class ObstacleSet:
         k = int(self._rank[index])
         if self._is_cylinder[index]:
             return (float(self.centers[k, 0]), float(self.centers[k, 1]), float(self.radii[k]))
-        valid = self._valid[k]
-        return [tuple(map(float, edge)) for edge in zip(
-            self._a[k, valid, 0], self._a[k, valid, 1], self._ab[k, valid, 0],
-            self._ab[k, valid, 1], self._ab2[k][valid], self._b[k, valid, 1])]
+        rows = np.concatenate((self._a[k], self._ab[k], self._ab2[k][:, None],
+                               self._b[k, :, 1:]), axis=1)
+        return rows[self._valid[k]].tolist()
 
     def min_boundary_distance(self, points, indices=None) -> np.ndarray:
         """(P,) unsigned distance from each point (P, 2) to the nearest boundary among
