@@ -73,22 +73,25 @@ class ExplicitReferenceGovernor(LeafSystem):
         self._paused = self.DeclareVectorInputPort("paused", 1)
         self._q_v = self.DeclareDiscreteState(3)
         initial = self.governor.initial_state(np.zeros(3), ObstacleSet([]))
-        self._memory = self.DeclareAbstractState(AbstractValue.Make(initial))
+        memory = self.DeclareAbstractState(AbstractValue.Make(initial))
+        # Read as a plain int: pydrake converts it faster than an AbstractStateIndex,
+        # and the state is read at every step (the monitor's and the outputs' reads).
+        self._memory = int(memory)
         self.DeclareInitializationUnrestrictedUpdateEvent(self._initialize)
         self.DeclarePeriodicUnrestrictedUpdateEvent(period, 0.0, self._update)
         self.DeclareStateOutputPort("reference", self._q_v)
         self.DeclareVectorOutputPort("dsm", 1, self._calc_dsm,
                                      prerequisites_of_calc={self.abstract_state_ticket(
-                                         self._memory)})
+                                         memory)})
         self.DeclareVectorOutputPort("margins", 3, self._calc_margins,
                                      prerequisites_of_calc={self.abstract_state_ticket(
-                                         self._memory)})
+                                         memory)})
         self.DeclareVectorOutputPort("stuck", 1, self._calc_stuck,
                                      prerequisites_of_calc={self.abstract_state_ticket(
-                                         self._memory)})
+                                         memory)})
         self.DeclareVectorOutputPort("stalled", 1, self._calc_stalled,
                                      prerequisites_of_calc={self.abstract_state_ticket(
-                                         self._memory), self.time_ticket()})
+                                         memory), self.time_ticket()})
 
     def memory(self, context):
         """The :class:`~drake_nav.governor.GovernorState` in ``context``."""
