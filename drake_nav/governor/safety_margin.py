@@ -182,8 +182,9 @@ class SafetyMargin:
                              field="omega_model_margin")
         lo, hi = np.asarray(bounds_min, float), np.asarray(bounds_max, float)
         half = 0.5 * (hi - lo)
-        self.lower = lo + params.delta_p * half  # the tightened bounds
-        self.upper = hi - params.delta_p * half
+        # The tightened bounds [x, y] (m), Python floats for the scalar margins.
+        self.lower = tuple((lo + params.delta_p * half).tolist())
+        self.upper = tuple((hi - params.delta_p * half).tolist())
         self.tightening = float(np.min(params.delta_p * half))
         self.steps = max(1, round(params.horizon / params.step))
         # |ω| ≤ omega_bound · R_T after the horizon: outside the terminal zone and in it.
