@@ -274,7 +274,8 @@ class NavigationField:
         terms = self.terms(goal, obstacles, terms)
         x, y = float(p_v[0]), float(p_v[1])
         reach = self.radius + extra + self.params.influence
-        candidates = obstacles.near((x, y), (x, y), reach) if len(obstacles) else ()
+        # Python ints: the field indexes tuples and dicts by them, and keys the latches.
+        candidates = obstacles.near((x, y), (x, y), reach).tolist() if len(obstacles) else ()
         latches = dict(latches)
         decide = (self._decide_by_lookahead if lookahead and not self.follow_path
                   else None)
@@ -449,7 +450,8 @@ class NavigationField:
         trail = [(x, y)]
         for k in range(steps):
             if k % window == 0:  # the obstacles the next metre can meet
-                candidates = obstacles.near((x, y), (x, y), reach) if len(obstacles) else ()
+                candidates = (obstacles.near((x, y), (x, y), reach).tolist()
+                              if len(obstacles) else ())
                 context = (gx, gy, obstacles, extra, candidates, terms)
             remaining = math.hypot(gx - x, gy - y)
             if remaining <= h:
