@@ -76,6 +76,7 @@ class ObstacleSet:
         self._exact = None  # the same, for signed_distances_at
         self._selections = None  # min_boundary_distance's memo, per indices
         self._columns = None  # the boxes' columns, for near
+        self._rows = None  # the boxes as Python floats, for box_rows
         #: Identifies the set by value (a copy has the same one), for caches.
         self.fingerprint = hash((self.centers.tobytes(), self.radii.tobytes(),
                                  self._a.tobytes(), self._valid.tobytes(),
@@ -169,7 +170,7 @@ class ObstacleSet:
         for name in ("_a", "_b", "_valid", "_ab", "_ab2"):
             setattr(sub, name, getattr(self, name)[poly])
         sub.boxes, sub._is_cylinder = self.boxes[indices], is_cyl
-        sub._scalar = sub._exact = sub._selections = sub._columns = None
+        sub._scalar = sub._exact = sub._selections = sub._columns = sub._rows = None
         sub.fingerprint = hash((self.fingerprint, indices.tobytes()))
         sub._rank = np.where(is_cyl, np.cumsum(is_cyl), np.cumsum(~is_cyl)) - 1
         sub._split_components()
@@ -432,10 +433,17 @@ class ObstacleSet:
         """The distance (m) between obstacle ``index``'s bounding box and the box
         [``box_min``, ``box_max``]: at most that between the obstacle and any point of
         the box (0 where the two boxes meet)."""
-        x0, y0, x1, y1 = self.boxes[index].tolist()
+        x0, y0, x1, y1 = self.box_rows()[index]
         dx = max(x0 - box_max[0], box_min[0] - x1, 0.0)
         dy = max(y0 - box_max[1], box_min[1] - y1, 0.0)
         return math.hypot(dx, dy)
+
+    def box_rows(self) -> list:
+        """The boxes as lists [x_min, y_min, x_max, y_max] of Python floats (m),
+        memoised: for the scalar tests of the navigation field."""
+        if self._rows is None:
+            self._rows = self.boxes.tolist()
+        return self._rows
 
     def _scalar_shape(self, index: int):
         """Obstacle ``index``'s numbers for the scalar paths, memoised: (x, y, r) of a

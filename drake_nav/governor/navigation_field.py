@@ -315,7 +315,7 @@ class NavigationField:
             if d < outer:
                 walls.append((d, nx, ny, inner, outer))
         near = []
-        boxes = obstacles.boxes if len(obstacles) else None
+        boxes = obstacles.box_rows() if len(obstacles) else None
         reach = self.radius + extra + eps
         for i in candidates:
             box = boxes[i]
