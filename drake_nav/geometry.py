@@ -304,7 +304,8 @@ class ObstacleSet:
         and the mapper ask of the same few obstacles update after update)."""
         p = np.asarray(points, float).reshape(-1, 2)
         cylinders, edges, rank, boxes, flat = self._selection(indices)
-        best = np.full(len(p), np.inf)
+        best = np.empty(len(p))
+        best.fill(np.inf)  # np.full's, without its Python wrapper (0.8 us a call)
         # The same numbers compiled (drake_nav.kernels), without the arrays.
         if boxes is None and kernels.boundary_distance is not None:
             kernels.boundary_distance(p[:, 0], p[:, 1], *flat, best)
