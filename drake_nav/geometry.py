@@ -227,7 +227,8 @@ class ObstacleSet:
         """The signed distance (m) from one point [x, y] to each of the obstacles
         ``indices``: ``signed_distance([point])[0, indices]`` with the same arithmetic
         (the same numbers: every operation is the array code's own, element by
-        element), in plain ``math``, without the arrays' set-up."""
+        element), in plain ``math`` (a polygon's loop compiled with Numba), without the
+        arrays' set-up."""
         if self._exact is None:
             self._exact = {}
         x, y = float(point[0]), float(point[1])
@@ -241,17 +242,10 @@ class ObstacleSet:
                 dx, dy = x - cx, y - cy
                 distances.append(math.sqrt(dx * dx + dy * dy) - r)
                 continue
-            gap, crossings = math.inf, 0
-            for ax, ay, abx, aby, ab2, by in shape:
-                t = ((x - ax) * abx + (y - ay) * aby) / ab2
-                t = 0.0 if t < 0.0 else (1.0 if t > 1.0 else t)
-                fx, fy = x - (ax + t * abx), y - (ay + t * aby)
-                g = math.sqrt(fx * fx + fy * fy)
-                if g < gap:
-                    gap = g
-                if (ay > y) != (by > y) and x < ax + (y - ay) * abx / (by - ay):
-                    crossings += 1
-            distances.append(-gap if crossings % 2 == 1 else gap)
+            if kernels.polygon_distance is not None:  # the same loop compiled
+                distances.append(kernels.polygon_distance(x, y, shape))
+            else:
+                distances.append(kernels.polygon_distance_loop(x, y, shape.tolist()))
         return distances
 
     def strictly_inside(self, points, indices) -> np.ndarray:
@@ -283,13 +277,14 @@ class ObstacleSet:
 
     def _exact_shape(self, index: int):
         """Obstacle ``index``'s numbers as the array code reads them: (x, y, r) of a
-        cylinder, (a_x, a_y, ab_x, ab_y, |ab|², b_y) of each valid edge of a polygon."""
+        cylinder, the (E, 6) rows (a_x, a_y, ab_x, ab_y, |ab|², b_y) of a polygon's valid
+        edges (:func:`~drake_nav.kernels.polygon_distance_loop`'s)."""
         k = int(self._rank[index])
         if self._is_cylinder[index]:
             return (float(self.centers[k, 0]), float(self.centers[k, 1]), float(self.radii[k]))
         rows = np.concatenate((self._a[k], self._ab[k], self._ab2[k][:, None],
                                self._b[k, :, 1:]), axis=1)
-        return rows[self._valid[k]].tolist()
+        return rows[self._valid[k]]
 
     def min_boundary_distance(self, points, indices=None) -> np.ndarray:
         """(P,) unsigned distance from each point (P, 2) to the nearest boundary among

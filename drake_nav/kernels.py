@@ -315,9 +315,10 @@ cylinder_contacts = numba.njit(cache=True)(_cylinder_contacts) if numba is not N
 
 # -- The governor's geometry --------------------------------------------------------------
 # ObstacleSet's paths that the navigation field and the safety margin take at every
-# update. ``polygon_normal_loop`` (the scalar distance and normal) is, unlike the
-# kernels above, the only copy of its arithmetic: the Python function is the fallback
-# (given lists) and Numba compiles the same source (given arrays).
+# update. ``polygon_normal_loop`` (the scalar distance and normal) and
+# ``polygon_distance_loop`` (the scalar signed distance) are, unlike the kernels above,
+# the only copies of their arithmetic: the Python function is the fallback (given
+# lists) and Numba compiles the same source (given arrays).
 # ``pruned_boundary_distance`` is, as above, numpy code's numbers compiled (the boxes'
 # pruning of ``min_boundary_distance``). The tests compare each with its fallback bit
 # for bit.
@@ -343,6 +344,23 @@ def polygon_normal_loop(x, y, edges):
     if gap == 0.0:
         return 0.0, 1.0, 0.0
     return sign * gap, sign * ex / gap, sign * ey / gap
+
+
+def polygon_distance_loop(x, y, edges):
+    """The signed distance (m) of the point (x, y) to a polygon, with the array code's
+    arithmetic (:meth:`~drake_nav.geometry.ObstacleSet.signed_distances_at`): ``edges``
+    (E, 6) are the rows (a_x, a_y, ab_x, ab_y, |ab|², b_y) of its valid edges a → b."""
+    gap, crossings = math.inf, 0
+    for ax, ay, abx, aby, ab2, by in edges:
+        t = ((x - ax) * abx + (y - ay) * aby) / ab2
+        t = 0.0 if t < 0.0 else (1.0 if t > 1.0 else t)
+        fx, fy = x - (ax + t * abx), y - (ay + t * aby)
+        g = math.sqrt(fx * fx + fy * fy)
+        if g < gap:
+            gap = g
+        if (ay > y) != (by > y) and x < ax + (y - ay) * abx / (by - ay):
+            crossings += 1
+    return -gap if crossings % 2 == 1 else gap
 
 
 def _pruned_boundary_distance(px, py, cx, cy, cr, ax, ay, abx, aby, inv, x0, y0, x1, y1,
@@ -375,9 +393,10 @@ def _pruned_boundary_distance(px, py, cx, cy, cr, ax, ay, abx, aby, inv, x0, y0,
 
 if numba is not None:
     polygon_normal = numba.njit(cache=True)(polygon_normal_loop)
+    polygon_distance = numba.njit(cache=True)(polygon_distance_loop)
     pruned_boundary_distance = numba.njit(cache=True)(_pruned_boundary_distance)
 else:
-    polygon_normal = pruned_boundary_distance = None
+    polygon_normal = polygon_distance = pruned_boundary_distance = None
 
 
 def load_governor():
@@ -385,6 +404,7 @@ def load_governor():
     if polygon_normal is None or polygon_normal.signatures:
         return
     polygon_normal(0.0, 0.0, np.ones((1, 5)))
+    polygon_distance(0.0, 0.0, np.ones((1, 6)))
     one, start = np.ones(1), np.array([0, 1])
     for points in (np.zeros((1, 2)), np.zeros((2, 2))):  # as boundary_distance's
         pruned_boundary_distance(points[:, 0], points[:, 1], one, one, one, one, one, one,

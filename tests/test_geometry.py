@@ -229,30 +229,44 @@ def test_the_compiled_box_prefilter_is_numpys(monkeypatch):
             np.testing.assert_array_equal(fast, slow)
 
 
-def test_the_compiled_distance_and_normal_is_the_python_one(monkeypatch):
-    """distance_and_normal_at with Numba (drake_nav.kernels.polygon_normal) gives the
-    Python loop's numbers bit for bit: points near and far, inside, on vertices and
-    on edges."""
+def _probe_points(rng, world):
+    """Points [x, y] anywhere in the world, on polygons' vertices and on their edges."""
+    points = rng.uniform(-9, 9, (30, 2)).tolist()
+    for o in world.obstacles:
+        if o.polygon is not None:
+            a, b = np.asarray(o.polygon[:2], float)
+            points += [a.tolist(), (0.5 * (a + b)).tolist()]
+    return points
+
+
+def _normals(world, x, y):
+    return [c for i in range(len(world)) for c in world.distance_and_normal_at(x, y, i)]
+
+
+def _signed(world, x, y):
+    return world.signed_distances_at((x, y), range(len(world)))
+
+
+@pytest.mark.parametrize("name, query", [("polygon_normal", _normals),
+                                         ("polygon_distance", _signed)])
+def test_the_compiled_scalar_distances_are_the_python_ones(monkeypatch, name, query):
+    """distance_and_normal_at (drake_nav.kernels.polygon_normal) and
+    signed_distances_at (polygon_distance) with Numba give the Python loops' numbers
+    bit for bit: points near and far, inside, on vertices and on edges."""
     pytest.importorskip("numba")
     from drake_nav import kernels
 
-    compiled = kernels.polygon_normal
+    compiled = getattr(kernels, name)
     rng = np.random.default_rng(19)
     checked = 0
     for _ in range(40):
         world = ObstacleSet(_random_obstacles(rng, 12))
-        points = rng.uniform(-9, 9, (30, 2)).tolist()
-        for o in world.obstacles:
-            if o.polygon is not None:
-                a, b = np.asarray(o.polygon[:2], float)
-                points += [a.tolist(), (0.5 * (a + b)).tolist()]
-        for x, y in points:
-            for i in range(len(world)):
-                answers = []
-                for kernel in (compiled, None):
-                    monkeypatch.setattr(kernels, "polygon_normal", kernel)
-                    answers.append(world.distance_and_normal_at(x, y, i))
-                assert answers[0] == answers[1]
-                assert all(type(c) is float for c in answers[0] + answers[1])
-                checked += 1
+        for x, y in _probe_points(rng, world):
+            answers = []
+            for kernel in (compiled, None):
+                monkeypatch.setattr(kernels, name, kernel)
+                answers.append(query(world, x, y))
+            assert answers[0] == answers[1]
+            assert all(type(c) is float for c in answers[0] + answers[1])
+            checked += len(world)
     assert checked > 5000
