@@ -143,6 +143,7 @@ def load():
         cylinder_contacts(0.0, 0.0, one + 1.0, one, centers[:, 0], centers[:, 1],
                           np.ones(len(centers)), out)
     keep_within(out, 0.0, 1.0)
+    near_all(np.zeros((1, 2)), np.zeros((1, 2)), 0.1)
     # min_boundary_distance passes its points' columns: strided, or for one point
     # contiguous (two compiled versions).
     for points in (np.zeros((1, 2)), np.zeros((2, 2))):
@@ -311,6 +312,37 @@ def _cylinder_contacts(px, py, dx, dy, cx, cy, radius, first):
 
 
 cylinder_contacts = numba.njit(cache=True)(_cylinder_contacts) if numba is not None else None
+
+
+def _near_all(queries, points, bound):
+    """Whether each of the ``queries`` (Q, 2) has one of the ``points`` (n, 2) closer
+    than ``bound`` (m), as ``cKDTree.query(distance_upper_bound=bound)`` finds one (a
+    squared distance dx² + dy² below bound²), by brute force: 1 yes, 0 no, 2 undecided
+    (a nearest squared distance within 1e-9, relative, of bound², where the tree's
+    pruning bounds, summed with rounding, could decide otherwise: the caller asks the
+    tree)."""
+    limit = bound * bound
+    below = limit * (1.0 - 1e-9)
+    above = limit * (1.0 + 1e-9)
+    result = 1
+    for i in range(len(queries)):
+        best = math.inf
+        for j in range(len(points)):
+            dx = points[j, 0] - queries[i, 0]
+            dy = points[j, 1] - queries[i, 1]
+            d = dx * dx + dy * dy
+            if d < best:
+                best = d
+                if best < below:
+                    break
+        if not best < above:
+            return 0
+        if not best < below:
+            result = 2
+    return result
+
+
+near_all = numba.njit(cache=True)(_near_all) if numba is not None else None
 
 
 # -- The governor's geometry --------------------------------------------------------------

@@ -363,17 +363,20 @@ def test_returns_the_estimate_is_unsure_of_are_left_for_a_better_scan():
 def test_the_compiled_mapping_is_the_numpy_one(monkeypatch):
     """The mapper's Numba kernels (drake_nav.kernels) give the numpy and scipy results
     bit for bit: _one_per_voxel on random clouds with shared voxels and tied radii,
-    the connected components' labels on random graphs, and a whole map (its beams
-    chosen and their radii too, some of them too unsure to map)."""
+    the connected components' labels on random graphs, near_all's answer (when
+    decided) as the k-d tree's on random clouds with points at the bound, and a whole
+    map (its beams chosen and their radii too, some of them too unsure to map)."""
     pytest.importorskip("numba")
     from scipy.sparse import coo_matrix
     from scipy.sparse.csgraph import connected_components
+    from scipy.spatial import cKDTree
 
     from drake_nav import kernels
     from drake_nav.perception import mapping
 
     compiled = {name: getattr(kernels, name)
-                for name in ("mapped_beams", "hit_radii", "one_per_voxel", "components")}
+                for name in ("mapped_beams", "hit_radii", "one_per_voxel", "components",
+                                 "near_all")}
     rng = np.random.default_rng(5)
     for trial in range(400):
         n = int(rng.integers(1, 80))
@@ -392,6 +395,13 @@ def test_the_compiled_mapping_is_the_numpy_one(monkeypatch):
         labels = kernels.components(n, edges[:, 0], edges[:, 1])
         expected = connected_components(graph, directed=False)[1]
         assert labels.dtype == expected.dtype and np.array_equal(labels, expected)
+        queries = points[rng.integers(0, n, int(rng.integers(1, 30)))] + rng.normal(
+            size=(1, 2)) * rng.choice([0.01, 0.1])
+        if trial % 3 == 0:  # a point at exactly the bound from a query, or just inside
+            points[0] = queries[0] + [0.15, 0.0] if trial % 2 else queries[0] + [0.0, 0.1499]
+        gap, _ = cKDTree(points).query(queries, distance_upper_bound=0.15)
+        near = kernels.near_all(queries, points, 0.15)
+        assert near == 2 or near == np.isfinite(gap).all()
     wall = _rectangle(0.0, 3.0, 4.0, 0.2, 0.1)
     post = Obstacle(cylinder=Cylinder([1.5, 2.0], 0.2), modelled=False)
     angles = LIDAR.angles()

@@ -511,7 +511,12 @@ def _hull_fits(local, robot, s: MapperSettings, tree, vectors, mean) -> bool:
         return True
     grid = np.empty((np.count_nonzero(inside), 2))
     grid[:, 0], grid[:, 1] = gx[inside], gy[inside]
-    gap, _ = tree.query(grid @ vectors.T + mean, distance_upper_bound=s.split_tolerance)
+    grid = grid @ vectors.T + mean
+    if kernels.near_all is not None:  # brute force, compiled (drake_nav.kernels)
+        near = kernels.near_all(grid, tree.data, s.split_tolerance)
+        if near != 2:
+            return bool(near)
+    gap, _ = tree.query(grid, distance_upper_bound=s.split_tolerance)
     return bool(np.isfinite(gap).all())
 
 
