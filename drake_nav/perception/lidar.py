@@ -243,8 +243,14 @@ def scan_points(pose, angles_body, ranges, beams=None) -> tuple[np.ndarray, np.n
     r = np.asarray(ranges, float).reshape(-1)
     index = np.flatnonzero(np.isfinite(r)) if beams is None else beams
     alpha = p[2] + np.asarray(angles_body, float).reshape(-1)[index]
+    r = r[index]
+    # p + r (cos α, sin α), a column at a time (numpy broadcasts over an (M, 2) array
+    # several times slower).
+    x, y = np.cos(alpha), np.sin(alpha)
+    x *= r
+    x += p[0]
+    y *= r
+    y += p[1]
     points = np.empty((len(index), 2))
-    points[:, 0], points[:, 1] = np.cos(alpha), np.sin(alpha)
-    points *= r[index, None]
-    points += p[:2]
+    points[:, 0], points[:, 1] = x, y
     return points, index
