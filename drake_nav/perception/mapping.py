@@ -231,8 +231,8 @@ class ObstacleMap:
             return self
         points, _ = scan_points(pose, angles, ranges, beams)
         # 2. Explained by the modelled map.
-        near = self._modelled_set.near(points.min(0), points.max(0),
-                                       margin=float(u.max()) + s.explain_margin)
+        near = self._modelled_set.near(*_bounds(points), margin=float(u.max())
+                                       + s.explain_margin)
         if near.size:
             gap = self._modelled_set.min_boundary_distance(points, near)
             free = gap > u + s.explain_margin
@@ -314,10 +314,11 @@ class ObstacleMap:
     def _with_new_points(self, new, pose) -> "ObstacleMap":
         points, link, weight, keys = new
         reach = float(link.max())
-        lo, hi = points.min(0) - reach, points.max(0) + reach
-        near = [d for d in self.detections if d.box[0] <= hi[0] + d.margin + reach
-                and d.box[2] >= lo[0] - d.margin - reach and d.box[1] <= hi[1] + d.margin
-                + reach and d.box[3] >= lo[1] - d.margin - reach]
+        (x_lo, y_lo), (x_hi, y_hi) = _bounds(points)
+        x_lo, y_lo, x_hi, y_hi = x_lo - reach, y_lo - reach, x_hi + reach, y_hi + reach
+        near = [d for d in self.detections if d.box[0] <= x_hi + d.margin + reach
+                and d.box[2] >= x_lo - d.margin - reach and d.box[1] <= y_hi + d.margin
+                + reach and d.box[3] >= y_lo - d.margin - reach]
         far = [d for d in self.detections if not any(d is n for n in near)]
         all_points = np.concatenate([*(d.points for d in near), points])
         all_link = np.concatenate([*(d.link for d in near), link])
@@ -441,6 +442,13 @@ def _one_per_voxel(points, radius, keys) -> tuple[np.ndarray, np.ndarray]:
     return kept[ascending], np.maximum.reduceat(reach, starts)[ascending]
 
 
+def _bounds(points) -> tuple[tuple[float, float], tuple[float, float]]:
+    """((x_min, y_min), (x_max, y_max)) of the points (n, 2), as floats: a column at a
+    time (numpy reduces an (n, 2) array over its first axis several times slower)."""
+    x, y = points[:, 0], points[:, 1]
+    return (float(x.min()), float(y.min())), (float(x.max()), float(y.max()))
+
+
 def _in_boxes(points, boxes) -> np.ndarray:
     """(P,) whether each point (P, 2) lies in one of the ``boxes`` (K, 4) [x_min, y_min,
     x_max, y_max] widened by 1e-9 m: a point outside them (by more than rounding) is
@@ -489,7 +497,7 @@ def _hull_fits(local, robot, s: MapperSettings, tree, vectors, mean) -> bool:
     grid of half the tolerance) and the hull keeps off the robot's disk (centre
     ``robot`` in the same frame)."""
     hull = shapely.convex_hull(_points(local))
-    (x_lo, y_lo), (x_hi, y_hi) = local.min(axis=0).tolist(), local.max(axis=0).tolist()
+    (x_lo, y_lo), (x_hi, y_hi) = _bounds(local)
     radius = s.robot_radius
     if radius > 0:
         # The hull lies in its box: only a box that comes near the disk needs the
