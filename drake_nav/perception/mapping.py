@@ -442,11 +442,13 @@ def _one_per_voxel(points, radius, keys) -> tuple[np.ndarray, np.ndarray]:
     return kept[ascending], np.maximum.reduceat(reach, starts)[ascending]
 
 
-def _bounds(points) -> tuple[tuple[float, float], tuple[float, float]]:
-    """((x_min, y_min), (x_max, y_max)) of the points (n, 2), as floats: a column at a
-    time (numpy reduces an (n, 2) array over its first axis several times slower)."""
-    x, y = points[:, 0], points[:, 1]
-    return (float(x.min()), float(y.min())), (float(x.max()), float(y.max()))
+def _bounds(points) -> tuple[list, list]:
+    """([x_min, y_min], [x_max, y_max]) of the points (n, 2), as floats, reduced along
+    the rows of their (2, n) copy (numpy reduces an (n, 2) array over its first axis up
+    to ten times slower)."""
+    columns = points.T.copy()
+    lo, hi = np.minimum.reduce(columns, axis=1), np.maximum.reduce(columns, axis=1)
+    return lo.tolist(), hi.tolist()
 
 
 def _in_boxes(points, boxes) -> np.ndarray:
