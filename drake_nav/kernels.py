@@ -146,6 +146,7 @@ def load():
     keep_within(out, 0.0, 1.0)
     near_all(np.zeros((1, 2)), np.zeros((1, 2)), 0.1)
     seed_words(np.zeros(2, np.uint64))
+    in_boxes(np.zeros((1, 2)), np.zeros((1, 4)))
     # min_boundary_distance passes its points' columns: strided, or for one point
     # contiguous (two compiled versions).
     for points in (np.zeros((1, 2)), np.zeros((2, 2))):
@@ -345,6 +346,25 @@ def _near_all(queries, points, bound):
 
 
 near_all = numba.njit(cache=True)(_near_all) if numba is not None else None
+
+
+def _in_boxes(points, boxes):
+    """(P,) whether each of the ``points`` (P, 2) lies in one of the ``boxes`` (K, 4)
+    [x_min, y_min, x_max, y_max] widened by 1e-9: ``mapping._in_boxes``'s comparisons
+    without its (P, K) arrays."""
+    out = np.zeros(len(points), np.bool_)
+    for i in range(len(points)):
+        x = points[i, 0]
+        y = points[i, 1]
+        for k in range(len(boxes)):
+            if (x >= boxes[k, 0] - 1e-9 and x <= boxes[k, 2] + 1e-9
+                    and y >= boxes[k, 1] - 1e-9 and y <= boxes[k, 3] + 1e-9):
+                out[i] = True
+                break
+    return out
+
+
+in_boxes = numba.njit(cache=True)(_in_boxes) if numba is not None else None
 
 
 def _seed_words(entropy):

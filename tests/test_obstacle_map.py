@@ -364,8 +364,9 @@ def test_the_compiled_mapping_is_the_numpy_one(monkeypatch):
     """The mapper's Numba kernels (drake_nav.kernels) give the numpy and scipy results
     bit for bit: _one_per_voxel on random clouds with shared voxels and tied radii,
     the connected components' labels on random graphs, near_all's answer (when
-    decided) as the k-d tree's on random clouds with points at the bound, and a whole
-    map (its beams chosen and their radii too, some of them too unsure to map)."""
+    decided) as the k-d tree's on random clouds with points at the bound, _in_boxes
+    with points on and just off the boxes' corners, and a whole map (its beams chosen
+    and their radii too, some of them too unsure to map)."""
     pytest.importorskip("numba")
     from scipy.sparse import coo_matrix
     from scipy.sparse.csgraph import connected_components
@@ -376,7 +377,7 @@ def test_the_compiled_mapping_is_the_numpy_one(monkeypatch):
 
     compiled = {name: getattr(kernels, name)
                 for name in ("mapped_beams", "hit_radii", "one_per_voxel", "components",
-                                 "near_all")}
+                                 "near_all", "in_boxes")}
     rng = np.random.default_rng(5)
     for trial in range(400):
         n = int(rng.integers(1, 80))
@@ -402,6 +403,13 @@ def test_the_compiled_mapping_is_the_numpy_one(monkeypatch):
         gap, _ = cKDTree(points).query(queries, distance_upper_bound=0.15)
         near = kernels.near_all(queries, points, 0.15)
         assert near == 2 or near == np.isfinite(gap).all()
+        corners = rng.normal(size=(int(rng.integers(1, 6)), 2))
+        boxes = np.c_[corners, corners + rng.uniform(0.0, 0.5, corners.shape)]
+        edge = np.r_[points, boxes[:, 2:] + rng.choice([0.0, 1e-9, 2e-9])]  # on a corner
+        fast = mapping._in_boxes(edge, boxes)
+        monkeypatch.setattr(kernels, "in_boxes", None)
+        assert np.array_equal(fast, mapping._in_boxes(edge, boxes))
+        monkeypatch.setattr(kernels, "in_boxes", compiled["in_boxes"])
     wall = _rectangle(0.0, 3.0, 4.0, 0.2, 0.1)
     post = Obstacle(cylinder=Cylinder([1.5, 2.0], 0.2), modelled=False)
     angles = LIDAR.angles()

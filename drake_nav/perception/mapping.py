@@ -455,6 +455,8 @@ def _in_boxes(points, boxes) -> np.ndarray:
     """(P,) whether each point (P, 2) lies in one of the ``boxes`` (K, 4) [x_min, y_min,
     x_max, y_max] widened by 1e-9 m: a point outside them (by more than rounding) is
     neither inside nor on the boundary of their obstacles."""
+    if kernels.in_boxes is not None:  # the same comparisons compiled (drake_nav.kernels)
+        return kernels.in_boxes(points, boxes)
     x, y = points[:, :1], points[:, 1:]
     return ((x >= boxes[:, 0] - 1e-9) & (x <= boxes[:, 2] + 1e-9) & (y >= boxes[:, 1] - 1e-9)
             & (y <= boxes[:, 3] + 1e-9)).any(axis=1)
