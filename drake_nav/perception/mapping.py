@@ -231,8 +231,8 @@ class ObstacleMap:
             return self
         points, _ = scan_points(pose, angles, ranges, beams)
         # 2. Explained by the modelled map.
-        near = self._modelled_set.near(points.min(0), points.max(0),
-                                       margin=float(u.max()) + s.explain_margin)
+        near = self._modelled_set.near(*_bounds(points), margin=float(u.max())
+                                       + s.explain_margin)
         if near.size:
             gap = self._modelled_set.min_boundary_distance(points, near)
             free = gap > u + s.explain_margin
@@ -314,10 +314,11 @@ class ObstacleMap:
     def _with_new_points(self, new, pose) -> "ObstacleMap":
         points, link, weight, keys = new
         reach = float(link.max())
-        lo, hi = points.min(0) - reach, points.max(0) + reach
-        near = [d for d in self.detections if d.box[0] <= hi[0] + d.margin + reach
-                and d.box[2] >= lo[0] - d.margin - reach and d.box[1] <= hi[1] + d.margin
-                + reach and d.box[3] >= lo[1] - d.margin - reach]
+        (x_lo, y_lo), (x_hi, y_hi) = _bounds(points)
+        x_lo, y_lo, x_hi, y_hi = x_lo - reach, y_lo - reach, x_hi + reach, y_hi + reach
+        near = [d for d in self.detections if d.box[0] <= x_hi + d.margin + reach
+                and d.box[2] >= x_lo - d.margin - reach and d.box[1] <= y_hi + d.margin
+                + reach and d.box[3] >= y_lo - d.margin - reach]
         far = [d for d in self.detections if not any(d is n for n in near)]
         all_points = np.concatenate([*(d.points for d in near), points])
         all_link = np.concatenate([*(d.link for d in near), link])
@@ -441,10 +442,21 @@ def _one_per_voxel(points, radius, keys) -> tuple[np.ndarray, np.ndarray]:
     return kept[ascending], np.maximum.reduceat(reach, starts)[ascending]
 
 
+def _bounds(points) -> tuple[list, list]:
+    """([x_min, y_min], [x_max, y_max]) of the points (n, 2), as floats, reduced along
+    the rows of their (2, n) copy (numpy reduces an (n, 2) array over its first axis up
+    to ten times slower)."""
+    columns = points.T.copy()
+    lo, hi = np.minimum.reduce(columns, axis=1), np.maximum.reduce(columns, axis=1)
+    return lo.tolist(), hi.tolist()
+
+
 def _in_boxes(points, boxes) -> np.ndarray:
     """(P,) whether each point (P, 2) lies in one of the ``boxes`` (K, 4) [x_min, y_min,
     x_max, y_max] widened by 1e-9 m: a point outside them (by more than rounding) is
     neither inside nor on the boundary of their obstacles."""
+    if kernels.in_boxes is not None:  # the same comparisons compiled (drake_nav.kernels)
+        return kernels.in_boxes(points, boxes)
     x, y = points[:, :1], points[:, 1:]
     return ((x >= boxes[:, 0] - 1e-9) & (x <= boxes[:, 2] + 1e-9) & (y >= boxes[:, 1] - 1e-9)
             & (y <= boxes[:, 3] + 1e-9)).any(axis=1)
@@ -489,7 +501,7 @@ def _hull_fits(local, robot, s: MapperSettings, tree, vectors, mean) -> bool:
     grid of half the tolerance) and the hull keeps off the robot's disk (centre
     ``robot`` in the same frame)."""
     hull = shapely.convex_hull(_points(local))
-    (x_lo, y_lo), (x_hi, y_hi) = local.min(axis=0).tolist(), local.max(axis=0).tolist()
+    (x_lo, y_lo), (x_hi, y_hi) = _bounds(local)
     radius = s.robot_radius
     if radius > 0:
         # The hull lies in its box: only a box that comes near the disk needs the
@@ -511,7 +523,12 @@ def _hull_fits(local, robot, s: MapperSettings, tree, vectors, mean) -> bool:
         return True
     grid = np.empty((np.count_nonzero(inside), 2))
     grid[:, 0], grid[:, 1] = gx[inside], gy[inside]
-    gap, _ = tree.query(grid @ vectors.T + mean, distance_upper_bound=s.split_tolerance)
+    grid = grid @ vectors.T + mean
+    if kernels.near_all is not None:  # brute force, compiled (drake_nav.kernels)
+        near = kernels.near_all(grid, tree.data, s.split_tolerance)
+        if near != 2:
+            return bool(near)
+    gap, _ = tree.query(grid, distance_upper_bound=s.split_tolerance)
     return bool(np.isfinite(gap).all())
 
 
