@@ -5,8 +5,8 @@ range limits of its returns, the governor's distances to the obstacles' boundari
 (:meth:`~drake_nav.geometry.ObstacleSet.near`, ``containing_boxes``), and the mapper's
 choice of the beams to map, their hits' radii, one point per voxel
 (``drake_nav.perception.mapping._one_per_voxel``), connected components (scipy's,
-in ``ObstacleMap._with_new_points``) and the nearest-return test of its hulls
-(``_hull_fits``), and the simulated LiDAR's seeding (numpy's SeedSequence).
+in ``ObstacleMap._with_new_points``), its box test and the nearest-return test of its
+hulls (``_hull_fits``).
 
 The numpy code stays where it is, the reference and the fallback without Numba; each
 kernel here is its elementwise arithmetic in the same order (the same IEEE operations
@@ -145,7 +145,6 @@ def load():
                           np.ones(len(centers)), out)
     keep_within(out, 0.0, 1.0)
     near_all(np.zeros((1, 2)), np.zeros((1, 2)), 0.1)
-    seed_words(np.zeros(2, np.uint64))
     in_boxes(np.zeros((1, 2)), np.zeros((1, 4)))
     # min_boundary_distance passes its points' columns: strided, or for one point
     # contiguous (two compiled versions).
@@ -365,48 +364,6 @@ def _in_boxes(points, boxes):
 
 
 in_boxes = numba.njit(cache=True)(_in_boxes) if numba is not None else None
-
-
-def _seed_words(entropy):
-    """(8,) uint32: ``numpy.random.SeedSequence`` of the uint32 words ``entropy`` (its
-    pool of four words, then ``generate_state(8)``), in uint32 arithmetic (wrapping
-    products, as its C code)."""
-    mask = np.uint64(0xFFFFFFFF)
-    pool = np.zeros(4, np.uint64)
-    hash_a = np.uint64(0x43b0d7e5)
-
-    def hashmix(value, hash_const):
-        value = value ^ hash_const
-        hash_const = (hash_const * np.uint64(0x931e8875)) & mask
-        value = (value * hash_const) & mask
-        return value ^ (value >> np.uint64(16)), hash_const
-
-    def mix(x, y):
-        result = (np.uint64(0xca01f9dd) * x - np.uint64(0x4973f715) * y) & mask
-        return result ^ (result >> np.uint64(16))
-
-    for i in range(4):
-        pool[i], hash_a = hashmix(entropy[i] if i < len(entropy) else np.uint64(0), hash_a)
-    for src in range(4):
-        for dst in range(4):
-            if src != dst:
-                value, hash_a = hashmix(pool[src], hash_a)
-                pool[dst] = mix(pool[dst], value)
-    for src in range(4, len(entropy)):
-        for dst in range(4):
-            value, hash_a = hashmix(entropy[src], hash_a)
-            pool[dst] = mix(pool[dst], value)
-    out = np.empty(8, np.uint64)
-    hash_b = np.uint64(0x8b51f9dd)
-    for i in range(8):
-        value = pool[i % 4] ^ hash_b
-        hash_b = (hash_b * np.uint64(0x58f38ded)) & mask
-        value = (value * hash_b) & mask
-        out[i] = value ^ (value >> np.uint64(16))
-    return out
-
-
-seed_words = numba.njit(cache=True)(_seed_words) if numba is not None else None
 
 
 # -- The governor's geometry --------------------------------------------------------------

@@ -214,20 +214,3 @@ def test_the_compiled_ray_casting_is_the_numpy_one(monkeypatch):
         np.testing.assert_array_equal(fast, slow)
         hits += int(np.isfinite(fast).sum())
     assert hits > 5000
-
-
-def test_the_compiled_seeding_is_numpys():
-    """The scan noise with Numba (kernels.seed_words and PCG64's seeding on a kept
-    generator) is ``default_rng((seed, k)).standard_normal`` bit for bit: seeds and
-    scan counts of one to three 32-bit words, zero, and the words' edges."""
-    pytest.importorskip("numba")
-    from drake_nav.systems import lidar_sensor
-
-    rng = np.random.default_rng(4)
-    edges = [0, 1, 2**32 - 1, 2**32, 2**64 - 1, 2**64, 2**70 + 5]
-    cases = [(a, b) for a in edges for b in edges]
-    cases += [(int(rng.integers(0, 2**63)), int(rng.integers(0, 10**6))) for _ in range(200)]
-    for seed, k in cases:
-        n = int(rng.integers(0, 1200))
-        fast = lidar_sensor._standard_normal(seed, k, n)
-        assert fast.tobytes() == np.random.default_rng((seed, k)).standard_normal(n).tobytes()

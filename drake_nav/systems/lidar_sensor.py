@@ -2,8 +2,6 @@
 
 from __future__ import annotations
 
-import threading
-
 import numpy as np
 from pydrake.systems.framework import BasicVector, EventStatus, LeafSystem
 
@@ -24,48 +22,9 @@ def draw_scan(config: LidarConfig, world: ObstacleSet, seed: int, k: int, pose,
     angles = config.angles() if angles is None else angles
     ranges = cast_rays(pose, angles, world, config.range_max, config.range_min)
     if config.noise_m > 0:
-        ranges += _standard_normal(seed, k, len(ranges)) * config.noise_m
+        ranges += np.random.default_rng((seed, k)).standard_normal(len(ranges)) * config.noise_m
         keep_within(ranges, config.range_min, config.range_max)
     return ranges
-
-
-#: PCG64's multiplier (numpy's pcg64.h) and its state's modulus less one.
-_PCG_MULT = (2549297995355413924 << 64) + 4865540595714422341
-_MASK128 = (1 << 128) - 1
-#: Each thread's generator, re-seeded for every scan.
-_LOCAL = threading.local()
-
-
-def _standard_normal(seed: int, k: int, n: int) -> np.ndarray:
-    """(n,) ``numpy.random.default_rng((seed, k)).standard_normal(n)``. With Numba, the
-    same PCG64 state (the SeedSequence words of (seed, k), ``kernels.seed_words``, then
-    PCG64's seeding: inc = 2 i + 1, state = (inc + s) · mult + inc mod 2^128) is set
-    on a generator kept per thread: a third of the time of building default_rng's
-    three objects."""
-    if kernels.seed_words is None:
-        return np.random.default_rng((seed, k)).standard_normal(n)
-    entropy = [word for value in (seed, k) for word in _uint32_words(value)]
-    w = kernels.seed_words(np.array(entropy, np.uint64)).tolist()
-    u = [w[j] | w[j + 1] << 32 for j in range(0, 8, 2)]  # generate_state(4, uint64)
-    s, i = u[0] << 64 | u[1], u[2] << 64 | u[3]
-    inc = ((i << 1) | 1) & _MASK128
-    state = ((inc + s) * _PCG_MULT + inc) & _MASK128
-    generator = getattr(_LOCAL, "generator", None)
-    if generator is None:
-        generator = _LOCAL.generator = np.random.Generator(np.random.PCG64())
-    generator.bit_generator.state = {"bit_generator": "PCG64", "state": {
-        "state": state, "inc": inc}, "has_uint32": 0, "uinteger": 0}
-    return generator.standard_normal(n)
-
-
-def _uint32_words(value: int) -> list[int]:
-    """The 32-bit words of ``value`` ≥ 0, lowest first ([0] for 0), as SeedSequence
-    splits an integer."""
-    words = [value & 0xFFFFFFFF]
-    while value > 0xFFFFFFFF:
-        value >>= 32
-        words.append(value & 0xFFFFFFFF)
-    return words
 
 
 class LidarSensor(LeafSystem):
