@@ -234,18 +234,19 @@ def correct_floats(q: list, p: list, z: list, r: list, threshold: float):
     a00, a01, a02 = 1.0 - k00, -k01, -k02
     a10, a11, a12 = -k10, 1.0 - k11, -k12
     a20, a21, a22 = -k20, -k21, 1.0 - k22
-    ap00, ap01, ap02 = (a00 * p00 + a01 * p01 + a02 * p02, a00 * p01 + a01 * p11 + a02 * p12,
-                        a00 * p02 + a01 * p12 + a02 * p22)
-    ap10, ap11, ap12 = (a10 * p00 + a11 * p01 + a12 * p02, a10 * p01 + a11 * p11 + a12 * p12,
-                        a10 * p02 + a11 * p12 + a12 * p22)
-    ap20, ap21, ap22 = (a20 * p00 + a21 * p01 + a22 * p02, a20 * p01 + a21 * p11 + a22 * p12,
-                        a20 * p02 + a21 * p12 + a22 * p22)
-    kr00, kr01, kr02 = (k00 * r00 + k01 * r01 + k02 * r02, k00 * r01 + k01 * r11 + k02 * r12,
-                        k00 * r02 + k01 * r12 + k02 * r22)
-    kr10, kr11, kr12 = (k10 * r00 + k11 * r01 + k12 * r02, k10 * r01 + k11 * r11 + k12 * r12,
-                        k10 * r02 + k11 * r12 + k12 * r22)
-    kr20, kr21, kr22 = (k20 * r00 + k21 * r01 + k22 * r02, k20 * r01 + k21 * r11 + k22 * r12,
-                        k20 * r02 + k21 * r12 + k22 * r22)
+
+    def times_symmetric(c0, c1, c2, m00, m01, m02, m11, m12, m22):
+        """The row (c0, c1, c2) times the symmetric matrix M (its upper triangle)."""
+        return (c0 * m00 + c1 * m01 + c2 * m02, c0 * m01 + c1 * m11 + c2 * m12,
+                c0 * m02 + c1 * m12 + c2 * m22)
+
+    pu, ru = (p00, p01, p02, p11, p12, p22), (r00, r01, r02, r11, r12, r22)
+    ap00, ap01, ap02 = times_symmetric(a00, a01, a02, *pu)
+    ap10, ap11, ap12 = times_symmetric(a10, a11, a12, *pu)
+    ap20, ap21, ap22 = times_symmetric(a20, a21, a22, *pu)
+    kr00, kr01, kr02 = times_symmetric(k00, k01, k02, *ru)
+    kr10, kr11, kr12 = times_symmetric(k10, k11, k12, *ru)
+    kr20, kr21, kr22 = times_symmetric(k20, k21, k22, *ru)
     # ... times the columns of Aᵀ and Kᵀ, the upper triangle (the lower one would be the
     # same products in another order; the upper one is used for both).
     j00 = (ap00 * a00 + ap01 * a01 + ap02 * a02) + (kr00 * k00 + kr01 * k01 + kr02 * k02)
